@@ -1,0 +1,140 @@
+//! The `tp` binary end to end.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn tp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tp"))
+        .args(args)
+        .output()
+        .expect("tp runs")
+}
+
+fn json_lines(out: &Output) -> Vec<Value> {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tp-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn info_json_on_builtins_has_the_documented_keys() {
+    let out = tp(&[
+        "info",
+        "--json",
+        "@torus",
+        "@genus3",
+        "@open-cylinder",
+        "@two-cubes",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let objs = json_lines(&out);
+    assert_eq!(objs.len(), 4);
+    for key in [
+        "vertices",
+        "triangles",
+        "components",
+        "euler",
+        "genus",
+        "closed",
+        "manifold",
+        "oriented",
+        "volume",
+        "area",
+        "boundary_edges",
+        "nonmanifold_edges",
+    ] {
+        assert!(objs.iter().all(|o| o.get(key).is_some()), "missing {key}");
+    }
+    assert_eq!(
+        (objs[0]["euler"].as_i64(), objs[0]["genus"].as_u64()),
+        (Some(0), Some(1))
+    );
+    assert_eq!(objs[1]["genus"].as_u64(), Some(3));
+    assert!(objs[2]["genus"].is_null() && objs[2]["volume"].is_null());
+    assert_eq!(objs[2]["boundary_edges"].as_u64(), Some(96));
+    assert_eq!(objs[3]["components"].as_u64(), Some(2));
+}
+
+#[test]
+fn info_table_is_readable() {
+    let out = tp(&["info", "@fin"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("non-manifold 1"), "{text}");
+    assert!(text.contains("closed") && text.contains("genus"));
+}
+
+#[test]
+fn unreadable_files_fail_with_the_path_on_stderr() {
+    let missing = temp("does-not-exist.obj");
+    let bad = temp("garbage.stl");
+    std::fs::write(&bad, b"this is not an stl file").unwrap();
+    for path in [&missing, &bad] {
+        let out = tp(&["info", path.to_str().unwrap()]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(path.file_name().unwrap().to_str().unwrap()),
+            "{err}"
+        );
+    }
+    // A good file among bad ones is still reported; the exit code still fails.
+    let out = tp(&["info", "--json", "@cube", missing.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert_eq!(json_lines(&out).len(), 1);
+    let out = tp(&["info", "@no-such-shape"]);
+    assert!(!out.status.success());
+    let out = tp(&["info", "--weld", "-1", "@cube"]);
+    assert!(!out.status.success());
+}
+
+#[test]
+fn written_files_report_like_the_builtin() {
+    let path = temp("torus-for-info.ply");
+    let mesh = tp_field::shapes::named("torus").unwrap();
+    tp_field::io::write_mesh(&path, &mesh).unwrap();
+    let out = tp(&["info", "--json", path.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let o = &json_lines(&out)[0];
+    assert_eq!(o["triangles"].as_u64(), Some(mesh.triangle_count() as u64));
+    assert_eq!(o["genus"].as_u64(), Some(1));
+    // The format override reads a file whose extension says nothing.
+    let odd = temp("torus.bin");
+    std::fs::copy(&path, &odd).unwrap();
+    assert!(!tp(&["info", odd.to_str().unwrap()]).status.success());
+    let out = tp(&["info", "--json", "--format", "ply", odd.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn demo_checks_every_format() {
+    let out = tp(&["demo"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("all 20 checks agree"), "{text}");
+}

@@ -1,0 +1,56 @@
+//! `tp info --json` on the whole corpus agrees with the corpus's own table
+//! (`inventory.json`). Runs when `TP_CORPUS` is set; otherwise it skips.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+#[test]
+fn info_json_agrees_with_inventory() {
+    let Some(dir) = std::env::var_os("TP_CORPUS").map(PathBuf::from) else {
+        eprintln!("TP_CORPUS is not set: corpus test skipped");
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("inventory.json")).expect("inventory.json");
+    let inventory: serde_json::Map<String, Value> = serde_json::from_str(&text).unwrap();
+    let files: Vec<PathBuf> = inventory
+        .values()
+        .map(|f| dir.join(f["file"].as_str().unwrap()))
+        .collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_tp"))
+        .arg("info")
+        .arg("--json")
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), inventory.len());
+    let mut bad = Vec::new();
+    for ((name, facts), got) in inventory.iter().zip(&lines) {
+        for (ours, theirs) in [
+            ("euler", "euler"),
+            ("components", "components"),
+            ("closed", "watertight"),
+            ("genus", "genus"),
+            ("oriented", "winding_consistent"),
+            ("boundary_edges", "boundary_edges"),
+            ("nonmanifold_edges", "nonmanifold_edges"),
+            ("triangles", "triangles"),
+            ("vertices", "vertices"),
+        ] {
+            if got[ours] != facts[theirs] {
+                bad.push(format!("{name}: {ours} {} != {}", got[ours], facts[theirs]));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}

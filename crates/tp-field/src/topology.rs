@@ -1,0 +1,480 @@
+//! The topology report: what a mesh is, computed from its combinatorics.
+
+use glam::DVec3;
+
+use crate::{Aabb, Mesh, TriangleId};
+
+/// Facts about one connected component (triangles connected through shared
+/// vertices).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ComponentReport {
+    /// The component's lowest triangle index, which also orders components.
+    pub first_triangle: TriangleId,
+    /// Number of triangles.
+    pub triangles: usize,
+    /// Number of distinct vertices used by its triangles.
+    pub vertices: usize,
+    /// Number of distinct undirected edges.
+    pub edges: usize,
+    /// Edges used by exactly one triangle.
+    pub boundary_edges: usize,
+    /// Edges used by more than two triangles.
+    pub nonmanifold_edges: usize,
+    /// Vertices whose triangles do not form one fan (or that lie on a
+    /// non-manifold edge).
+    pub nonmanifold_vertices: usize,
+    /// Euler characteristic `V - E + F`.
+    pub euler: i64,
+    /// Every edge has exactly two triangles.
+    pub closed: bool,
+    /// No non-manifold edges or vertices.
+    pub manifold: bool,
+    /// Every edge is traversed consistently (see [`TopologyReport::oriented`]).
+    pub oriented: bool,
+    /// `(2 - euler) / 2` for a closed component whose Euler characteristic
+    /// allows it; `None` otherwise.
+    pub genus: Option<u32>,
+    /// Signed volume (divergence theorem); meaningful only when closed.
+    pub volume: f64,
+    /// Surface area.
+    pub area: f64,
+    /// Bounding box of the component's vertices.
+    pub bounds: Aabb,
+}
+
+/// Everything [`Mesh::report`] finds out about a mesh, without repairing it.
+///
+/// Definitions (the same as trimesh's, so figures can be compared):
+/// an *edge* is an unordered pair of vertices joined by at least one triangle
+/// side; it is a *boundary* edge with one triangle and *non-manifold* with
+/// more than two. Components are maximal sets of triangles connected through
+/// shared vertices. The Euler characteristic counts only vertices that some
+/// triangle uses.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TopologyReport {
+    /// All vertices, used or not.
+    pub vertices: usize,
+    /// Vertices no triangle uses.
+    pub unreferenced_vertices: usize,
+    /// Vertices at exactly the same position as a vertex with a lower index.
+    pub duplicate_vertices: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Triangles with a repeated index or three exactly collinear corners
+    /// (decided with exact predicates).
+    pub degenerate_triangles: usize,
+    /// Distinct undirected edges.
+    pub edges: usize,
+    /// Edges with one triangle.
+    pub boundary_edges: usize,
+    /// Edges with more than two triangles.
+    pub nonmanifold_edges: usize,
+    /// Vertices whose triangles do not form a single fan, or that lie on a
+    /// non-manifold edge.
+    pub nonmanifold_vertices: usize,
+    /// Edges whose triangles do not traverse them consistently: a two-triangle
+    /// edge used twice in the same direction, or an edge of more triangles
+    /// whose uses in the two directions differ by more than one.
+    pub misoriented_edges: usize,
+    /// Euler characteristic `V - E + F` of the whole mesh.
+    pub euler: i64,
+    /// No boundary and no non-manifold edges: every edge has two triangles.
+    pub closed: bool,
+    /// No non-manifold edges and no non-manifold vertices.
+    pub manifold: bool,
+    /// No misoriented edges.
+    pub oriented: bool,
+    /// Sum of the components' genera when every component has one.
+    pub genus: Option<u32>,
+    /// Signed volume of the whole mesh; meaningful only when closed.
+    pub volume: f64,
+    /// Total surface area.
+    pub area: f64,
+    /// Bounding box of all vertices.
+    pub bounds: Aabb,
+    /// Per-component facts, ordered by lowest triangle index.
+    pub components: Vec<ComponentReport>,
+}
+
+/// The element-level findings behind a report, shared with the validation
+/// of [`crate::ClosedManifold`].
+pub(crate) struct Analysis {
+    pub edges: usize,
+    /// (edge, its only triangle)
+    pub boundary: Vec<([u32; 2], u32)>,
+    /// (edge, all its triangles)
+    pub nonmanifold: Vec<([u32; 2], Vec<u32>)>,
+    /// (edge, its triangles)
+    pub misoriented: Vec<([u32; 2], Vec<u32>)>,
+    pub nonmanifold_vertices: Vec<u32>,
+    pub degenerate: Vec<u32>,
+    /// Component index of every triangle.
+    pub triangle_component: Vec<u32>,
+    /// Component index of every referenced vertex (`u32::MAX` when unused).
+    pub vertex_component: Vec<u32>,
+    pub component_count: usize,
+    /// Component of each edge, in the same order as edges were counted.
+    pub edge_components: Vec<u32>,
+}
+
+struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+        }
+    }
+
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let p = self.parent[x as usize];
+            self.parent[x as usize] = self.parent[p as usize];
+            x = p;
+        }
+        x
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        // Keep the smaller index as root: deterministic and cheap.
+        match ra.cmp(&rb) {
+            std::cmp::Ordering::Less => self.parent[rb as usize] = ra,
+            std::cmp::Ordering::Greater => self.parent[ra as usize] = rb,
+            std::cmp::Ordering::Equal => {}
+        }
+    }
+}
+
+/// Position bits with `-0.0` folded into `0.0`, for exact equality hashing.
+pub(crate) fn position_key(p: DVec3) -> [u64; 3] {
+    let k = |x: f64| if x == 0.0 { 0u64 } else { x.to_bits() };
+    [k(p.x), k(p.y), k(p.z)]
+}
+
+/// Whether the triangle has a repeated index or exactly collinear corners.
+pub(crate) fn is_degenerate(mesh: &Mesh, t: [u32; 3]) -> bool {
+    if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+        return true;
+    }
+    let p = mesh.positions();
+    let [a, b, c] = [p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]];
+    // Three points are collinear in 3D exactly when all three coordinate-plane
+    // projections are collinear; orient2d is exact.
+    let o = |i: usize, j: usize| {
+        let q = |v: DVec3| robust::Coord { x: v[i], y: v[j] };
+        robust::orient2d(q(a), q(b), q(c)) == 0.0
+    };
+    o(0, 1) && o(1, 2) && o(2, 0)
+}
+
+fn slot(t: [u32; 3], v: u32) -> u32 {
+    t.iter().position(|&x| x == v).unwrap_or(0) as u32
+}
+
+pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
+    let tris = mesh.triangles();
+    let nv = mesh.vertex_count();
+
+    // Half-edges sorted by undirected edge, then triangle: deterministic runs.
+    let mut half: Vec<(u64, u32, bool)> = Vec::with_capacity(tris.len() * 3);
+    for (ti, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a == b {
+                continue; // a collapsed side is no edge
+            }
+            let (lo, hi) = (a.min(b), a.max(b));
+            half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
+        }
+    }
+    half.sort_unstable();
+
+    let mut vertex_uf = UnionFind::new(nv);
+    for t in tris {
+        vertex_uf.union(t[0], t[1]);
+        vertex_uf.union(t[0], t[2]);
+    }
+    let mut corner_uf = UnionFind::new(tris.len() * 3);
+
+    let mut boundary = Vec::new();
+    let mut nonmanifold = Vec::new();
+    let mut misoriented = Vec::new();
+    let mut on_nonmanifold_edge = vec![false; nv];
+    let mut edge_roots = Vec::new();
+    let mut i = 0;
+    while i < half.len() {
+        let key = half[i].0;
+        let mut j = i;
+        while j < half.len() && half[j].0 == key {
+            j += 1;
+        }
+        let run = &half[i..j];
+        let edge = [(key >> 32) as u32, key as u32];
+        edge_roots.push(edge[0]);
+        let forward = run.iter().filter(|h| h.2).count();
+        let backward = run.len() - forward;
+        match run.len() {
+            1 => boundary.push((edge, run[0].1)),
+            2 => {
+                if forward != 1 {
+                    misoriented.push((edge, vec![run[0].1, run[1].1]));
+                }
+                let (t1, t2) = (run[0].1, run[1].1);
+                for v in edge {
+                    let c1 = 3 * t1 + slot(tris[t1 as usize], v);
+                    let c2 = 3 * t2 + slot(tris[t2 as usize], v);
+                    corner_uf.union(c1, c2);
+                }
+            }
+            _ => {
+                let ts: Vec<u32> = run.iter().map(|h| h.1).collect();
+                if forward.abs_diff(backward) > 1 {
+                    misoriented.push((edge, ts.clone()));
+                }
+                on_nonmanifold_edge[edge[0] as usize] = true;
+                on_nonmanifold_edge[edge[1] as usize] = true;
+                nonmanifold.push((edge, ts));
+            }
+        }
+        i = j;
+    }
+
+    // Fans around each vertex: distinct corner classes per vertex.
+    let mut fans: Vec<(u32, u32)> = Vec::with_capacity(tris.len() * 3);
+    for (ti, t) in tris.iter().enumerate() {
+        for (k, &v) in t.iter().enumerate() {
+            fans.push((v, corner_uf.find(3 * ti as u32 + k as u32)));
+        }
+    }
+    fans.sort_unstable();
+    fans.dedup();
+    let mut fan_count = vec![0u32; nv];
+    for &(v, _) in &fans {
+        fan_count[v as usize] += 1;
+    }
+    let nonmanifold_vertices = (0..nv as u32)
+        .filter(|&v| fan_count[v as usize] > 1 || on_nonmanifold_edge[v as usize])
+        .collect();
+
+    let degenerate = (0..tris.len() as u32)
+        .filter(|&t| is_degenerate(mesh, tris[t as usize]))
+        .collect();
+
+    // Components numbered by lowest triangle index.
+    let mut root_component = vec![u32::MAX; nv];
+    let mut component_count = 0u32;
+    let mut triangle_component = Vec::with_capacity(tris.len());
+    for t in tris {
+        let r = vertex_uf.find(t[0]) as usize;
+        if root_component[r] == u32::MAX {
+            root_component[r] = component_count;
+            component_count += 1;
+        }
+        triangle_component.push(root_component[r]);
+    }
+    let mut vertex_component = vec![u32::MAX; nv];
+    for (t, &c) in tris.iter().zip(&triangle_component) {
+        for &v in t {
+            vertex_component[v as usize] = c;
+        }
+    }
+    let edge_components = edge_roots
+        .iter()
+        .map(|&v| vertex_component[v as usize])
+        .collect();
+
+    Analysis {
+        edges: edge_roots.len(),
+        boundary,
+        nonmanifold,
+        misoriented,
+        nonmanifold_vertices,
+        degenerate,
+        triangle_component,
+        vertex_component,
+        component_count: component_count as usize,
+        edge_components,
+    }
+}
+
+fn genus_of(closed: bool, euler: i64) -> Option<u32> {
+    (closed && euler <= 2 && euler % 2 == 0).then(|| ((2 - euler) / 2) as u32)
+}
+
+impl Mesh {
+    /// Computes the [`TopologyReport`]: counts, components, Euler
+    /// characteristic, genus, orientation, volume and area.
+    ///
+    /// Runs in `O(n log n)` for `n` triangles and changes nothing.
+    #[must_use]
+    pub fn report(&self) -> TopologyReport {
+        let a = analyse(self);
+        let tris = self.triangles();
+        let nc = a.component_count;
+        let origin = {
+            let c = self.bounds().center();
+            if c.is_finite() {
+                c
+            } else {
+                DVec3::ZERO
+            }
+        };
+
+        let mut comps: Vec<ComponentReport> = (0..nc)
+            .map(|_| ComponentReport {
+                first_triangle: TriangleId(u32::MAX),
+                triangles: 0,
+                vertices: 0,
+                edges: 0,
+                boundary_edges: 0,
+                nonmanifold_edges: 0,
+                nonmanifold_vertices: 0,
+                euler: 0,
+                closed: true,
+                manifold: true,
+                oriented: true,
+                genus: None,
+                volume: 0.0,
+                area: 0.0,
+                bounds: Aabb::EMPTY,
+            })
+            .collect();
+        let mut volume = 0.0;
+        let mut area = 0.0;
+        for (t, &c) in a.triangle_component.iter().enumerate() {
+            let comp = &mut comps[c as usize];
+            if comp.first_triangle.0 == u32::MAX {
+                comp.first_triangle = TriangleId(t as u32);
+            }
+            comp.triangles += 1;
+            let [p, q, r] = self.triangle(t);
+            let v = (p - origin).dot((q - origin).cross(r - origin)) / 6.0;
+            let s = 0.5 * (q - p).cross(r - p).length();
+            comp.volume += v;
+            comp.area += s;
+            volume += v;
+            area += s;
+        }
+        for (v, &c) in a.vertex_component.iter().enumerate() {
+            if c != u32::MAX {
+                let comp = &mut comps[c as usize];
+                comp.vertices += 1;
+                comp.bounds = comp.bounds.include(self.positions()[v]);
+            }
+        }
+        for &c in &a.edge_components {
+            comps[c as usize].edges += 1;
+        }
+        for (e, _) in &a.boundary {
+            comps[a.vertex_component[e[0] as usize] as usize].boundary_edges += 1;
+        }
+        for (e, _) in &a.nonmanifold {
+            comps[a.vertex_component[e[0] as usize] as usize].nonmanifold_edges += 1;
+        }
+        for (e, _) in &a.misoriented {
+            comps[a.vertex_component[e[0] as usize] as usize].oriented = false;
+        }
+        for &v in &a.nonmanifold_vertices {
+            let c = a.vertex_component[v as usize];
+            if c != u32::MAX {
+                comps[c as usize].nonmanifold_vertices += 1;
+            }
+        }
+        for comp in &mut comps {
+            comp.euler = comp.vertices as i64 - comp.edges as i64 + comp.triangles as i64;
+            comp.closed = comp.boundary_edges == 0 && comp.nonmanifold_edges == 0;
+            comp.manifold = comp.nonmanifold_edges == 0 && comp.nonmanifold_vertices == 0;
+            comp.genus = genus_of(comp.closed, comp.euler);
+        }
+
+        let referenced = a
+            .vertex_component
+            .iter()
+            .filter(|&&c| c != u32::MAX)
+            .count();
+        let mut keys: Vec<[u64; 3]> = self.positions().iter().map(|&p| position_key(p)).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        let genus = comps
+            .iter()
+            .map(|c| c.genus)
+            .sum::<Option<u32>>()
+            .filter(|_| !comps.is_empty());
+
+        TopologyReport {
+            vertices: self.vertex_count(),
+            unreferenced_vertices: self.vertex_count() - referenced,
+            duplicate_vertices: self.vertex_count() - keys.len(),
+            triangles: tris.len(),
+            degenerate_triangles: a.degenerate.len(),
+            edges: a.edges,
+            boundary_edges: a.boundary.len(),
+            nonmanifold_edges: a.nonmanifold.len(),
+            nonmanifold_vertices: a.nonmanifold_vertices.len(),
+            misoriented_edges: a.misoriented.len(),
+            euler: referenced as i64 - a.edges as i64 + tris.len() as i64,
+            closed: a.boundary.is_empty() && a.nonmanifold.is_empty(),
+            manifold: a.nonmanifold.is_empty() && a.nonmanifold_vertices.is_empty(),
+            oriented: a.misoriented.is_empty(),
+            genus,
+            volume,
+            area,
+            bounds: self.bounds(),
+            components: comps,
+        }
+    }
+}
+
+impl TopologyReport {
+    /// Whether the mesh bounds a solid: closed, manifold, oriented, with no
+    /// degenerate triangles.
+    #[must_use]
+    pub fn is_closed_manifold(&self) -> bool {
+        self.triangles > 0
+            && self.closed
+            && self.manifold
+            && self.oriented
+            && self.degenerate_triangles == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    #[test]
+    fn sphere_torus_and_plates_match_closed_form() {
+        let s = shapes::uv_sphere(1.0, 24, 12).report();
+        assert_eq!((s.euler, s.genus, s.components.len()), (2, Some(0), 1));
+        assert!(s.is_closed_manifold());
+        let t = shapes::torus(2.0, 0.5, 24, 12).report();
+        assert_eq!((t.euler, t.genus), (0, Some(1)));
+        for k in 0..5 {
+            let r = shapes::holed_plate(k, 1.0).report();
+            assert!(r.is_closed_manifold(), "plate {k}: {r:?}");
+            assert_eq!(r.genus, Some(k as u32));
+            assert_eq!(r.euler, 2 - 2 * k as i64);
+            assert!(r.volume > 0.0);
+        }
+    }
+
+    #[test]
+    fn collinear_triangle_is_degenerate() {
+        let m = Mesh::new(
+            vec![
+                DVec3::ZERO,
+                DVec3::new(1.0, 2.0, 3.0),
+                DVec3::new(2.0, 4.0, 6.0),
+                DVec3::new(2.0, 4.0, 6.000_000_000_000_001),
+            ],
+            vec![[0, 1, 2], [0, 0, 1], [0, 1, 3]],
+        )
+        .unwrap();
+        // The third triangle is off the line by one ulp: not degenerate.
+        assert_eq!(m.report().degenerate_triangles, 2);
+    }
+}

@@ -1,0 +1,208 @@
+//! Welding of coincident vertices.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use crate::topology::position_key;
+use crate::{Mesh, MeshError};
+
+/// What [`Mesh::weld`] changed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct WeldReport {
+    /// Vertices merged into another vertex.
+    pub merged_vertices: usize,
+    /// Triangles removed because welding collapsed two of their corners.
+    pub collapsed_triangles: usize,
+}
+
+/// A welded mesh and what welding changed.
+#[derive(Clone, Debug)]
+pub struct Welded {
+    /// The welded mesh.
+    pub mesh: Mesh,
+    /// What changed.
+    pub report: WeldReport,
+    /// For every input vertex, its index in the welded mesh.
+    pub remap: Vec<u32>,
+}
+
+impl Mesh {
+    /// Merges vertices closer than `tolerance` (Euclidean distance `<=`
+    /// tolerance; `0.0` merges only exactly equal positions, with `-0.0 ==
+    /// 0.0`). Merging is transitive: a chain of close vertices becomes one.
+    /// Each merged vertex keeps the position of its lowest-index member, so
+    /// positions are never moved, only shared; vertex order follows first
+    /// occurrence. Triangles that lose a corner are removed and counted.
+    ///
+    /// Deterministic, `O(n)` expected for `n` vertices.
+    ///
+    /// # Errors
+    /// [`MeshError::InvalidTolerance`] for a negative, NaN or infinite
+    /// tolerance.
+    pub fn weld(&self, tolerance: f64) -> Result<Welded, MeshError> {
+        if !(tolerance >= 0.0 && tolerance.is_finite()) {
+            return Err(MeshError::InvalidTolerance { tolerance });
+        }
+        let p = self.positions();
+        let n = p.len();
+        // representative (lowest index) of every vertex
+        let rep: Vec<u32> = if tolerance == 0.0 {
+            let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(n);
+            p.iter()
+                .enumerate()
+                .map(|(i, &q)| *first.entry(position_key(q)).or_insert(i as u32))
+                .collect()
+        } else {
+            cluster(p, tolerance)
+        };
+        let mut remap = vec![u32::MAX; n];
+        let mut positions = Vec::new();
+        for i in 0..n {
+            let r = rep[i] as usize;
+            if remap[r] == u32::MAX {
+                remap[r] = positions.len() as u32;
+                positions.push(p[r]);
+            }
+            remap[i] = remap[r];
+        }
+        let mut triangles = Vec::with_capacity(self.triangle_count());
+        let mut collapsed = 0;
+        for t in self.triangles() {
+            let u = t.map(|v| remap[v as usize]);
+            if u[0] == u[1] || u[1] == u[2] || u[0] == u[2] {
+                collapsed += 1;
+            } else {
+                triangles.push(u);
+            }
+        }
+        let report = WeldReport {
+            merged_vertices: n - positions.len(),
+            collapsed_triangles: collapsed,
+        };
+        Ok(Welded {
+            mesh: Mesh::new(positions, triangles)?,
+            report,
+            remap,
+        })
+    }
+}
+
+/// Lowest-index representative of each cluster of points within `tol`.
+fn cluster(p: &[DVec3], tol: f64) -> Vec<u32> {
+    let cell = |q: DVec3| -> [i64; 3] {
+        // `as` saturates, so huge coordinates share a cell: slower, still right.
+        [
+            (q.x / tol).floor() as i64,
+            (q.y / tol).floor() as i64,
+            (q.z / tol).floor() as i64,
+        ]
+    };
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    for (i, &q) in p.iter().enumerate() {
+        grid.entry(cell(q)).or_default().push(i as u32);
+    }
+    let mut parent: Vec<u32> = (0..p.len() as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            parent[x as usize] = parent[parent[x as usize] as usize];
+            x = parent[x as usize];
+        }
+        x
+    }
+    let tol2 = tol * tol;
+    for (i, &q) in p.iter().enumerate() {
+        let c = cell(q);
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let key = [
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ];
+                    let Some(others) = grid.get(&key) else {
+                        continue;
+                    };
+                    for &j in others {
+                        if (j as usize) < i && q.distance_squared(p[j as usize]) <= tol2 {
+                            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
+                            let (lo, hi) = (a.min(b), a.max(b));
+                            parent[hi as usize] = lo;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    (0..p.len() as u32).map(|i| find(&mut parent, i)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    /// A closed mesh with every triangle given its own three vertices.
+    fn soup(m: &Mesh) -> Mesh {
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        for tri in m.triangle_positions() {
+            let b = p.len() as u32;
+            p.extend(tri);
+            t.push([b, b + 1, b + 2]);
+        }
+        Mesh::new(p, t).unwrap()
+    }
+
+    #[test]
+    fn exact_weld_restores_a_soup() {
+        let torus = shapes::torus(2.0, 0.5, 16, 8);
+        let s = soup(&torus);
+        assert!(!s.report().closed);
+        assert_eq!(
+            s.report().duplicate_vertices,
+            s.vertex_count() - torus.vertex_count()
+        );
+        let w = s.weld(0.0).unwrap();
+        assert_eq!(w.mesh.vertex_count(), torus.vertex_count());
+        assert_eq!(
+            w.report.merged_vertices,
+            s.vertex_count() - torus.vertex_count()
+        );
+        let r = w.mesh.report();
+        assert!(r.is_closed_manifold());
+        assert_eq!(r.genus, Some(1));
+    }
+
+    #[test]
+    fn tolerant_weld_merges_jittered_copies_and_collapses() {
+        let cube = shapes::cuboid(DVec3::ONE);
+        let s = soup(&cube);
+        let (mut p, t) = s.into_parts();
+        for (i, q) in p.iter_mut().enumerate() {
+            *q += DVec3::splat(1e-7 * ((i % 5) as f64 - 2.0));
+        }
+        let jittered = Mesh::new(p, t).unwrap();
+        assert!(jittered.weld(0.0).unwrap().mesh.vertex_count() > 8);
+        let w = jittered.weld(1e-5).unwrap();
+        assert_eq!(w.mesh.vertex_count(), 8);
+        assert!(w.mesh.report().is_closed_manifold());
+        // A tolerance as large as the cube collapses everything.
+        let all = jittered.weld(10.0).unwrap();
+        assert_eq!(all.mesh.vertex_count(), 1);
+        assert_eq!(all.report.collapsed_triangles, 12);
+        assert!(all.mesh.is_empty());
+    }
+
+    #[test]
+    fn bad_tolerance_is_an_error() {
+        let cube = shapes::cuboid(DVec3::ONE);
+        for tol in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                cube.weld(tol),
+                Err(MeshError::InvalidTolerance { .. })
+            ));
+        }
+    }
+}

@@ -27,19 +27,35 @@
 //!   naming the file and, where the format has them, the line or element.
 
 mod aabb;
+mod csg;
+mod field;
+mod interval;
 mod manifold;
 mod mesh;
+mod num;
+pub mod poly;
+mod primitives;
 pub mod shapes;
+pub mod testing;
 mod topology;
+mod transform;
 mod weld;
 
 #[cfg(feature = "io")]
 pub mod io;
 
 pub use aabb::Aabb;
+pub use csg::{CsgError, Difference, Field, Intersection, Union};
+pub use field::{Piece, PieceSurface, ScalarField};
+pub use interval::Interval;
 pub use manifold::{ClosedManifold, ManifoldError, TopologyError};
+pub use poly::{Poly3, RootCount};
+pub use primitives::{
+    Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
+};
 pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use topology::{ComponentReport, TopologyReport};
+pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};
 pub use weld::{WeldReport, Welded};
 
-pub use glam::{DAffine3, DMat3, DVec3};
+pub use glam::{DAffine3, DMat3, DQuat, DVec3};

@@ -3,6 +3,8 @@
 //!
 //! Runs when `TP_CORPUS` names the models folder; otherwise it skips.
 
+#![cfg(feature = "io")]
+
 use std::path::PathBuf;
 
 use serde_json::Value;

@@ -1,0 +1,571 @@
+//! Boolean combinations of fields: n-ary [`Union`], [`Intersection`] and
+//! [`Difference`].
+//!
+//! A union over many children (Minkowski sums produce thousands of convex
+//! pieces) evaluates through a bounding-volume hierarchy over the children's
+//! [`ScalarField::bounds`] (obvhs), visiting children nearest first and
+//! skipping every subtree whose box is farther than the best value found.
+//! To make that skipping exact for any field, a bounded child `f_i` with box
+//! `B_i` enters the union as `max(f_i, d_i)`, `d_i` the exact signed distance
+//! to `B_i`: this has the same sign and zero set as `f_i` (the solid lies in
+//! the box), stays 1-Lipschitz, is bounded below by the distance to the box
+//! outside it, and *equals* `f_i` when `f_i` is an exact signed distance.
+
+use std::sync::Arc;
+
+use glam::{DVec3, Vec3A};
+use obvhs::bvh2::Bvh2;
+use obvhs::BvhBuildParams;
+
+use crate::field::Piece;
+use crate::{Aabb, Cuboid, Interval, ScalarField};
+
+/// A field chosen at run time, as CSG nodes hold them.
+pub type Field = Arc<dyn ScalarField>;
+
+/// Why a CSG node could not be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CsgError {
+    /// A union or intersection of nothing, or a difference without a first
+    /// operand.
+    #[error("a {0} needs at least one operand")]
+    NoOperands(&'static str),
+}
+
+/// Children with fewer bounded members than this are scanned linearly.
+const BVH_MIN_CHILDREN: usize = 16;
+
+fn down32(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+fn up32(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x {
+        f.next_up()
+    } else {
+        f
+    }
+}
+
+fn to32(b: &Aabb) -> obvhs::aabb::Aabb {
+    obvhs::aabb::Aabb::new(
+        Vec3A::new(down32(b.min.x), down32(b.min.y), down32(b.min.z)),
+        Vec3A::new(up32(b.max.x), up32(b.max.y), up32(b.max.z)),
+    )
+}
+
+fn to64(b: &obvhs::aabb::Aabb) -> Aabb {
+    let v = |v: Vec3A| DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+    Aabb {
+        min: v(b.min),
+        max: v(b.max),
+    }
+}
+
+/// A lower bound of the signed distance to the box `b` over the region `a`
+/// (negative where `a` reaches into `b`). Since a child's box lies in every
+/// box of the hierarchy above it, and the signed distance to a smaller box
+/// is larger, this bounds every child below a node from below.
+fn box_lower(a: &Aabb, b: &Aabb) -> f64 {
+    BoxSdf::new(*b).interval(a).lo()
+}
+
+/// A bounded child's box and the exact signed distance to it.
+#[derive(Clone, Debug)]
+struct BoxSdf {
+    bounds: Aabb,
+    cuboid: Cuboid,
+    center: DVec3,
+}
+
+impl BoxSdf {
+    fn new(bounds: Aabb) -> Self {
+        BoxSdf {
+            bounds,
+            cuboid: Cuboid {
+                size: bounds.size(),
+            },
+            center: bounds.center(),
+        }
+    }
+    fn value(&self, p: DVec3) -> f64 {
+        self.cuboid.value(p - self.center)
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        // Shift in interval arithmetic so rounding cannot lose a point.
+        let c = self.center;
+        let iv = |lo: f64, hi: f64, c: f64| Interval::new(lo, hi) - c;
+        self.cuboid.eval(
+            iv(b.min.x, b.max.x, c.x),
+            iv(b.min.y, b.max.y, c.y),
+            iv(b.min.z, b.max.z, c.z),
+        )
+    }
+}
+
+/// The children of a union, with their boxes and the hierarchy over them.
+struct Children {
+    fields: Vec<Field>,
+    boxes: Vec<Option<BoxSdf>>,
+    unbounded: Vec<u32>,
+    bounded: Vec<u32>,
+    bvh: Option<Bvh2>,
+}
+
+impl Children {
+    fn new(fields: Vec<Field>) -> Self {
+        let boxes: Vec<Option<BoxSdf>> = fields
+            .iter()
+            .map(|f| {
+                f.bounds()
+                    .filter(|b| !b.is_empty() && b.min.is_finite() && b.max.is_finite())
+                    .map(BoxSdf::new)
+            })
+            .collect();
+        let (bounded, unbounded): (Vec<u32>, Vec<u32>) =
+            (0..fields.len() as u32).partition(|&i| boxes[i as usize].is_some());
+        let bvh = (bounded.len() >= BVH_MIN_CHILDREN).then(|| {
+            let aabbs: Vec<obvhs::aabb::Aabb> = bounded
+                .iter()
+                .map(|&i| to32(&boxes[i as usize].as_ref().expect("bounded").bounds))
+                .collect();
+            obvhs::bvh2::builder::build_bvh2(
+                &aabbs,
+                BvhBuildParams::fast_build(),
+                &mut Default::default(),
+            )
+        });
+        Children {
+            fields,
+            boxes,
+            unbounded,
+            bounded,
+            bvh,
+        }
+    }
+
+    /// Visits bounded children nearest first: `lower(box)` bounds from below
+    /// every child value inside `box`; `visit(i)` evaluates child `i` and
+    /// returns the new best (smallest upper) value; subtrees whose lower
+    /// bound exceeds the best are skipped.
+    fn scan(
+        &self,
+        lower: &dyn Fn(&Aabb) -> f64,
+        visit: &mut dyn FnMut(usize) -> f64,
+        mut best: f64,
+    ) -> f64 {
+        let Some(bvh) = &self.bvh else {
+            for &i in &self.bounded {
+                let b = &self.boxes[i as usize].as_ref().expect("bounded").bounds;
+                if lower(b) <= best {
+                    best = best.min(visit(i as usize));
+                }
+            }
+            return best;
+        };
+        if bvh.nodes.is_empty() {
+            return best;
+        }
+        let mut stack: Vec<(f64, u32)> = vec![(lower(&to64(&bvh.nodes[0].aabb)), 0)];
+        while let Some((lb, n)) = stack.pop() {
+            if lb > best {
+                continue;
+            }
+            let node = &bvh.nodes[n as usize];
+            if node.is_leaf() {
+                let first = node.first_index as usize;
+                for k in first..first + node.prim_count as usize {
+                    let i = self.bounded[bvh.primitive_indices[k] as usize] as usize;
+                    let b = &self.boxes[i].as_ref().expect("bounded").bounds;
+                    if lower(b) <= best {
+                        best = best.min(visit(i));
+                    }
+                }
+            } else {
+                let (l, r) = (node.first_index, node.first_index + 1);
+                let ll = lower(&to64(&bvh.nodes[l as usize].aabb));
+                let lr = lower(&to64(&bvh.nodes[r as usize].aabb));
+                // Push the farther first so the nearer is visited first.
+                if ll <= lr {
+                    stack.push((lr, r));
+                    stack.push((ll, l));
+                } else {
+                    stack.push((ll, l));
+                    stack.push((lr, r));
+                }
+            }
+        }
+        best
+    }
+
+    fn child_value(&self, i: usize, p: DVec3) -> f64 {
+        let v = self.fields[i].value(p);
+        match &self.boxes[i] {
+            Some(b) => v.max(b.value(p)),
+            None => v,
+        }
+    }
+
+    fn child_interval(&self, i: usize, b: &Aabb) -> Interval {
+        let v = self.fields[i].interval(b);
+        match &self.boxes[i] {
+            Some(bx) => v.max(bx.interval(b)),
+            None => v,
+        }
+    }
+
+    /// The minimum over children at `p`, and which child attains it.
+    fn min_at(&self, p: DVec3) -> (f64, Option<usize>) {
+        let mut best = f64::INFINITY;
+        let mut arg = None;
+        for &i in &self.unbounded {
+            let v = self.child_value(i as usize, p);
+            if v < best || arg.is_none() {
+                best = v;
+                arg = Some(i as usize);
+            }
+        }
+        let pb = Aabb { min: p, max: p };
+        let start = best;
+        let mut visit = |i: usize| {
+            let v = self.child_value(i, p);
+            if v < best || arg.is_none() || (v == best && Some(i) < arg) {
+                best = v;
+                arg = Some(i);
+            }
+            best
+        };
+        self.scan(&|b| box_lower(&pb, b), &mut visit, start);
+        (best, arg)
+    }
+
+    fn min_interval(&self, b: &Aabb) -> Interval {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::INFINITY;
+        for &i in &self.unbounded {
+            let v = self.child_interval(i as usize, b);
+            lo = lo.min(v.lo());
+            hi = hi.min(v.hi());
+        }
+        let start = hi;
+        let mut visit = |i: usize| {
+            let v = self.child_interval(i, b);
+            lo = lo.min(v.lo());
+            hi = hi.min(v.hi());
+            hi
+        };
+        self.scan(&|c| box_lower(b, c), &mut visit, start);
+        Interval::new(lo, hi)
+    }
+
+    /// Children whose solid may reach the box `b`.
+    fn meeting(&self, b: &Aabb) -> Vec<usize> {
+        let mut out: Vec<usize> = self.unbounded.iter().map(|&i| i as usize).collect();
+        let mut visit = |i: usize| {
+            out.push(i);
+            0.0
+        };
+        self.scan(
+            &|c| if c.intersects(b) { 0.0 } else { f64::INFINITY },
+            &mut visit,
+            0.0,
+        );
+        out.sort_unstable();
+        out
+    }
+
+    fn lipschitz(&self) -> Option<f64> {
+        let mut l = if self.bounded.is_empty() { 0.0 } else { 1.0 };
+        for f in &self.fields {
+            l = f64::max(l, f.lipschitz()?);
+        }
+        Some(l)
+    }
+
+    fn bounds(&self) -> Option<Aabb> {
+        if !self.unbounded.is_empty() {
+            return None;
+        }
+        Some(
+            self.boxes
+                .iter()
+                .flatten()
+                .fold(Aabb::EMPTY, |acc, b| acc.union(&b.bounds)),
+        )
+    }
+}
+
+/// `min` over the children: the union of their solids.
+pub struct Union {
+    children: Children,
+}
+
+impl std::fmt::Debug for Union {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Union")
+            .field("children", &self.children.fields.len())
+            .field("bvh", &self.children.bvh.is_some())
+            .finish()
+    }
+}
+
+impl Union {
+    /// The union of `children`.
+    ///
+    /// # Errors
+    /// [`CsgError::NoOperands`] for no children.
+    pub fn new(children: Vec<Field>) -> Result<Self, CsgError> {
+        if children.is_empty() {
+            return Err(CsgError::NoOperands("union"));
+        }
+        Ok(Union {
+            children: Children::new(children),
+        })
+    }
+
+    /// Number of children.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.children.fields.len()
+    }
+
+    /// Always false: a union has at least one child.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Whether evaluation goes through the bounding-volume hierarchy.
+    #[must_use]
+    pub fn uses_bvh(&self) -> bool {
+        self.children.bvh.is_some()
+    }
+}
+
+/// Pieces of `fields` meeting `b`, skipping sign-definite children; false if
+/// some child has no surface access.
+fn collect_pieces(fields: &[&dyn ScalarField], b: &Aabb, out: &mut Vec<Piece>) -> bool {
+    for f in fields {
+        let iv = f.interval(b);
+        if iv.is_positive() || iv.is_negative() {
+            continue;
+        }
+        if !f.pieces(b, out) {
+            return false;
+        }
+    }
+    true
+}
+
+impl ScalarField for Union {
+    fn value(&self, p: DVec3) -> f64 {
+        self.children.min_at(p).0
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        self.children.min_interval(b)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        match self.children.min_at(p).1 {
+            Some(i) => {
+                let c = &self.children;
+                match &c.boxes[i] {
+                    Some(bx) if bx.value(p) > c.fields[i].value(p) => {
+                        crate::num::gradient_of(|x, y, z| bx.cuboid.eval(x, y, z), p - bx.center)
+                    }
+                    _ => c.fields[i].gradient(p),
+                }
+            }
+            None => DVec3::ZERO,
+        }
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        self.children.lipschitz()
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        self.children.bounds()
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let iv = self.interval(b);
+        if iv.is_positive() || iv.is_negative() {
+            return true;
+        }
+        let c = &self.children;
+        let near: Vec<&dyn ScalarField> = c.meeting(b).into_iter().map(|i| &*c.fields[i]).collect();
+        collect_pieces(&near, b, out)
+    }
+}
+
+/// `max` over the children: the intersection of their solids.
+pub struct Intersection {
+    fields: Vec<Field>,
+}
+
+impl std::fmt::Debug for Intersection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Intersection")
+            .field("children", &self.fields.len())
+            .finish()
+    }
+}
+
+impl Intersection {
+    /// The intersection of `children`.
+    ///
+    /// # Errors
+    /// [`CsgError::NoOperands`] for no children.
+    pub fn new(children: Vec<Field>) -> Result<Self, CsgError> {
+        if children.is_empty() {
+            return Err(CsgError::NoOperands("intersection"));
+        }
+        Ok(Intersection { fields: children })
+    }
+
+    fn argmax(&self, p: DVec3) -> (f64, usize) {
+        let mut best = (f64::NEG_INFINITY, 0);
+        for (i, f) in self.fields.iter().enumerate() {
+            let v = f.value(p);
+            if v > best.0 {
+                best = (v, i);
+            }
+        }
+        best
+    }
+}
+
+fn max_lipschitz(fields: &[Field]) -> Option<f64> {
+    fields
+        .iter()
+        .try_fold(0.0, |l: f64, f| Some(l.max(f.lipschitz()?)))
+}
+
+impl ScalarField for Intersection {
+    fn value(&self, p: DVec3) -> f64 {
+        self.argmax(p).0
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        let mut it = self.fields.iter().map(|f| f.interval(b));
+        let first = it.next().expect("at least one child");
+        it.fold(first, Interval::max)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.fields[self.argmax(p).1].gradient(p)
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        max_lipschitz(&self.fields)
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        self.fields
+            .iter()
+            .filter_map(|f| f.bounds())
+            .reduce(|a, b| a.intersection(&b))
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let iv = self.interval(b);
+        if iv.is_positive() || iv.is_negative() {
+            return true;
+        }
+        let near: Vec<&dyn ScalarField> = self.fields.iter().map(|f| &**f).collect();
+        collect_pieces(&near, b, out)
+    }
+}
+
+/// `max(first, -min(rest))`: `first` minus the union of the others.
+pub struct Difference {
+    first: Field,
+    minus: Union,
+}
+
+impl std::fmt::Debug for Difference {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Difference")
+            .field("minus", &self.minus)
+            .finish()
+    }
+}
+
+impl Difference {
+    /// `first` minus every field of `minus` (a difference with nothing to
+    /// subtract is `first` itself).
+    ///
+    /// # Errors
+    /// Never today; kept fallible like the other CSG constructors.
+    pub fn new(first: Field, minus: Vec<Field>) -> Result<Self, CsgError> {
+        let minus = if minus.is_empty() {
+            // max(f, -inf-like): subtract an empty solid.
+            Union::new(vec![Arc::new(Nothing) as Field])?
+        } else {
+            Union::new(minus)?
+        };
+        Ok(Difference { first, minus })
+    }
+}
+
+/// The empty solid: `+inf` everywhere.
+#[derive(Clone, Copy, Debug)]
+struct Nothing;
+
+impl ScalarField for Nothing {
+    fn value(&self, _: DVec3) -> f64 {
+        f64::INFINITY
+    }
+    fn interval(&self, _: &Aabb) -> Interval {
+        Interval::new(f64::INFINITY, f64::INFINITY)
+    }
+    fn gradient(&self, _: DVec3) -> DVec3 {
+        DVec3::ZERO
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        Some(0.0)
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        Some(Aabb::EMPTY)
+    }
+    fn pieces(&self, _: &Aabb, _: &mut Vec<Piece>) -> bool {
+        true
+    }
+}
+
+impl ScalarField for Difference {
+    fn value(&self, p: DVec3) -> f64 {
+        self.first.value(p).max(-self.minus.value(p))
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        self.first.interval(b).max(-self.minus.interval(b))
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        if self.first.value(p) >= -self.minus.value(p) {
+            self.first.gradient(p)
+        } else {
+            -self.minus.gradient(p)
+        }
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        Some(self.first.lipschitz()?.max(self.minus.lipschitz()?))
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        self.first.bounds()
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let iv = self.interval(b);
+        if iv.is_positive() || iv.is_negative() {
+            return true;
+        }
+        let fi = self.first.interval(b);
+        if !(fi.is_positive() || fi.is_negative()) && !self.first.pieces(b, out) {
+            return false;
+        }
+        let start = out.len();
+        let ok = self.minus.pieces(b, out);
+        for piece in &mut out[start..] {
+            piece.flipped = !piece.flipped;
+        }
+        ok
+    }
+}

@@ -1,0 +1,173 @@
+//! The scalar-field contract.
+
+use std::sync::Arc;
+
+use glam::{DAffine3, DVec3};
+
+use crate::poly::{Poly3, RootCount};
+use crate::{Aabb, Interval};
+
+/// A scalar field `f: R^3 -> R` describing a solid: **negative inside**, zero
+/// on the boundary, positive outside.
+///
+/// Object safe; use `&dyn ScalarField` or `Arc<dyn ScalarField>` where the
+/// field is chosen at run time, and generics in hot loops.
+///
+/// # Contract
+/// - [`value`](ScalarField::value) is the field at a point (finite for finite
+///   points).
+/// - [`interval`](ScalarField::interval) **encloses** every value the field
+///   takes on the closed box, including the effect of rounding. Every
+///   topological guarantee of tp rests on this; the [`crate::testing`]
+///   conformance suite checks it.
+/// - [`lipschitz`](ScalarField::lipschitz), when `Some(L)`, bounds
+///   `|f(p) - f(q)| <= L |p - q|`. Signed distance fields have `L = 1`.
+pub trait ScalarField: Send + Sync {
+    /// The field at `p`.
+    fn value(&self, p: DVec3) -> f64;
+
+    /// An interval enclosing every value of the field on `b`.
+    fn interval(&self, b: &Aabb) -> Interval;
+
+    /// The gradient at `p`. The default uses central differences with a step
+    /// of `1e-6` (relative to `|p|`, at least `1e-9`); implementors with an
+    /// analytic gradient override it.
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let h = 1e-6 * p.abs().max_element().max(1e-3);
+        let d = |e: DVec3| (self.value(p + h * e) - self.value(p - h * e)) / (2.0 * h);
+        DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+    }
+
+    /// The field at every point of `points`, written to `out`.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `points`.
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        assert!(out.len() >= points.len(), "output slice too short");
+        for (o, &p) in out.iter_mut().zip(points) {
+            *o = self.value(p);
+        }
+    }
+
+    /// A Lipschitz constant, if one is known.
+    fn lipschitz(&self) -> Option<f64> {
+        None
+    }
+
+    /// A box containing every point where the field is `<= 0` (the solid),
+    /// or `None` if the solid is unbounded (a half-space, a complement) or
+    /// no box is known. Outside this box the field is positive.
+    fn bounds(&self) -> Option<Aabb> {
+        None
+    }
+
+    /// Surface access: appends to `out` the pieces of the boundary that may
+    /// meet the box `b` (a superset is allowed, a missing piece is not), each
+    /// oriented so that its [`Piece::value`] is negative on the side of the
+    /// whole solid's inside. Returns `false` if the field cannot enumerate
+    /// its surface, in which case `out` is incomplete and must not be used.
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let _ = (b, out);
+        false
+    }
+}
+
+/// The geometry of a [`Piece`].
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum PieceSurface {
+    /// The zero set of a polynomial of degree at most 4.
+    Algebraic(Poly3),
+}
+
+/// One piece of a field's boundary surface, as handed out by
+/// [`ScalarField::pieces`]: a surface in its own local frame, the map from
+/// world coordinates into that frame, and its orientation relative to the
+/// whole solid.
+///
+/// A piece covers a superset of the actual boundary (a cylinder's side is
+/// the whole infinite quadric): a crossing of a piece is on the solid's
+/// boundary only if the whole field changes sign there. The criteria of the
+/// octree filter them that way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// The surface in local coordinates.
+    pub surface: PieceSurface,
+    /// World to local coordinates.
+    pub to_local: DAffine3,
+    /// `true` when the solid's inside is where the local surface function is
+    /// positive (a subtracted or complemented operand).
+    pub flipped: bool,
+}
+
+impl Piece {
+    /// The oriented surface function at world point `p`: negative on the
+    /// side of the solid's inside (not a distance).
+    #[must_use]
+    pub fn value(&self, p: DVec3) -> f64 {
+        let q = self.to_local.transform_point3(p);
+        let v = match &self.surface {
+            PieceSurface::Algebraic(poly) => poly.value(q),
+        };
+        if self.flipped {
+            -v
+        } else {
+            v
+        }
+    }
+
+    /// Certified number of crossings of the piece with the open world
+    /// segment `(a, b)`.
+    ///
+    /// The segment's endpoints are mapped to the local frame in floating
+    /// point; the count is exact for the mapped segment.
+    #[must_use]
+    pub fn count_crossings(&self, a: DVec3, b: DVec3) -> RootCount {
+        let (la, lb) = (
+            self.to_local.transform_point3(a),
+            self.to_local.transform_point3(b),
+        );
+        match &self.surface {
+            PieceSurface::Algebraic(poly) => poly.count_crossings(la, lb),
+        }
+    }
+
+    /// The same piece seen through a further world-to-parent map and an
+    /// optional orientation flip.
+    #[must_use]
+    pub fn mapped(mut self, world_to_parent: &DAffine3, flip: bool) -> Piece {
+        self.to_local = self.to_local * *world_to_parent;
+        self.flipped ^= flip;
+        self
+    }
+}
+
+macro_rules! forward {
+    ($($t:ty),*) => {$(
+        impl<F: ScalarField + ?Sized> ScalarField for $t {
+            fn value(&self, p: DVec3) -> f64 {
+                (**self).value(p)
+            }
+            fn interval(&self, b: &Aabb) -> Interval {
+                (**self).interval(b)
+            }
+            fn gradient(&self, p: DVec3) -> DVec3 {
+                (**self).gradient(p)
+            }
+            fn values(&self, points: &[DVec3], out: &mut [f64]) {
+                (**self).values(points, out)
+            }
+            fn lipschitz(&self) -> Option<f64> {
+                (**self).lipschitz()
+            }
+            fn bounds(&self) -> Option<Aabb> {
+                (**self).bounds()
+            }
+            fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+                (**self).pieces(b, out)
+            }
+        }
+    )*};
+}
+
+forward!(&F, Box<F>, Arc<F>);

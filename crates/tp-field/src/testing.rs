@@ -1,0 +1,396 @@
+//! The conformance suite every [`ScalarField`] implementor can run.
+//!
+//! [`check`] samples thousands of boxes (ordinary, tiny, huge, degenerate and
+//! far away) and points, and verifies the field contract:
+//!
+//! - **enclosure**: `interval(b)` contains `value(p)` for corners and random
+//!   points `p` of every box `b`;
+//! - **sign**: known inside points are negative, outside points positive;
+//! - **gradient**: `gradient(p)` matches central differences wherever the
+//!   differences are stable (away from creases);
+//! - **Lipschitz**: if claimed, `|f(p) - f(q)| <= L |p - q|` on random pairs;
+//! - **bounds**: if claimed, the field is positive outside them;
+//! - **surface access**: if offered, every sign change of the field along a
+//!   random segment in a box is seen by at least one piece.
+//!
+//! ```
+//! use tp_field::{testing, Aabb, DVec3, Sphere};
+//!
+//! let mut c = testing::Conformance::new(Aabb::new(DVec3::splat(-2.0), DVec3::splat(2.0)));
+//! c.inside = vec![DVec3::ZERO];
+//! c.outside = vec![DVec3::new(1.5, 0.0, 0.0)];
+//! let report = testing::check(&Sphere { radius: 1.0 }, &c).unwrap();
+//! assert!(report.points >= 10_000);
+//! ```
+
+use glam::DVec3;
+
+use crate::{Aabb, Piece, RootCount, ScalarField};
+
+/// What to check, where, and how hard.
+#[derive(Clone, Debug)]
+pub struct Conformance {
+    /// The region to sample (far-away and huge boxes are derived from it).
+    pub domain: Aabb,
+    /// Points known to be inside (must be negative).
+    pub inside: Vec<DVec3>,
+    /// Points known to be outside (must be positive).
+    pub outside: Vec<DVec3>,
+    /// Random boxes for the enclosure check.
+    pub boxes: usize,
+    /// Random points per box, besides its corners.
+    pub samples_per_box: usize,
+    /// Points for the gradient check.
+    pub gradient_points: usize,
+    /// Allowed relative gradient error.
+    pub gradient_tolerance: f64,
+    /// Boxes for the surface-access check.
+    pub piece_boxes: usize,
+    /// Random seed; the same seed checks the same boxes.
+    pub seed: u64,
+}
+
+impl Conformance {
+    /// Default effort over `domain`.
+    #[must_use]
+    pub fn new(domain: Aabb) -> Self {
+        Conformance {
+            domain,
+            inside: Vec::new(),
+            outside: Vec::new(),
+            boxes: 2000,
+            samples_per_box: 6,
+            gradient_points: 400,
+            gradient_tolerance: 1e-5,
+            piece_boxes: 60,
+            seed: 0x5eed,
+        }
+    }
+}
+
+/// What [`check`] looked at.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ConformanceReport {
+    /// Boxes whose interval was checked.
+    pub boxes: usize,
+    /// Point values checked against intervals.
+    pub points: usize,
+    /// Gradients compared with central differences.
+    pub gradients: usize,
+    /// Point pairs checked against the Lipschitz constant.
+    pub lipschitz_pairs: usize,
+    /// Sign changes along segments checked against the surface pieces.
+    pub piece_crossings: usize,
+}
+
+/// The first violation of the contract found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConformanceError {
+    /// The interval on a box misses a value at a point of the box.
+    #[error("interval [{lo}, {hi}] on box {min}..{max} misses value {value} at {point}")]
+    Enclosure {
+        /// Box lower corner.
+        min: DVec3,
+        /// Box upper corner.
+        max: DVec3,
+        /// The point.
+        point: DVec3,
+        /// Its value.
+        value: f64,
+        /// Interval lower end.
+        lo: f64,
+        /// Interval upper end.
+        hi: f64,
+    },
+    /// A known inside or outside point has the wrong sign.
+    #[error("value {value} at {point}, expected {expected}")]
+    Sign {
+        /// The point.
+        point: DVec3,
+        /// Its value.
+        value: f64,
+        /// `"negative"` or `"positive"`.
+        expected: &'static str,
+    },
+    /// The gradient disagrees with central differences.
+    #[error("gradient {analytic} at {point}, central differences give {numeric}")]
+    Gradient {
+        /// The point.
+        point: DVec3,
+        /// The field's gradient.
+        analytic: DVec3,
+        /// Central differences.
+        numeric: DVec3,
+    },
+    /// Too few points had stable central differences to compare.
+    #[error("only {compared} of {tried} gradient points could be compared")]
+    TooFewGradients {
+        /// Compared.
+        compared: usize,
+        /// Tried.
+        tried: usize,
+    },
+    /// The claimed Lipschitz constant is exceeded.
+    #[error("|f({p}) - f({q})| = {diff} exceeds {lipschitz} * |p - q|")]
+    Lipschitz {
+        /// First point.
+        p: DVec3,
+        /// Second point.
+        q: DVec3,
+        /// Value difference.
+        diff: f64,
+        /// Claimed constant.
+        lipschitz: f64,
+    },
+    /// A point outside the claimed bounds is not positive.
+    #[error("value {value} at {point}, outside the claimed bounds")]
+    Bounds {
+        /// The point.
+        point: DVec3,
+        /// Its value.
+        value: f64,
+    },
+    /// The field changes sign along a segment that no piece crosses.
+    #[error("sign change on segment {a}..{b} seen by none of {pieces} pieces")]
+    MissingPiece {
+        /// Segment start.
+        a: DVec3,
+        /// Segment end.
+        b: DVec3,
+        /// Pieces offered for the box.
+        pieces: usize,
+    },
+}
+
+/// SplitMix64: small, fast, good enough for sampling.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a seed.
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        Rng(seed)
+    }
+    /// A uniform `u64`.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[0, 1)`.
+    pub fn f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.f64()
+    }
+    /// A uniform point of a box.
+    pub fn point_in(&mut self, b: &Aabb) -> DVec3 {
+        DVec3::new(
+            self.range(b.min.x, b.max.x),
+            self.range(b.min.y, b.max.y),
+            self.range(b.min.z, b.max.z),
+        )
+    }
+}
+
+fn random_box(rng: &mut Rng, domain: &Aabb, k: usize) -> Aabb {
+    let size = domain.max_extent().max(1e-300);
+    let c = rng.point_in(domain);
+    match k % 8 {
+        // tiny boxes, down to a few ulps
+        0 => Aabb::from_center_half_extents(
+            c,
+            DVec3::splat(size * 10f64.powf(rng.range(-15.0, -9.0))),
+        ),
+        // huge boxes
+        1 => {
+            Aabb::from_center_half_extents(c, DVec3::splat(size * 10f64.powf(rng.range(0.0, 3.0))))
+        }
+        // degenerate: a point, a segment or a square
+        2 => {
+            let mut h = DVec3::new(rng.f64(), rng.f64(), rng.f64()) * 0.3 * size;
+            let flat = (rng.next_u64() % 7) as usize + 1;
+            for a in 0..3 {
+                if flat & (1 << a) != 0 {
+                    h[a] = 0.0;
+                }
+            }
+            Aabb::from_center_half_extents(c, h)
+        }
+        // far away
+        3 => {
+            let dir = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let far = domain.center() + dir * size * 10f64.powf(rng.range(2.0, 6.0));
+            Aabb::from_center_half_extents(far, DVec3::splat(size * rng.f64()))
+        }
+        // ordinary boxes of log-uniform size
+        _ => {
+            let h = DVec3::new(rng.f64(), rng.f64(), rng.f64())
+                * size
+                * 10f64.powf(rng.range(-4.0, -0.3));
+            Aabb::from_center_half_extents(c, h)
+        }
+    }
+}
+
+fn central(field: &dyn ScalarField, p: DVec3, h: f64) -> DVec3 {
+    let d = |e: DVec3| (field.value(p + h * e) - field.value(p - h * e)) / (2.0 * h);
+    DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+}
+
+/// Runs the suite (see the module docs).
+///
+/// # Errors
+/// The first [`ConformanceError`] found.
+pub fn check(
+    field: &dyn ScalarField,
+    c: &Conformance,
+) -> Result<ConformanceReport, ConformanceError> {
+    let mut rng = Rng::new(c.seed);
+    let mut report = ConformanceReport::default();
+    let size = c.domain.max_extent();
+
+    for &point in &c.inside {
+        let value = field.value(point);
+        if !(value < 0.0) {
+            return Err(ConformanceError::Sign {
+                point,
+                value,
+                expected: "negative",
+            });
+        }
+    }
+    for &point in &c.outside {
+        let value = field.value(point);
+        if !(value > 0.0) {
+            return Err(ConformanceError::Sign {
+                point,
+                value,
+                expected: "positive",
+            });
+        }
+    }
+
+    for k in 0..c.boxes {
+        let b = random_box(&mut rng, &c.domain, k);
+        let iv = field.interval(&b);
+        report.boxes += 1;
+        let mut pts: Vec<DVec3> = b.corners().to_vec();
+        pts.push(b.center());
+        for _ in 0..c.samples_per_box {
+            pts.push(rng.point_in(&b));
+        }
+        for point in pts {
+            let value = field.value(point);
+            report.points += 1;
+            if value.is_nan() || !iv.contains(value) && value.is_finite() {
+                return Err(ConformanceError::Enclosure {
+                    min: b.min,
+                    max: b.max,
+                    point,
+                    value,
+                    lo: iv.lo(),
+                    hi: iv.hi(),
+                });
+            }
+        }
+    }
+
+    let mut tried = 0;
+    for _ in 0..c.gradient_points {
+        let p = rng.point_in(&c.domain);
+        let h = 1e-5 * size.max(1e-9);
+        let (g1, g2) = (central(field, p, h), central(field, p, 0.5 * h));
+        tried += 1;
+        let scale = 1.0 + g1.length();
+        if (g1 - g2).length() > 1e-4 * scale || !g1.is_finite() {
+            continue; // a crease or a steep spot: differences are no oracle
+        }
+        let g = field.gradient(p);
+        report.gradients += 1;
+        if (g - g2).length() > c.gradient_tolerance.max(1e-4) * scale {
+            return Err(ConformanceError::Gradient {
+                point: p,
+                analytic: g,
+                numeric: g2,
+            });
+        }
+    }
+    if c.gradient_points > 0 && report.gradients * 4 < tried {
+        return Err(ConformanceError::TooFewGradients {
+            compared: report.gradients,
+            tried,
+        });
+    }
+
+    if let Some(lipschitz) = field.lipschitz() {
+        for _ in 0..c.boxes.min(2000) {
+            let (p, q) = (rng.point_in(&c.domain), rng.point_in(&c.domain));
+            let diff = (field.value(p) - field.value(q)).abs();
+            report.lipschitz_pairs += 1;
+            if diff > lipschitz * p.distance(q) * (1.0 + 1e-9) + 1e-12 * (1.0 + size) {
+                return Err(ConformanceError::Lipschitz {
+                    p,
+                    q,
+                    diff,
+                    lipschitz,
+                });
+            }
+        }
+    }
+
+    if let Some(bounds) = field.bounds() {
+        let wide = c.domain.union(&bounds).padded(0.5 * size);
+        for _ in 0..c.boxes.min(2000) {
+            let point = rng.point_in(&wide);
+            if bounds.contains(point) {
+                continue;
+            }
+            let value = field.value(point);
+            if !(value > 0.0) {
+                return Err(ConformanceError::Bounds { point, value });
+            }
+        }
+    }
+
+    let mut pieces: Vec<Piece> = Vec::new();
+    for k in 0..c.piece_boxes {
+        let b = Aabb::from_center_half_extents(
+            rng.point_in(&c.domain),
+            DVec3::splat(size * 10f64.powf(rng.range(-2.0, -0.5)) * (1.0 + (k % 3) as f64)),
+        );
+        pieces.clear();
+        if !field.pieces(&b, &mut pieces) {
+            continue;
+        }
+        for _ in 0..20 {
+            let (a, e) = (rng.point_in(&b), rng.point_in(&b));
+            let (fa, fe) = (field.value(a), field.value(e));
+            if (fa < 0.0) == (fe < 0.0) {
+                continue;
+            }
+            report.piece_crossings += 1;
+            let seen = pieces
+                .iter()
+                .any(|p| p.count_crossings(a, e) != RootCount::Exact(0));
+            if !seen {
+                return Err(ConformanceError::MissingPiece {
+                    a,
+                    b: e,
+                    pieces: pieces.len(),
+                });
+            }
+        }
+    }
+    Ok(report)
+}

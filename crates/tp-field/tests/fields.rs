@@ -1,0 +1,387 @@
+//! The conformance suite on every primitive, transform and CSG node, and on
+//! random CSG trees.
+
+use std::sync::Arc;
+
+use proptest::prelude::*;
+use tp_field::testing::{check, Conformance};
+use tp_field::{
+    Aabb, Capsule, Complement, Cone, Cuboid, Cylinder, DQuat, DVec3, Difference, Ellipsoid, Field,
+    Intersection, Offset, Plane, Poly3, Polynomial, Quadric, ScalarField, Similarity, Sphere,
+    Torus, Transformed, Union,
+};
+
+fn domain(h: f64) -> Aabb {
+    Aabb::new(DVec3::splat(-h), DVec3::splat(h))
+}
+
+fn conform(name: &str, f: &dyn ScalarField, c: Conformance) {
+    match check(f, &c) {
+        Ok(r) => {
+            assert!(r.boxes >= 1000 && r.points >= 10_000, "{name}: {r:?}");
+            assert!(r.gradients > 0, "{name}: no gradient compared");
+        }
+        Err(e) => panic!("{name}: {e}"),
+    }
+}
+
+fn with_points(h: f64, inside: &[DVec3], outside: &[DVec3]) -> Conformance {
+    let mut c = Conformance::new(domain(h));
+    c.inside = inside.to_vec();
+    c.outside = outside.to_vec();
+    c
+}
+
+#[test]
+fn primitives_conform() {
+    let o = DVec3::ZERO;
+    let far = DVec3::new(5.0, 4.0, 3.0);
+    conform(
+        "sphere",
+        &Sphere { radius: 1.0 },
+        with_points(
+            2.0,
+            &[o, DVec3::new(0.0, 0.99, 0.0)],
+            &[far, DVec3::X * 1.01],
+        ),
+    );
+    conform(
+        "ellipsoid",
+        &Ellipsoid {
+            radii: DVec3::new(1.0, 0.5, 0.25),
+        },
+        with_points(2.0, &[o, DVec3::X * 0.99], &[DVec3::Y * 0.51, far]),
+    );
+    conform(
+        "box",
+        &Cuboid {
+            size: DVec3::new(1.0, 2.0, 3.0),
+        },
+        with_points(
+            3.0,
+            &[o, DVec3::new(0.49, 0.99, 1.49)],
+            &[DVec3::new(0.51, 0.0, 0.0), far],
+        ),
+    );
+    conform(
+        "cylinder",
+        &Cylinder {
+            radius: 0.5,
+            height: 2.0,
+        },
+        with_points(
+            2.0,
+            &[o, DVec3::new(0.0, 0.49, 0.99)],
+            &[DVec3::new(0.0, 0.0, 1.01), DVec3::new(0.36, 0.36, 0.0)],
+        ),
+    );
+    conform(
+        "cone",
+        &Cone {
+            radius: 1.0,
+            height: 2.0,
+        },
+        with_points(
+            2.0,
+            &[o, DVec3::new(0.0, 0.0, 0.99), DVec3::new(0.98, 0.0, -0.99)],
+            &[DVec3::new(0.0, 0.0, 1.01), DVec3::new(0.6, 0.0, 0.5)],
+        ),
+    );
+    conform(
+        "capsule",
+        &Capsule {
+            radius: 0.5,
+            height: 2.0,
+        },
+        with_points(
+            2.5,
+            &[o, DVec3::new(0.0, 0.0, 1.49)],
+            &[DVec3::new(0.0, 0.0, 1.51), DVec3::new(0.51, 0.0, 0.0)],
+        ),
+    );
+    conform(
+        "torus",
+        &Torus {
+            major: 1.0,
+            minor: 0.25,
+        },
+        with_points(
+            2.0,
+            &[DVec3::X, DVec3::new(0.0, -1.2, 0.0)],
+            &[o, DVec3::new(1.0, 0.0, 0.3)],
+        ),
+    );
+    conform(
+        "plane",
+        &Plane {
+            normal: DVec3::new(1.0, 2.0, 2.0),
+            offset: 0.3,
+        },
+        with_points(2.0, &[o], &[DVec3::new(1.0, 1.0, 1.0)]),
+    );
+    let q = Quadric::new(
+        [[1.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, -1.0]],
+        DVec3::new(0.1, 0.0, 0.0),
+        -0.5,
+    );
+    conform(
+        "quadric (hyperboloid)",
+        &q,
+        with_points(2.0, &[o], &[DVec3::new(1.5, 0.0, 0.0)]),
+    );
+    // Goursat-like quartic: x^4 + y^4 + z^4 - 2 (x^2 + y^2 + z^2) + 0.8.
+    let poly = Poly3::new([
+        (1.0, [4, 0, 0]),
+        (1.0, [0, 4, 0]),
+        (1.0, [0, 0, 4]),
+        (-2.0, [2, 0, 0]),
+        (-2.0, [0, 2, 0]),
+        (-2.0, [0, 0, 2]),
+        (0.8, [0, 0, 0]),
+    ])
+    .unwrap();
+    conform(
+        "quartic",
+        &Polynomial { poly },
+        with_points(2.0, &[DVec3::new(1.0, 0.0, 0.0)], &[o, DVec3::splat(1.5)]),
+    );
+}
+
+fn sphere_at(c: DVec3, r: f64) -> Field {
+    Arc::new(Transformed::new(Sphere { radius: r }, Similarity::translation(c)).unwrap())
+}
+
+#[test]
+fn transforms_conform() {
+    let sim = Similarity {
+        rotation: DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 0.7),
+        translation: DVec3::new(0.3, -0.2, 0.1),
+        scale: 1.7,
+    };
+    let t = Transformed::new(
+        Cuboid {
+            size: DVec3::new(1.0, 0.5, 0.25),
+        },
+        sim,
+    )
+    .unwrap();
+    conform(
+        "transformed box",
+        &t,
+        with_points(2.0, &[sim.translation], &[DVec3::splat(1.9)]),
+    );
+    // A similarity keeps a distance a distance, in world units.
+    let s = Transformed::new(
+        Sphere { radius: 1.0 },
+        Similarity {
+            scale: 2.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.value(DVec3::new(3.0, 0.0, 0.0)), 1.0);
+    assert!(Transformed::new(
+        Sphere { radius: 1.0 },
+        Similarity {
+            scale: 0.0,
+            ..Default::default()
+        }
+    )
+    .is_err());
+    let off = Offset {
+        node: Torus {
+            major: 1.0,
+            minor: 0.2,
+        },
+        distance: 0.1,
+    };
+    conform(
+        "offset torus",
+        &off,
+        with_points(
+            2.0,
+            &[DVec3::new(1.25, 0.0, 0.0)],
+            &[DVec3::new(1.35, 0.0, 0.0)],
+        ),
+    );
+    let comp = Complement {
+        node: Sphere { radius: 1.0 },
+    };
+    conform(
+        "complement",
+        &comp,
+        with_points(2.0, &[DVec3::splat(1.0)], &[DVec3::ZERO]),
+    );
+}
+
+#[test]
+fn csg_nodes_conform() {
+    let a = sphere_at(DVec3::new(-0.4, 0.0, 0.0), 0.6);
+    let b = sphere_at(DVec3::new(0.4, 0.0, 0.0), 0.6);
+    let cyl: Field = Arc::new(Cylinder {
+        radius: 0.2,
+        height: 3.0,
+    });
+    let u = Union::new(vec![a.clone(), b.clone()]).unwrap();
+    conform(
+        "union",
+        &u,
+        with_points(
+            2.0,
+            &[DVec3::new(-0.9, 0.0, 0.0), DVec3::new(0.9, 0.0, 0.0)],
+            &[DVec3::new(0.0, 0.6, 0.0)],
+        ),
+    );
+    let i = Intersection::new(vec![a.clone(), b.clone()]).unwrap();
+    conform(
+        "intersection",
+        &i,
+        with_points(2.0, &[DVec3::ZERO], &[DVec3::new(-0.9, 0.0, 0.0)]),
+    );
+    let d = Difference::new(Arc::new(u), vec![cyl]).unwrap();
+    conform(
+        "difference",
+        &d,
+        with_points(
+            2.0,
+            &[DVec3::new(0.5, 0.0, 0.0)],
+            &[DVec3::ZERO, DVec3::new(0.0, 0.0, 0.5)],
+        ),
+    );
+}
+
+/// A union of many small spheres: evaluated through the BVH, it must agree
+/// exactly with the brute-force minimum (exact SDF children are unchanged by
+/// the box bound) and pass the suite.
+#[test]
+fn big_union_uses_the_bvh_and_agrees_with_brute_force() {
+    let mut rng = tp_field::testing::Rng::new(7);
+    let centers: Vec<DVec3> = (0..400).map(|_| rng.point_in(&domain(1.0))).collect();
+    let children: Vec<Field> = centers.iter().map(|&c| sphere_at(c, 0.03)).collect();
+    let u = Union::new(children.clone()).unwrap();
+    assert!(u.uses_bvh());
+    for _ in 0..2000 {
+        let p = rng.point_in(&domain(1.5));
+        let brute = children
+            .iter()
+            .map(|f| f.value(p))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(u.value(p), brute, "at {p}");
+    }
+    let mut c = with_points(1.2, &[centers[0], centers[17]], &[DVec3::splat(1.19)]);
+    c.boxes = 1000;
+    conform("union of 400 spheres", &u, c);
+}
+
+/// A random CSG tree of depth <= 4, as data (so proptest can print it).
+#[derive(Clone, Debug)]
+enum Spec {
+    Leaf {
+        kind: usize,
+        at: [f64; 3],
+        size: f64,
+        angle: f64,
+    },
+    Union(Vec<Spec>),
+    Intersection(Vec<Spec>),
+    Difference(Box<Spec>, Vec<Spec>),
+    Complement(Box<Spec>),
+}
+
+fn build(s: &Spec) -> Field {
+    match s {
+        &Spec::Leaf {
+            kind,
+            at: [x, y, z],
+            size: s,
+            angle,
+        } => {
+            let prim: Field = match kind {
+                0 => Arc::new(Sphere { radius: s }),
+                1 => Arc::new(Cuboid {
+                    size: DVec3::new(s, 0.7 * s + 0.1, 1.3 * s),
+                }),
+                2 => Arc::new(Cylinder {
+                    radius: 0.4 * s,
+                    height: 2.0 * s,
+                }),
+                3 => Arc::new(Cone {
+                    radius: 0.6 * s,
+                    height: 1.5 * s,
+                }),
+                4 => Arc::new(Capsule {
+                    radius: 0.3 * s,
+                    height: s,
+                }),
+                5 => Arc::new(Torus {
+                    major: s,
+                    minor: 0.3 * s,
+                }),
+                6 => Arc::new(Ellipsoid {
+                    radii: DVec3::new(s, 0.5 * s, 0.8 * s),
+                }),
+                _ => Arc::new(Plane {
+                    normal: DVec3::new(x, y, 1.0),
+                    offset: z,
+                }),
+            };
+            let sim = Similarity {
+                rotation: DQuat::from_axis_angle(DVec3::new(y, 1.0, x).normalize(), angle),
+                translation: DVec3::new(x, y, z),
+                scale: 1.0,
+            };
+            Arc::new(Transformed::new(prim, sim).unwrap())
+        }
+        Spec::Union(c) => Arc::new(Union::new(c.iter().map(build).collect()).unwrap()),
+        Spec::Intersection(c) => {
+            Arc::new(Intersection::new(c.iter().map(build).collect()).unwrap())
+        }
+        Spec::Difference(a, m) => {
+            Arc::new(Difference::new(build(a), m.iter().map(build).collect()).unwrap())
+        }
+        Spec::Complement(c) => Arc::new(Complement { node: build(c) }),
+    }
+}
+
+fn tree(depth: u32) -> BoxedStrategy<Spec> {
+    let leaf = (
+        0usize..8,
+        [-0.5f64..0.5, -0.5f64..0.5, -0.5f64..0.5],
+        0.2f64..0.8,
+        0.0f64..3.0,
+    )
+        .prop_map(|(kind, at, size, angle)| Spec::Leaf {
+            kind,
+            at,
+            size,
+            angle,
+        });
+    if depth == 0 {
+        return leaf.boxed();
+    }
+    let sub = tree(depth - 1);
+    prop_oneof![
+        2 => leaf,
+        1 => proptest::collection::vec(sub.clone(), 1..4).prop_map(Spec::Union),
+        1 => proptest::collection::vec(sub.clone(), 1..4).prop_map(Spec::Intersection),
+        1 => (sub.clone(), proptest::collection::vec(sub.clone(), 1..3))
+            .prop_map(|(a, m)| Spec::Difference(Box::new(a), m)),
+        1 => sub.prop_map(|c| Spec::Complement(Box::new(c))),
+    ]
+    .boxed()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn random_csg_trees_conform(spec in tree(4)) {
+        let f = build(&spec);
+        let mut c = Conformance::new(domain(1.5));
+        c.boxes = 300;
+        c.gradient_points = 100;
+        c.piece_boxes = 20;
+        if let Err(e) = check(&*f, &c) {
+            prop_assert!(false, "{}", e);
+        }
+    }
+}

@@ -558,7 +558,7 @@ impl ScalarField for Difference {
             return true;
         }
         let fi = self.first.interval(b);
-        if !(fi.is_positive() || fi.is_negative()) && !self.first.pieces(b, out) {
+        if !(fi.is_positive() || fi.is_negative() || self.first.pieces(b, out)) {
             return false;
         }
         let start = out.len();

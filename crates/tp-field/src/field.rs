@@ -131,15 +131,6 @@ impl Piece {
             PieceSurface::Algebraic(poly) => poly.count_crossings(la, lb),
         }
     }
-
-    /// The same piece seen through a further world-to-parent map and an
-    /// optional orientation flip.
-    #[must_use]
-    pub fn mapped(mut self, world_to_parent: &DAffine3, flip: bool) -> Piece {
-        self.to_local = self.to_local * *world_to_parent;
-        self.flipped ^= flip;
-        self
-    }
 }
 
 macro_rules! forward {

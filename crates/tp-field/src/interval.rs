@@ -16,7 +16,7 @@
 //! negative interval, it is `ENTIRE` (no real result exists; callers treat
 //! that as "unknown", never as "empty").
 
-use std::ops::{Add, Mul, Neg, Sub};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A closed interval `[lo, hi]` of reals, `lo <= hi`, possibly unbounded.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -252,21 +252,6 @@ impl Interval {
         }
     }
 
-    /// `{ x / y }`; `ENTIRE` when `y` contains zero.
-    #[must_use]
-    pub fn div(self, o: Interval) -> Interval {
-        if o.contains_zero() {
-            return Self::ENTIRE;
-        }
-        let c = [
-            self.lo / o.lo,
-            self.lo / o.hi,
-            self.hi / o.lo,
-            self.hi / o.hi,
-        ];
-        Self::from_candidates(c)
-    }
-
     fn from_candidates(c: [f64; 4]) -> Interval {
         if c.iter().any(|x| x.is_nan()) {
             return Self::ENTIRE;
@@ -305,6 +290,22 @@ impl Sub for Interval {
     #[inline]
     fn sub(self, o: Interval) -> Interval {
         Interval::checked(down(self.lo - o.hi), up(self.hi - o.lo))
+    }
+}
+
+impl Div for Interval {
+    type Output = Interval;
+    /// `{ x / y }`; `ENTIRE` when `y` contains zero.
+    fn div(self, o: Interval) -> Interval {
+        if o.contains_zero() {
+            return Interval::ENTIRE;
+        }
+        Interval::from_candidates([
+            self.lo / o.lo,
+            self.lo / o.hi,
+            self.hi / o.lo,
+            self.hi / o.hi,
+        ])
     }
 }
 
@@ -386,7 +387,7 @@ mod tests {
                 prop_assert!(a.sqrt().contains(x.sqrt()));
             }
             if !b.contains_zero() {
-                prop_assert!(a.div(b).contains(x / y));
+                prop_assert!((a / b).contains(x / y));
             }
         }
     }
@@ -410,7 +411,7 @@ mod tests {
         assert_eq!(inf - inf, Interval::ENTIRE);
         assert_eq!(Interval::new(0.0, 1.0) * Interval::ENTIRE, Interval::ENTIRE);
         assert_eq!(
-            Interval::new(1.0, 2.0).div(Interval::new(-1.0, 1.0)),
+            Interval::new(1.0, 2.0) / Interval::new(-1.0, 1.0),
             Interval::ENTIRE
         );
         assert_eq!(Interval::new(-2.0, -1.0).sqrt(), Interval::ENTIRE);

@@ -43,6 +43,8 @@ mod weld;
 
 #[cfg(feature = "io")]
 pub mod io;
+#[cfg(feature = "io")]
+pub mod scene;
 
 pub use aabb::Aabb;
 pub use csg::{CsgError, Difference, Field, Intersection, Union};

@@ -71,7 +71,7 @@ impl Poly3 {
     }
 
     fn normalized(mut t: Vec<(f64, [u32; 3])>) -> Self {
-        t.sort_by(|a, b| a.1.cmp(&b.1));
+        t.sort_by_key(|a| a.1);
         let mut out: Vec<(f64, [u32; 3])> = Vec::with_capacity(t.len());
         for (c, e) in t {
             match out.last_mut() {
@@ -222,6 +222,33 @@ impl Poly3 {
         UPoly { coef }
     }
 
+    /// The crossings of the open segment `(a, b)`, as parameters `t` in
+    /// `(0, 1)`: each certified root is bracketed (see
+    /// [`UPoly::isolate_roots`]) and then refined by bisection to within
+    /// `tolerance` in `t`. `None` when the roots cannot be certified.
+    #[must_use]
+    pub fn crossings(&self, a: DVec3, b: DVec3, tolerance: f64) -> Option<Vec<f64>> {
+        let brackets = self.restrict(a, b).isolate_roots()?;
+        let f = |t: f64| self.value(a + t * (b - a));
+        Some(
+            brackets
+                .into_iter()
+                .map(|[mut t0, mut t1]| {
+                    let s0 = f(t0) < 0.0;
+                    while t1 - t0 > tolerance.max(f64::EPSILON) {
+                        let m = 0.5 * (t0 + t1);
+                        if (f(m) < 0.0) == s0 {
+                            t0 = m;
+                        } else {
+                            t1 = m;
+                        }
+                    }
+                    0.5 * (t0 + t1)
+                })
+                .collect(),
+        )
+    }
+
     /// Certified count of the zeros of the polynomial on the open segment
     /// `(a, b)` (see the module docs).
     #[must_use]
@@ -253,9 +280,8 @@ pub struct UPoly {
 pub enum RootCount {
     /// Exactly this many distinct roots.
     Exact(usize),
-    /// The count could not be certified near `t` in `[near[0], near[1]]`:
-    /// a (near-)double root, a root at an endpoint, or a polynomial that
-    /// vanishes on the segment.
+    /// The count could not be certified: a (near-)double root, a root at an
+    /// endpoint, or a polynomial that vanishes on the segment.
     Unresolved,
 }
 
@@ -274,7 +300,7 @@ impl UPoly {
             .map(|k| {
                 (0..=k).fold(Interval::ZERO, |acc, i| {
                     // C(k, i) / C(n, i) is rational; bound it by an interval.
-                    let r = Interval::point(binom(k, i)).div(Interval::point(binom(n, i)));
+                    let r = Interval::point(binom(k, i)) / Interval::point(binom(n, i));
                     acc + r * self.coef[i]
                 })
             })
@@ -414,6 +440,20 @@ mod tests {
             assert!(*a < r && r < *b, "{r} in [{a}, {b}]");
         }
         assert_eq!(from_roots(&[-1.0, 3.0]).count_roots(), RootCount::Exact(0));
+        // A sphere crossed twice along x: refined crossings at the surface.
+        let s = Poly3::quadric(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            DVec3::ZERO,
+            -1.0,
+        );
+        let t = s
+            .crossings(DVec3::new(-2.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 0.0), 1e-12)
+            .unwrap();
+        assert_eq!(t.len(), 2);
+        assert!(
+            (t[0] - 0.25).abs() < 1e-11 && (t[1] - 0.75).abs() < 1e-11,
+            "{t:?}"
+        );
         assert_eq!(
             from_roots(&[0.5 - 1e-7, 0.5 + 1e-7]).count_roots(),
             RootCount::Exact(2)

@@ -262,7 +262,7 @@ pub fn check(
 
     for &point in &c.inside {
         let value = field.value(point);
-        if !(value < 0.0) {
+        if value.is_nan() || value >= 0.0 {
             return Err(ConformanceError::Sign {
                 point,
                 value,
@@ -272,7 +272,7 @@ pub fn check(
     }
     for &point in &c.outside {
         let value = field.value(point);
-        if !(value > 0.0) {
+        if value.is_nan() || value <= 0.0 {
             return Err(ConformanceError::Sign {
                 point,
                 value,
@@ -357,7 +357,7 @@ pub fn check(
                 continue;
             }
             let value = field.value(point);
-            if !(value > 0.0) {
+            if value.is_nan() || value <= 0.0 {
                 return Err(ConformanceError::Bounds { point, value });
             }
         }

@@ -145,7 +145,7 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
         let start = out.len();
         let ok = self.node.pieces(&map_box(&self.to_local, b), out);
         for piece in &mut out[start..] {
-            piece.to_local = piece.to_local * self.to_local;
+            piece.to_local *= self.to_local;
         }
         ok
     }

@@ -372,7 +372,7 @@ fn tree(depth: u32) -> BoxedStrategy<Spec> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(96))]
     #[test]
     fn random_csg_trees_conform(spec in tree(4)) {
         let f = build(&spec);

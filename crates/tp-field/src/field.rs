@@ -78,6 +78,8 @@ pub trait ScalarField: Send + Sync {
 pub enum PieceSurface {
     /// The zero set of a polynomial of degree at most 4.
     Algebraic(Poly3),
+    /// A mesh triangle, counter-clockwise seen from outside.
+    Triangle([DVec3; 3]),
 }
 
 /// One piece of a field's boundary surface, as handed out by
@@ -108,6 +110,7 @@ impl Piece {
         let q = self.to_local.transform_point3(p);
         let v = match &self.surface {
             PieceSurface::Algebraic(poly) => poly.value(q),
+            PieceSurface::Triangle([a, b, c]) => (*b - *a).cross(*c - *a).dot(q - *a),
         };
         if self.flipped {
             -v
@@ -129,6 +132,7 @@ impl Piece {
         );
         match &self.surface {
             PieceSurface::Algebraic(poly) => poly.count_crossings(la, lb),
+            PieceSurface::Triangle(t) => crate::mesh_sdf::triangle_piece_crossings(t, la, lb),
         }
     }
 }

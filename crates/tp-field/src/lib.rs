@@ -30,8 +30,10 @@ mod aabb;
 mod csg;
 mod field;
 mod interval;
+mod exact;
 mod manifold;
 mod mesh;
+pub mod mesh_sdf;
 mod num;
 pub mod poly;
 mod primitives;
@@ -55,6 +57,7 @@ pub use poly::{Poly3, RootCount};
 pub use primitives::{
     Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
 };
+pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
 pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use topology::{ComponentReport, TopologyReport};
 pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};

@@ -1,0 +1,89 @@
+//! Small exact-arithmetic predicates (Shewchuk-style expansions) for the
+//! tie-breaking rule of segment-triangle crossings.
+
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    let err = (a - (s - bb)) + (b - bb);
+    (s, err)
+}
+
+#[inline]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// Adds `b` to the nonoverlapping expansion `e` (increasing magnitude).
+fn grow(e: &mut Vec<f64>, b: f64) {
+    let mut q = b;
+    for x in e.iter_mut() {
+        let (s, h) = two_sum(q, *x);
+        *x = h;
+        q = s;
+    }
+    e.push(q);
+}
+
+/// The exact sign of `(p1 - q1)(r2 - s2) - (p2 - q2)(r1 - s1)`.
+#[must_use]
+pub(crate) fn sign_cross_of_diffs(
+    p1: f64,
+    q1: f64,
+    r2: f64,
+    s2: f64,
+    p2: f64,
+    q2: f64,
+    r1: f64,
+    s1: f64,
+) -> i8 {
+    let x = two_sum(p1, -q1);
+    let y = two_sum(r2, -s2);
+    let u = two_sum(p2, -q2);
+    let v = two_sum(r1, -s1);
+    let mut e: Vec<f64> = Vec::with_capacity(17);
+    for (a, b, sign) in [(x, y, 1.0), (u, v, -1.0)] {
+        for ai in [a.0, a.1] {
+            for bi in [b.0, b.1] {
+                let (hi, lo) = two_prod(ai, bi);
+                grow(&mut e, sign * lo);
+                grow(&mut e, sign * hi);
+            }
+        }
+    }
+    match e.iter().rev().find(|&&c| c != 0.0) {
+        Some(&c) if c > 0.0 => 1,
+        Some(_) => -1,
+        None => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_where_floating_point_cancels() {
+        // (1 + 2^-52 - 1) * 1 - 0 = 2^-52: tiny but positive.
+        let e = f64::EPSILON;
+        assert_eq!(
+            sign_cross_of_diffs(1.0 + e, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            1
+        );
+        // (a - b)(c - d) - (a - b)(c - d) = 0 exactly.
+        assert_eq!(
+            sign_cross_of_diffs(0.1, 0.3, 0.7, 0.2, 0.1, 0.3, 0.7, 0.2),
+            0
+        );
+        // 3 * 1e-17 vs (1e-8)^2 * 3: products below the rounding of a sum.
+        assert_eq!(
+            sign_cross_of_diffs(1e-8, 0.0, 1e-8, 0.0, 1e-16, 0.0, 0.5, 0.0),
+            1
+        );
+        assert_eq!(
+            sign_cross_of_diffs(1e-8, 0.0, 1e-8, 0.0, 1e-16, 0.0, 2.0, 0.0),
+            -1
+        );
+    }
+}

@@ -1,0 +1,995 @@
+//! Signed distance to a triangle mesh: [`MeshSdf`].
+//!
+//! - **Distance**: exact closest point (face, edge or vertex) through a
+//!   bounding-volume hierarchy (built with obvhs, refitted with exact `f64`
+//!   boxes), nearest-first with pruning.
+//! - **Sign**: angle-weighted pseudonormals (Bærentzen and Aanæs) for closed,
+//!   consistently oriented manifolds; otherwise the generalized winding
+//!   number (Jacobson et al.), evaluated hierarchically with a dipole
+//!   approximation (Barill et al.) whose truncation error is bounded, and
+//!   recomputed more finely — down to the exact sum — wherever that bound
+//!   does not decide between inside and outside. The choice is automatic
+//!   from the topology report, can be overridden, and is reported.
+//! - **Crossings**: the exact number of crossings of a segment with the
+//!   surface, with orientation predicates and a consistent symbolic
+//!   perturbation of the segment for hits on shared edges and vertices.
+
+use glam::{DVec3, Vec3A};
+
+use crate::field::{Piece, PieceSurface};
+use crate::{Aabb, Interval, Mesh, RootCount, ScalarField};
+
+/// How the sign of the distance is decided.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SignMode {
+    /// Pseudonormals for closed oriented manifolds, the winding number
+    /// otherwise.
+    #[default]
+    Auto,
+    /// Angle-weighted pseudonormals (correct only for closed, consistently
+    /// oriented manifolds).
+    Pseudonormal,
+    /// The generalized winding number (robust to holes, cracks,
+    /// self-intersections and non-manifold parts).
+    WindingNumber,
+}
+
+/// The method actually used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum SignMethod {
+    /// Angle-weighted pseudonormals.
+    Pseudonormal,
+    /// Generalized winding number (inside where it exceeds 1/2).
+    WindingNumber,
+}
+
+/// Options for [`MeshSdf::with_options`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SdfOptions {
+    /// Sign method.
+    pub sign: SignMode,
+    /// Winding-number accuracy: a BVH node is approximated by its dipole
+    /// when the query is farther than `beta` times its radius (default 2).
+    pub winding_beta: f64,
+}
+
+impl Default for SdfOptions {
+    fn default() -> Self {
+        SdfOptions {
+            sign: SignMode::Auto,
+            winding_beta: 2.0,
+        }
+    }
+}
+
+/// Why a signed distance field could not be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SdfError {
+    /// No triangle with non-zero area.
+    #[error("the mesh has no non-degenerate triangle")]
+    Empty,
+}
+
+/// The feature of a triangle closest to a query point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feature {
+    /// The interior of the face.
+    Face,
+    /// The edge from corner `k` to corner `k + 1 (mod 3)`.
+    Edge(u8),
+    /// Corner `k`.
+    Vertex(u8),
+}
+
+/// The closest point of the surface to a query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Closest {
+    /// The closest point.
+    pub point: DVec3,
+    /// Unsigned distance.
+    pub distance: f64,
+    /// Index of the triangle in the input mesh.
+    pub triangle: u32,
+    /// Which feature of it.
+    pub feature: Feature,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: DVec3,
+    max: DVec3,
+    /// Leaves: first triangle slot; inner nodes: left child.
+    a: u32,
+    /// Leaves: triangle count; inner nodes: 0.
+    count: u32,
+    /// Inner nodes: right child.
+    b: u32,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Dipole {
+    center: DVec3,
+    radius: f64,
+    /// Sum of area vectors `(b - a) x (c - a) / 2`.
+    normal: DVec3,
+    area: f64,
+}
+
+/// Closest point on triangle `abc` to `p` (Ericson, *Real-Time Collision
+/// Detection*, 5.1.5), with the feature it lies on.
+#[must_use]
+pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Feature) {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, Feature::Vertex(0));
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, Feature::Vertex(1));
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + v * ab, Feature::Edge(0));
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, Feature::Vertex(2));
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + w * ac, Feature::Edge(2));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + w * (c - b), Feature::Edge(1));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (a + ab * v + ac * w, Feature::Face)
+}
+
+/// Solid angle of triangle `abc` seen from `p` (Van Oosterom and Strackee),
+/// positive when `p` is on the inner side of the counter-clockwise triangle.
+#[must_use]
+pub fn solid_angle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (a, b, c) = (a - p, b - p, c - p);
+    let (la, lb, lc) = (a.length(), b.length(), c.length());
+    let det = a.dot(b.cross(c));
+    let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    2.0 * det.atan2(den)
+}
+
+fn box_dist2(p: DVec3, min: DVec3, max: DVec3) -> f64 {
+    let d = (min - p).max(p - max).max(DVec3::ZERO);
+    d.length_squared()
+}
+
+fn to32(b: &Aabb) -> obvhs::aabb::Aabb {
+    let lo = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) > x {
+            f.next_down()
+        } else {
+            f
+        }
+    };
+    let hi = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) < x {
+            f.next_up()
+        } else {
+            f
+        }
+    };
+    obvhs::aabb::Aabb::new(
+        Vec3A::new(lo(b.min.x), lo(b.min.y), lo(b.min.z)),
+        Vec3A::new(hi(b.max.x), hi(b.max.y), hi(b.max.z)),
+    )
+}
+
+/// Signed distance to a triangle mesh (see the module docs). Negative
+/// inside; 1-Lipschitz.
+#[derive(Clone, Debug)]
+pub struct MeshSdf {
+    tris: Vec<[DVec3; 3]>,
+    ids: Vec<u32>,
+    nodes: Vec<Node>,
+    dipoles: Vec<Dipole>,
+    face_n: Vec<DVec3>,
+    edge_n: Vec<[DVec3; 3]>,
+    vert_n: Vec<[DVec3; 3]>,
+    method: SignMethod,
+    beta: f64,
+    bounds: Aabb,
+    warning: Option<String>,
+    skipped: usize,
+    margin: f64,
+}
+
+impl MeshSdf {
+    /// The signed distance to `mesh`, sign chosen automatically.
+    ///
+    /// # Errors
+    /// [`SdfError::Empty`] when no triangle has non-zero area.
+    pub fn new(mesh: &Mesh) -> Result<Self, SdfError> {
+        Self::with_options(mesh, &SdfOptions::default())
+    }
+
+    /// The signed distance to `mesh` with explicit options.
+    ///
+    /// # Errors
+    /// [`SdfError::Empty`] when no triangle has non-zero area.
+    pub fn with_options(mesh: &Mesh, options: &SdfOptions) -> Result<Self, SdfError> {
+        let report = mesh.report();
+        let solid = report.is_closed_manifold();
+        let method = match options.sign {
+            SignMode::Auto if solid => SignMethod::Pseudonormal,
+            SignMode::Auto | SignMode::WindingNumber => SignMethod::WindingNumber,
+            SignMode::Pseudonormal => SignMethod::Pseudonormal,
+        };
+        let warning = (!solid).then(|| {
+            format!(
+                "mesh is not a closed oriented manifold ({} boundary, {} non-manifold, {} misoriented edges, {} degenerate triangles): sign from the {}",
+                report.boundary_edges,
+                report.nonmanifold_edges,
+                report.misoriented_edges,
+                report.degenerate_triangles,
+                match method {
+                    SignMethod::WindingNumber => "generalized winding number",
+                    SignMethod::Pseudonormal => "pseudonormals, as requested (may be wrong)",
+                }
+            )
+        });
+
+        // Triangles with non-zero area only.
+        let keep: Vec<u32> = (0..mesh.triangle_count() as u32)
+            .filter(|&t| {
+                let [a, b, c] = mesh.triangle(t as usize);
+                (b - a).cross(c - a).length_squared() > 0.0
+            })
+            .collect();
+        if keep.is_empty() {
+            return Err(SdfError::Empty);
+        }
+        let skipped = mesh.triangle_count() - keep.len();
+        let boxes: Vec<obvhs::aabb::Aabb> = keep
+            .iter()
+            .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
+            .collect();
+        let params = obvhs::BvhBuildParams {
+            max_prims_per_leaf: 4,
+            ..obvhs::BvhBuildParams::fast_build()
+        };
+        let bvh = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default());
+
+        let mut sdf = MeshSdf {
+            tris: Vec::with_capacity(keep.len()),
+            ids: Vec::with_capacity(keep.len()),
+            nodes: Vec::with_capacity(bvh.nodes.len()),
+            dipoles: Vec::new(),
+            face_n: Vec::new(),
+            edge_n: Vec::new(),
+            vert_n: Vec::new(),
+            method,
+            beta: options.winding_beta.max(1.0),
+            bounds: mesh.bounds(),
+            warning,
+            skipped,
+            margin: 0.0,
+        };
+        sdf.flatten(&bvh, 0, mesh, &keep);
+        sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
+        sdf.normals(mesh, &keep);
+        sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
+        sdf.fit_dipoles(0);
+        Ok(sdf)
+    }
+
+    /// Copies the obvhs hierarchy into our layout, leaves' triangles in
+    /// traversal order, with exact f64 boxes.
+    fn flatten(&mut self, bvh: &obvhs::bvh2::Bvh2, n: usize, mesh: &Mesh, keep: &[u32]) -> u32 {
+        let me = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            min: DVec3::ZERO,
+            max: DVec3::ZERO,
+            a: 0,
+            count: 0,
+            b: 0,
+        });
+        let node = &bvh.nodes[n];
+        let (min, max) = if node.is_leaf() {
+            let first = self.tris.len() as u32;
+            let mut b = Aabb::EMPTY;
+            for k in node.first_index..node.first_index + node.prim_count {
+                let t = keep[bvh.primitive_indices[k as usize] as usize];
+                let tri = mesh.triangle(t as usize);
+                b = tri.iter().fold(b, |b, &p| b.include(p));
+                self.tris.push(tri);
+                self.ids.push(t);
+            }
+            self.nodes[me as usize].a = first;
+            self.nodes[me as usize].count = node.prim_count;
+            (b.min, b.max)
+        } else {
+            let l = self.flatten(bvh, node.first_index as usize, mesh, keep);
+            let r = self.flatten(bvh, node.first_index as usize + 1, mesh, keep);
+            let (nl, nr) = (self.nodes[l as usize], self.nodes[r as usize]);
+            self.nodes[me as usize].a = l;
+            self.nodes[me as usize].b = r;
+            (nl.min.min(nr.min), nl.max.max(nr.max))
+        };
+        self.nodes[me as usize].min = min;
+        self.nodes[me as usize].max = max;
+        me
+    }
+
+    fn normals(&mut self, mesh: &Mesh, keep: &[u32]) {
+        let unit = |t: usize| {
+            let [a, b, c] = mesh.triangle(t);
+            (b - a).cross(c - a).normalize_or_zero()
+        };
+        let mut vert = vec![DVec3::ZERO; mesh.vertex_count()];
+        let mut edges: std::collections::HashMap<(u32, u32), DVec3> =
+            std::collections::HashMap::new();
+        for &t in keep {
+            let tri = mesh.triangles()[t as usize];
+            let p = mesh.triangle(t as usize);
+            let n = unit(t as usize);
+            for k in 0..3 {
+                let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                let angle = u.angle_between(v);
+                if angle.is_finite() {
+                    vert[tri[k] as usize] += angle * n;
+                }
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                *edges.entry((i.min(j), i.max(j))).or_default() += n;
+            }
+        }
+        for &t in &self.ids {
+            let tri = mesh.triangles()[t as usize];
+            self.face_n.push(unit(t as usize));
+            self.vert_n.push(tri.map(|v| vert[v as usize]));
+            self.edge_n.push(std::array::from_fn(|k| {
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                edges[&(i.min(j), i.max(j))]
+            }));
+        }
+    }
+
+    fn fit_dipoles(&mut self, n: usize) -> Dipole {
+        let node = self.nodes[n];
+        let d = if node.count > 0 {
+            let range = node.a as usize..(node.a + node.count) as usize;
+            let mut normal = DVec3::ZERO;
+            let mut area = 0.0;
+            let mut moment = DVec3::ZERO;
+            for [a, b, c] in &self.tris[range.clone()] {
+                let av = 0.5 * (*b - *a).cross(*c - *a);
+                let s = av.length();
+                normal += av;
+                area += s;
+                moment += s * (*a + *b + *c) / 3.0;
+            }
+            let center = if area > 0.0 {
+                moment / area
+            } else {
+                0.5 * (node.min + node.max)
+            };
+            let radius = self.tris[range]
+                .iter()
+                .flat_map(|t| t.iter())
+                .map(|p| p.distance(center))
+                .fold(0.0, f64::max);
+            Dipole {
+                center,
+                radius,
+                normal,
+                area,
+            }
+        } else {
+            let l = self.fit_dipoles(node.a as usize);
+            let r = self.fit_dipoles(node.b as usize);
+            let area = l.area + r.area;
+            let center = if area > 0.0 {
+                (l.area * l.center + r.area * r.center) / area
+            } else {
+                0.5 * (node.min + node.max)
+            };
+            let radius =
+                (center.distance(l.center) + l.radius).max(center.distance(r.center) + r.radius);
+            Dipole {
+                center,
+                radius,
+                normal: l.normal + r.normal,
+                area,
+            }
+        };
+        self.dipoles[n] = d;
+        d
+    }
+
+    /// The sign method in use.
+    #[must_use]
+    pub fn sign_method(&self) -> SignMethod {
+        self.method
+    }
+
+    /// A warning when the mesh is not a closed oriented manifold.
+    #[must_use]
+    pub fn warning(&self) -> Option<&str> {
+        self.warning.as_deref()
+    }
+
+    /// Zero-area triangles left out (they bound nothing).
+    #[must_use]
+    pub fn skipped_triangles(&self) -> usize {
+        self.skipped
+    }
+
+    /// Number of triangles in the hierarchy.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// The closest point of the surface, searching only closer than
+    /// `sqrt(bound2)` (pass `f64::INFINITY` for no bound); `None` if nothing
+    /// is that close.
+    fn closest_within(&self, p: DVec3, mut bound2: f64) -> Option<(f64, usize, DVec3, Feature)> {
+        let mut best: Option<(f64, usize, DVec3, Feature)> = None;
+        let mut stack: [(f64, u32); 64] = [(0.0, 0); 64];
+        let mut top = 1;
+        stack[0] = (box_dist2(p, self.nodes[0].min, self.nodes[0].max), 0);
+        while top > 0 {
+            top -= 1;
+            let (d2, n) = stack[top];
+            if d2 > bound2 {
+                continue;
+            }
+            let node = &self.nodes[n as usize];
+            if node.count > 0 {
+                for s in node.a as usize..(node.a + node.count) as usize {
+                    let [a, b, c] = self.tris[s];
+                    let (q, f) = closest_on_triangle(p, a, b, c);
+                    let e2 = p.distance_squared(q);
+                    if e2 < bound2 || (e2 == bound2 && best.is_none()) {
+                        bound2 = e2;
+                        best = Some((e2, s, q, f));
+                    } else if e2 == bound2 {
+                        // Ties go to the lower input triangle id: determinism.
+                        if let Some(bb) = best {
+                            if self.ids[s] < self.ids[bb.1] {
+                                best = Some((e2, s, q, f));
+                            }
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (&self.nodes[node.a as usize], &self.nodes[node.b as usize]);
+                let dl = box_dist2(p, l.min, l.max);
+                let dr = box_dist2(p, r.min, r.max);
+                if top + 2 > stack.len() {
+                    // Deeper than any balanced tree over 2^32 triangles;
+                    // fall back to a slower but unbounded search.
+                    return self.closest_within_slow(p, bound2, best);
+                }
+                if dl <= dr {
+                    stack[top] = (dr, node.b);
+                    stack[top + 1] = (dl, node.a);
+                } else {
+                    stack[top] = (dl, node.a);
+                    stack[top + 1] = (dr, node.b);
+                }
+                top += 2;
+            }
+        }
+        best
+    }
+
+    fn closest_within_slow(
+        &self,
+        p: DVec3,
+        mut bound2: f64,
+        mut best: Option<(f64, usize, DVec3, Feature)>,
+    ) -> Option<(f64, usize, DVec3, Feature)> {
+        for (s, &[a, b, c]) in self.tris.iter().enumerate() {
+            let (q, f) = closest_on_triangle(p, a, b, c);
+            let e2 = p.distance_squared(q);
+            if e2 < bound2 || (e2 == bound2 && best.is_none_or(|bb| self.ids[s] < self.ids[bb.1])) {
+                bound2 = e2;
+                best = Some((e2, s, q, f));
+            }
+        }
+        best
+    }
+
+    /// The closest point of the surface to `p`.
+    #[must_use]
+    pub fn closest(&self, p: DVec3) -> Closest {
+        let (d2, s, q, f) = self
+            .closest_within(p, f64::INFINITY)
+            .expect("non-empty mesh");
+        Closest {
+            point: q,
+            distance: d2.sqrt(),
+            triangle: self.ids[s],
+            feature: f,
+        }
+    }
+
+    /// Unsigned distance to the surface.
+    #[must_use]
+    pub fn unsigned_distance(&self, p: DVec3) -> f64 {
+        self.closest(p).distance
+    }
+
+    /// The generalized winding number at `p` (about 1 inside a closed
+    /// outward mesh, 0 outside), accurate enough to decide which side of
+    /// 1/2 it is on: the dipole approximation's error is bounded, and where
+    /// the bound does not decide, the sum is recomputed more finely and at
+    /// last exactly.
+    #[must_use]
+    pub fn winding_number(&self, p: DVec3) -> f64 {
+        let mut beta = self.beta;
+        for _ in 0..3 {
+            let (w, err) = self.winding_approx(p, beta);
+            if (w - 0.5).abs() > err {
+                return w;
+            }
+            beta *= 4.0;
+        }
+        self.winding_exact(p)
+    }
+
+    /// The exact sum of solid angles over all triangles, `/ 4 pi`.
+    #[must_use]
+    pub fn winding_exact(&self, p: DVec3) -> f64 {
+        self.tris
+            .iter()
+            .map(|&[a, b, c]| solid_angle(p, a, b, c))
+            .sum::<f64>()
+            / (4.0 * std::f64::consts::PI)
+    }
+
+    fn winding_approx(&self, p: DVec3, beta: f64) -> (f64, f64) {
+        let four_pi = 4.0 * std::f64::consts::PI;
+        let (mut w, mut err) = (0.0, 0.0);
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            let d = &self.dipoles[n as usize];
+            let r = p - d.center;
+            let dist = r.length();
+            if dist > beta * d.radius && d.radius > 0.0 {
+                // Dipole: integral of n . (x - p) / |x - p|^3 with x at the
+                // centre; the integrand's gradient is at most 2 / |y - p|^3.
+                w += -d.normal.dot(r) / (dist * dist * dist);
+                err += 2.0 * d.area * d.radius / (dist - d.radius).powi(3);
+                continue;
+            }
+            if node.count > 0 {
+                for s in node.a as usize..(node.a + node.count) as usize {
+                    let [a, b, c] = self.tris[s];
+                    w += solid_angle(p, a, b, c);
+                }
+            } else {
+                stack.push(node.a);
+                stack.push(node.b);
+            }
+        }
+        // Rounding of the sums themselves.
+        let total = w / four_pi;
+        (total, err / four_pi + 1e-12 * (1.0 + total.abs()))
+    }
+
+    fn sign_at(&self, p: DVec3, s: usize, q: DVec3, f: Feature) -> f64 {
+        match self.method {
+            SignMethod::Pseudonormal => {
+                let n = match f {
+                    Feature::Face => self.face_n[s],
+                    Feature::Edge(k) => self.edge_n[s][k as usize],
+                    Feature::Vertex(k) => self.vert_n[s][k as usize],
+                };
+                if (p - q).dot(n) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                }
+            }
+            SignMethod::WindingNumber => {
+                if self.winding_number(p) > 0.5 {
+                    -1.0
+                } else {
+                    1.0
+                }
+            }
+        }
+    }
+
+    /// Signed distance at `p` with a known upper bound `hint` on the
+    /// unsigned distance (`f64::INFINITY` for none), and the sign of a point
+    /// `known` at distance `< |known_value|` of `p` if one is at hand.
+    fn signed_with(&self, p: DVec3, hint: f64, known: Option<f64>) -> f64 {
+        let bound = if hint.is_finite() {
+            (hint * (1.0 + 1e-12)).powi(2)
+        } else {
+            f64::INFINITY
+        };
+        let (d2, s, q, f) = match self.closest_within(p, bound) {
+            Some(x) => x,
+            None => self
+                .closest_within(p, f64::INFINITY)
+                .expect("non-empty mesh"),
+        };
+        let d = d2.sqrt();
+        if d == 0.0 {
+            return 0.0;
+        }
+        let sign = match known {
+            Some(sign) => sign,
+            None => self.sign_at(p, s, q, f),
+        };
+        sign * d
+    }
+
+    /// Signed distances at a sequence of points, exploiting coherence
+    /// between consecutive ones: the previous distance bounds the next
+    /// (1-Lipschitz), and the previous sign carries over when no surface can
+    /// lie between them. Identical to evaluating each point alone.
+    pub fn values_coherent(&self, points: &[DVec3], out: &mut [f64]) {
+        let mut prev: Option<(DVec3, f64)> = None;
+        for (o, &p) in out.iter_mut().zip(points) {
+            let v = match prev {
+                Some((q, vq)) => {
+                    let step = p.distance(q);
+                    let known = (step < vq.abs() * (1.0 - 1e-12)).then(|| vq.signum());
+                    self.signed_with(p, vq.abs() + step, known)
+                }
+                None => self.signed_with(p, f64::INFINITY, None),
+            };
+            *o = v;
+            prev = Some((p, v));
+        }
+    }
+
+    /// Samples the signed distance on a regular grid, `x` fastest
+    /// (`index = x + nx * (y + ny * z)`), in parallel over `z` slices with
+    /// rayon; identical output for any thread count. `progress` is called
+    /// with the fraction done; returning `false` from `keep_going` cancels
+    /// (the result is then `None`).
+    pub fn sample_grid(
+        &self,
+        origin: DVec3,
+        spacing: f64,
+        dims: [usize; 3],
+        progress: &(dyn Fn(f64) + Sync),
+        keep_going: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Vec<f64>> {
+        use rayon::prelude::*;
+        let [nx, ny, nz] = dims;
+        let mut out = vec![0.0; nx * ny * nz];
+        if out.is_empty() {
+            return Some(out);
+        }
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let cancelled = std::sync::atomic::AtomicBool::new(false);
+        out.par_chunks_mut(nx * ny)
+            .enumerate()
+            .for_each(|(z, slab)| {
+                if cancelled.load(std::sync::atomic::Ordering::Relaxed) || !keep_going() {
+                    cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
+                    return;
+                }
+                let mut row = Vec::with_capacity(nx);
+                for y in 0..ny {
+                    row.clear();
+                    row.extend(
+                        (0..nx)
+                            .map(|x| origin + spacing * DVec3::new(x as f64, y as f64, z as f64)),
+                    );
+                    self.values_coherent(&row, &mut slab[y * nx..(y + 1) * nx]);
+                }
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d as f64 / nz as f64);
+            });
+        (!cancelled.load(std::sync::atomic::Ordering::Relaxed)).then_some(out)
+    }
+
+    /// Triangles (input ids) whose closed triangle may meet the box `b`.
+    #[must_use]
+    pub fn triangles_in(&self, b: &Aabb) -> Vec<u32> {
+        let mut out = Vec::new();
+        let mut stack = vec![0u32];
+        let bb = b.padded(self.margin);
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !(Aabb {
+                min: node.min,
+                max: node.max,
+            })
+            .intersects(&bb)
+            {
+                continue;
+            }
+            if node.count > 0 {
+                for s in node.a as usize..(node.a + node.count) as usize {
+                    if triangle_box_overlap(&self.tris[s], &bb) {
+                        out.push(s as u32);
+                    }
+                }
+            } else {
+                stack.push(node.a);
+                stack.push(node.b);
+            }
+        }
+        out.sort_unstable();
+        out.into_iter().map(|s| self.ids[s as usize]).collect()
+    }
+
+    /// The exact number of crossings of the open segment `(a, b)` with the
+    /// surface (see [`segment_crosses_triangle`]); `None` when an endpoint
+    /// lies on the surface or the segment lies in a triangle's plane.
+    #[must_use]
+    pub fn count_crossings(&self, a: DVec3, b: DVec3) -> Option<usize> {
+        let seg = Aabb::new(a, b);
+        let mut count = 0;
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !(Aabb {
+                min: node.min,
+                max: node.max,
+            })
+            .intersects(&seg)
+            {
+                continue;
+            }
+            if node.count > 0 {
+                for s in node.a as usize..(node.a + node.count) as usize {
+                    let t = &self.tris[s];
+                    if !Aabb::from_points(t).intersects(&seg) {
+                        continue;
+                    }
+                    if segment_crosses_triangle(a, b, t)? {
+                        count += 1;
+                    }
+                }
+            } else {
+                stack.push(node.a);
+                stack.push(node.b);
+            }
+        }
+        Some(count)
+    }
+}
+
+fn orient(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    let q = |v: DVec3| robust::Coord3D {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    robust::orient3d(q(a), q(b), q(c), q(d))
+}
+
+/// Whether the open segment `(a, b)` crosses the triangle `t`.
+///
+/// Decided with exact orientation predicates. When the segment's line
+/// passes exactly through an edge or a vertex of the triangle, the line is
+/// perturbed symbolically by the translation `(e, e^2, e^3)`, `e -> 0`: the
+/// two triangles sharing an edge (which traverse it in opposite directions)
+/// then never both count a crossing, and exactly one triangle of a fan around
+/// a vertex does. Returns `None` when the answer depends on more than that:
+/// an endpoint in the triangle's plane, or the segment in that plane.
+#[must_use]
+pub fn segment_crosses_triangle(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> Option<bool> {
+    let [v0, v1, v2] = *t;
+    let sa = orient(v0, v1, v2, a);
+    let sb = orient(v0, v1, v2, b);
+    if sa == 0.0 || sb == 0.0 {
+        // An endpoint in the plane: a crossing only if it is in the closed
+        // triangle, which the caller must treat as unresolved.
+        if sa == 0.0 && sb == 0.0 {
+            return None;
+        }
+        let p = if sa == 0.0 { a } else { b };
+        return if point_in_triangle_coplanar(p, t) {
+            None
+        } else {
+            Some(false)
+        };
+    }
+    if (sa > 0.0) == (sb > 0.0) {
+        return Some(false);
+    }
+    let d = b - a;
+    let mut sign = 0i8;
+    for k in 0..3 {
+        let (vi, vj) = (t[k], t[(k + 1) % 3]);
+        let o = orient(a, b, vi, vj);
+        let s = if o > 0.0 {
+            1
+        } else if o < 0.0 {
+            -1
+        } else {
+            perturbed_sign(a, b, vi, vj, d)?
+        };
+        if sign == 0 {
+            sign = s;
+        } else if s != sign {
+            return Some(false);
+        }
+    }
+    Some(true)
+}
+
+/// Sign of the first non-zero component of `(b - a) x (vi - vj)`, exactly.
+fn perturbed_sign(a: DVec3, b: DVec3, vi: DVec3, vj: DVec3, _d: DVec3) -> Option<i8> {
+    use crate::exact::sign_cross_of_diffs as s;
+    // w.x = d.y e.z - d.z e.y, w.y = d.z e.x - d.x e.z, w.z = d.x e.y - d.y e.x
+    let wx = s(b.y, a.y, vi.z, vj.z, b.z, a.z, vi.y, vj.y);
+    if wx != 0 {
+        return Some(wx);
+    }
+    let wy = s(b.z, a.z, vi.x, vj.x, b.x, a.x, vi.z, vj.z);
+    if wy != 0 {
+        return Some(wy);
+    }
+    let wz = s(b.x, a.x, vi.y, vj.y, b.y, a.y, vi.x, vj.x);
+    (wz != 0).then_some(wz)
+}
+
+/// Whether `p`, known to lie in the triangle's plane, is in the closed
+/// triangle (exact: 2D orientations in the best projection plane).
+fn point_in_triangle_coplanar(p: DVec3, t: &[DVec3; 3]) -> bool {
+    let n = (t[1] - t[0]).cross(t[2] - t[0]).abs();
+    let (i, j) = if n.z >= n.x && n.z >= n.y {
+        (0, 1)
+    } else if n.y >= n.x {
+        (2, 0)
+    } else {
+        (1, 2)
+    };
+    let q = |v: DVec3| robust::Coord { x: v[i], y: v[j] };
+    let o: [f64; 3] = std::array::from_fn(|k| robust::orient2d(q(t[k]), q(t[(k + 1) % 3]), q(p)));
+    (o.iter().all(|&x| x >= 0.0)) || (o.iter().all(|&x| x <= 0.0))
+}
+
+/// Conservative triangle-box overlap by separating axes (may report an
+/// overlap for a triangle that only nearly touches the box, never misses
+/// one beyond rounding of the padded box).
+#[must_use]
+pub fn triangle_box_overlap(t: &[DVec3; 3], b: &Aabb) -> bool {
+    let c = b.center();
+    let h = 0.5 * b.size();
+    let v = t.map(|p| p - c);
+    let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    // Box face normals.
+    for a in 0..3 {
+        let (lo, hi) = (
+            v[0][a].min(v[1][a]).min(v[2][a]),
+            v[0][a].max(v[1][a]).max(v[2][a]),
+        );
+        if lo > h[a] || hi < -h[a] {
+            return false;
+        }
+    }
+    // Triangle normal.
+    let n = e[0].cross(e[1]);
+    let r = h.dot(n.abs());
+    let s = n.dot(v[0]);
+    if s.abs() > r * (1.0 + 1e-12) + 1e-300 {
+        return false;
+    }
+    // Edge cross products.
+    for ei in e {
+        for a in 0..3 {
+            let mut u = DVec3::ZERO;
+            u[a] = 1.0;
+            let axis = u.cross(ei);
+            let p = v.map(|x| axis.dot(x));
+            let (lo, hi) = (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]));
+            let r = h.dot(axis.abs());
+            let slack = 1e-12 * (r + lo.abs().max(hi.abs()));
+            if lo > r + slack || hi < -r - slack {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+impl ScalarField for MeshSdf {
+    fn value(&self, p: DVec3) -> f64 {
+        self.signed_with(p, f64::INFINITY, None)
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        if b.is_empty() {
+            return Interval::ENTIRE;
+        }
+        let c = b.center();
+        let r = 0.5 * b.diagonal();
+        if !r.is_finite() {
+            return Interval::ENTIRE;
+        }
+        Interval::around(self.value(c), r + self.margin + 1e-15 * r)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let (d2, s, q, _) = self
+            .closest_within(p, f64::INFINITY)
+            .expect("non-empty mesh");
+        if d2 == 0.0 {
+            return self.face_n[s];
+        }
+        let v = self.value(p);
+        (p - q) / d2.sqrt() * v.signum()
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        assert!(out.len() >= points.len(), "output slice too short");
+        self.values_coherent(points, out);
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        Some(1.0)
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        Some(self.bounds.padded(self.margin))
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let iv = self.interval(b);
+        if iv.is_positive() || iv.is_negative() {
+            return true;
+        }
+        let mut stack = vec![0u32];
+        let bb = b.padded(self.margin);
+        let mut found: Vec<u32> = Vec::new();
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !(Aabb {
+                min: node.min,
+                max: node.max,
+            })
+            .intersects(&bb)
+            {
+                continue;
+            }
+            if node.count > 0 {
+                for s in node.a..node.a + node.count {
+                    if triangle_box_overlap(&self.tris[s as usize], &bb) {
+                        found.push(s);
+                    }
+                }
+            } else {
+                stack.push(node.a);
+                stack.push(node.b);
+            }
+        }
+        found.sort_unstable_by_key(|&s| self.ids[s as usize]);
+        out.extend(found.into_iter().map(|s| Piece {
+            surface: PieceSurface::Triangle(self.tris[s as usize]),
+            to_local: glam::DAffine3::IDENTITY,
+            flipped: false,
+        }));
+        true
+    }
+}
+
+pub(crate) fn triangle_piece_crossings(t: &[DVec3; 3], a: DVec3, b: DVec3) -> RootCount {
+    match segment_crosses_triangle(a, b, t) {
+        Some(true) => RootCount::Exact(1),
+        Some(false) => RootCount::Exact(0),
+        None => RootCount::Unresolved,
+    }
+}

@@ -1,0 +1,310 @@
+//! MeshSdf against brute force and independent oracles.
+
+use tp_field::mesh_sdf::segment_crosses_triangle;
+use tp_field::testing::{check, Conformance, Rng};
+use tp_field::{shapes, Aabb, DVec3, Mesh, MeshSdf, ScalarField, SdfOptions, SignMethod, SignMode};
+
+/// Distance from `p` to triangle `abc`, computed independently of the
+/// library: the plane projection if it falls inside, else the nearest of
+/// the three edges.
+fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let n = (b - a).cross(c - a);
+    let nn = n.length_squared();
+    if nn > 0.0 {
+        let q = p - n * ((p - a).dot(n) / nn);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0);
+        if inside {
+            return p.distance(q);
+        }
+    }
+    let seg = |u: DVec3, v: DVec3| {
+        let d = v - u;
+        let t = if d.length_squared() > 0.0 {
+            ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        p.distance(u + t * d)
+    };
+    seg(a, b).min(seg(b, c)).min(seg(c, a))
+}
+
+fn brute_distance(m: &Mesh, p: DVec3) -> f64 {
+    m.triangle_positions()
+        .map(|[a, b, c]| point_triangle_distance(p, a, b, c))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Exact winding number by summing signed solid angles (computed here with
+/// the l'Huilier-free atan formula written out independently).
+fn brute_winding(m: &Mesh, p: DVec3) -> f64 {
+    let mut total = 0.0;
+    for [a, b, c] in m.triangle_positions() {
+        let (x, y, z) = (a - p, b - p, c - p);
+        let num = x.dot(y.cross(z));
+        let den = x.length() * y.length() * z.length()
+            + x.dot(y) * z.length()
+            + y.dot(z) * x.length()
+            + z.dot(x) * y.length();
+        total += 2.0 * num.atan2(den);
+    }
+    total / (4.0 * std::f64::consts::PI)
+}
+
+fn closed_meshes() -> Vec<(&'static str, Mesh)> {
+    vec![
+        ("sphere", shapes::uv_sphere(1.0, 24, 12)),
+        ("torus", shapes::torus(1.0, 0.3, 32, 16)),
+        ("genus3", shapes::holed_plate(3, 0.5)),
+        ("two-cubes", shapes::two_cubes()),
+        (
+            "hollow",
+            shapes::voxels([3, 3, 3], 0.5, |i, j, k| (i, j, k) != (1, 1, 1)),
+        ),
+    ]
+}
+
+fn queries(m: &Mesh, rng: &mut Rng, n: usize) -> Vec<DVec3> {
+    let b = m.bounds();
+    let near = b.padded(0.05 * b.diagonal());
+    let far = b.padded(3.0 * b.diagonal());
+    (0..n)
+        .map(|i| {
+            if i % 4 == 0 {
+                rng.point_in(&far)
+            } else {
+                rng.point_in(&near)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn distances_match_brute_force() {
+    let mut rng = Rng::new(1);
+    for (name, m) in closed_meshes() {
+        let sdf = MeshSdf::new(&m).unwrap();
+        assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
+        assert!(sdf.warning().is_none());
+        for p in queries(&m, &mut rng, 1500) {
+            let (ours, brute) = (sdf.unsigned_distance(p), brute_distance(&m, p));
+            assert!(
+                (ours - brute).abs() <= 1e-12 * brute.max(1e-300),
+                "{name} at {p}: {ours} vs {brute}"
+            );
+            assert_eq!(sdf.value(p).abs(), ours);
+        }
+    }
+}
+
+#[test]
+fn signs_match_exact_winding_number() {
+    let mut rng = Rng::new(2);
+    for (name, m) in closed_meshes() {
+        for mode in [SignMode::Pseudonormal, SignMode::WindingNumber] {
+            let sdf = MeshSdf::with_options(
+                &m,
+                &SdfOptions {
+                    sign: mode,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            for p in queries(&m, &mut rng, 1000) {
+                let v = sdf.value(p);
+                if v.abs() < 1e-9 {
+                    continue;
+                }
+                let inside = brute_winding(&m, p) > 0.5;
+                assert_eq!(v < 0.0, inside, "{name} {mode:?} at {p}: {v}");
+            }
+        }
+    }
+}
+
+#[test]
+fn open_meshes_use_the_winding_number_with_a_warning() {
+    // A sphere with a few triangles removed: inside is still inside.
+    let (p, t) = shapes::uv_sphere(1.0, 32, 16).into_parts();
+    let holed = Mesh::new(p, t[3..].to_vec()).unwrap();
+    let sdf = MeshSdf::new(&holed).unwrap();
+    assert_eq!(sdf.sign_method(), SignMethod::WindingNumber);
+    assert!(
+        sdf.warning().unwrap().contains("boundary"),
+        "{:?}",
+        sdf.warning()
+    );
+    assert!(sdf.value(DVec3::ZERO) < 0.0);
+    assert!(sdf.value(DVec3::new(0.0, 0.5, -0.3)) < 0.0);
+    assert!(sdf.value(DVec3::splat(1.0)) > 0.0);
+    let mut rng = Rng::new(3);
+    for q in queries(&holed, &mut rng, 500) {
+        let v = sdf.value(q);
+        let w = brute_winding(&holed, q);
+        if v.abs() > 1e-6 && (w - 0.5).abs() > 1e-6 {
+            assert_eq!(v < 0.0, w > 0.5, "at {q}: {v}, w {w}");
+        }
+    }
+}
+
+#[test]
+fn conformance_suite() {
+    let m = shapes::torus(1.0, 0.3, 48, 24);
+    let sdf = MeshSdf::new(&m).unwrap();
+    let mut c = Conformance::new(Aabb::new(DVec3::splat(-1.6), DVec3::splat(1.6)));
+    c.inside = vec![DVec3::new(1.0, 0.0, 0.0)];
+    c.outside = vec![DVec3::ZERO, DVec3::new(0.0, 0.0, 0.5)];
+    c.boxes = 1000;
+    let r = check(&sdf, &c).unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.piece_crossings > 0 && r.gradients > 100, "{r:?}");
+}
+
+/// Number of points where the segment's line enters or leaves a convex
+/// solid, strictly inside the segment: clip the parameter interval against
+/// each face plane (the oracle for convex meshes).
+fn convex_crossings(m: &Mesh, a: DVec3, b: DVec3) -> usize {
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    let d = b - a;
+    for [p, q, r] in m.triangle_positions() {
+        let n = (q - p).cross(r - p);
+        let (num, den) = (-(a - p).dot(n), d.dot(n));
+        if den == 0.0 {
+            if num < 0.0 {
+                return 0;
+            }
+        } else if den > 0.0 {
+            t1 = t1.min(num / den);
+        } else {
+            t0 = t0.max(num / den);
+        }
+    }
+    if t0 >= t1 {
+        return 0;
+    }
+    [t0, t1].iter().filter(|&&t| t > 0.0 && t < 1.0).count()
+}
+
+#[test]
+fn crossings_on_convex_meshes_match_clipping() {
+    let cube = shapes::cuboid(DVec3::new(1.0, 1.3, 0.7));
+    let sphere = shapes::uv_sphere(1.0, 12, 6);
+    let mut rng = Rng::new(4);
+    for m in [cube, sphere] {
+        let sdf = MeshSdf::new(&m).unwrap();
+        let region = m.bounds().padded(0.5);
+        for _ in 0..3000 {
+            let (a, b) = (rng.point_in(&region), rng.point_in(&region));
+            assert_eq!(
+                sdf.count_crossings(a, b),
+                Some(convex_crossings(&m, a, b)),
+                "{a} {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn crossings_through_vertices_and_edges_are_counted_once() {
+    for m in [
+        shapes::cuboid(DVec3::ONE),
+        shapes::uv_sphere(1.0, 8, 4),
+        shapes::torus(1.0, 0.4, 8, 6),
+    ] {
+        let sdf = MeshSdf::new(&m).unwrap();
+        let inside = |p: DVec3| sdf.value(p) < 0.0;
+        // From points near each vertex and edge midpoint, through it, far out.
+        let mut targets: Vec<DVec3> = m.positions().to_vec();
+        for t in m.triangles() {
+            for k in 0..3 {
+                targets.push(
+                    0.5 * (m.positions()[t[k] as usize] + m.positions()[t[(k + 1) % 3] as usize]),
+                );
+            }
+        }
+        let center = m.bounds().center();
+        let mut checked = 0;
+        for v in targets {
+            // A segment through v from a point just inside to one outside,
+            // in a direction not in any face plane.
+            let dir = (v - center + DVec3::new(1e-3, 2e-3, 3e-3)).normalize();
+            let (a, b) = (v - 0.05 * dir, v + 0.05 * dir);
+            if inside(a) == inside(b) {
+                continue;
+            }
+            assert_eq!(sdf.count_crossings(a, b), Some(1), "through {v}");
+            checked += 1;
+        }
+        assert!(checked > 0);
+    }
+    // A segment lying along an edge of the cube is in a face plane (exactly,
+    // the coordinates being dyadic): unresolved, not guessed.
+    let cube = shapes::cuboid(DVec3::ONE);
+    let sdf = MeshSdf::new(&cube).unwrap();
+    let (p, q) = (DVec3::new(-0.75, -0.5, -0.5), DVec3::new(0.75, -0.5, -0.5));
+    assert_eq!(sdf.count_crossings(p, q), None);
+    // Through the middle of a face diagonal and out the far side: generic.
+    assert_eq!(
+        sdf.count_crossings(
+            DVec3::new(-0.25, -0.25, -2.0),
+            DVec3::new(-0.25, -0.25, 2.0)
+        ),
+        Some(2)
+    );
+}
+
+#[test]
+fn crossing_parity_matches_winding_on_curved_meshes() {
+    let mut rng = Rng::new(5);
+    for (name, m) in closed_meshes() {
+        let sdf = MeshSdf::new(&m).unwrap();
+        let region = m.bounds().padded(0.2);
+        for _ in 0..1000 {
+            let (a, b) = (rng.point_in(&region), rng.point_in(&region));
+            let (wa, wb) = (brute_winding(&m, a) > 0.5, brute_winding(&m, b) > 0.5);
+            let n = sdf
+                .count_crossings(a, b)
+                .expect("random segments are generic");
+            assert_eq!(n % 2 == 1, wa != wb, "{name}: {a} {b}");
+            // Brute force over all triangles agrees with the hierarchy.
+            let brute = m
+                .triangle_positions()
+                .filter(|t| segment_crosses_triangle(a, b, t) == Some(true))
+                .count();
+            assert_eq!(n, brute);
+        }
+    }
+}
+
+#[test]
+fn grid_sampling_is_deterministic_and_exact() {
+    let m = shapes::holed_plate(2, 0.5);
+    let sdf = MeshSdf::new(&m).unwrap();
+    let dims = [23, 17, 9];
+    let origin = m.bounds().min - DVec3::splat(0.2);
+    let h = 0.1;
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| sdf.sample_grid(origin, h, dims, &|_| {}, &|| true).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    for (i, &v) in one.iter().enumerate() {
+        let p = origin
+            + h * DVec3::new(
+                (i % 23) as f64,
+                ((i / 23) % 17) as f64,
+                (i / (23 * 17)) as f64,
+            );
+        assert_eq!(v, sdf.value(p), "grid point {i}");
+    }
+    assert!(
+        sdf.sample_grid(origin, h, dims, &|_| {}, &|| false)
+            .is_none(),
+        "cancelled"
+    );
+}

@@ -26,22 +26,19 @@ fn grow(e: &mut Vec<f64>, b: f64) {
     e.push(q);
 }
 
-/// The exact sign of `(p1 - q1)(r2 - s2) - (p2 - q2)(r1 - s1)`.
+/// The exact sign of `(x0 - x1)(y0 - y1) - (u0 - u1)(v0 - v1)`, each pair
+/// given as `(minuend, subtrahend)`.
 #[must_use]
 pub(crate) fn sign_cross_of_diffs(
-    p1: f64,
-    q1: f64,
-    r2: f64,
-    s2: f64,
-    p2: f64,
-    q2: f64,
-    r1: f64,
-    s1: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+    u: (f64, f64),
+    v: (f64, f64),
 ) -> i8 {
-    let x = two_sum(p1, -q1);
-    let y = two_sum(r2, -s2);
-    let u = two_sum(p2, -q2);
-    let v = two_sum(r1, -s1);
+    let x = two_sum(x.0, -x.1);
+    let y = two_sum(y.0, -y.1);
+    let u = two_sum(u.0, -u.1);
+    let v = two_sum(v.0, -v.1);
     let mut e: Vec<f64> = Vec::with_capacity(17);
     for (a, b, sign) in [(x, y, 1.0), (u, v, -1.0)] {
         for ai in [a.0, a.1] {
@@ -68,21 +65,21 @@ mod tests {
         // (1 + 2^-52 - 1) * 1 - 0 = 2^-52: tiny but positive.
         let e = f64::EPSILON;
         assert_eq!(
-            sign_cross_of_diffs(1.0 + e, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            sign_cross_of_diffs((1.0 + e, 1.0), (1.0, 0.0), (0.0, 0.0), (0.0, 0.0)),
             1
         );
         // (a - b)(c - d) - (a - b)(c - d) = 0 exactly.
         assert_eq!(
-            sign_cross_of_diffs(0.1, 0.3, 0.7, 0.2, 0.1, 0.3, 0.7, 0.2),
+            sign_cross_of_diffs((0.1, 0.3), (0.7, 0.2), (0.1, 0.3), (0.7, 0.2)),
             0
         );
         // 3 * 1e-17 vs (1e-8)^2 * 3: products below the rounding of a sum.
         assert_eq!(
-            sign_cross_of_diffs(1e-8, 0.0, 1e-8, 0.0, 1e-16, 0.0, 0.5, 0.0),
+            sign_cross_of_diffs((1e-8, 0.0), (1e-8, 0.0), (1e-16, 0.0), (0.5, 0.0)),
             1
         );
         assert_eq!(
-            sign_cross_of_diffs(1e-8, 0.0, 1e-8, 0.0, 1e-16, 0.0, 2.0, 0.0),
+            sign_cross_of_diffs((1e-8, 0.0), (1e-8, 0.0), (1e-16, 0.0), (2.0, 0.0)),
             -1
         );
     }

@@ -28,9 +28,9 @@
 
 mod aabb;
 mod csg;
+mod exact;
 mod field;
 mod interval;
-mod exact;
 mod manifold;
 mod mesh;
 pub mod mesh_sdf;
@@ -53,12 +53,12 @@ pub use csg::{CsgError, Difference, Field, Intersection, Union};
 pub use field::{Piece, PieceSurface, ScalarField};
 pub use interval::Interval;
 pub use manifold::{ClosedManifold, ManifoldError, TopologyError};
+pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
+pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
 pub use poly::{Poly3, RootCount};
 pub use primitives::{
     Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
 };
-pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
-pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use topology::{ComponentReport, TopologyReport};
 pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};
 pub use weld::{WeldReport, Welded};

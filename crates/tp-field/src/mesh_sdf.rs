@@ -6,10 +6,14 @@
 //! - **Sign**: angle-weighted pseudonormals (Bærentzen and Aanæs) for closed,
 //!   consistently oriented manifolds; otherwise the generalized winding
 //!   number (Jacobson et al.), evaluated hierarchically with a dipole
-//!   approximation (Barill et al.) whose truncation error is bounded, and
-//!   recomputed more finely — down to the exact sum — wherever that bound
-//!   does not decide between inside and outside. The choice is automatic
-//!   from the topology report, can be overridden, and is reported.
+//!   approximation (Barill et al.). The approximation is accepted when a
+//!   rigorous bound on its truncation error decides the side of 1/2, or
+//!   when it lies more than 0.25 from 1/2 (far more than its observed error
+//!   at `beta = 2`); otherwise — near holes and cracks, where the value is
+//!   truly close to 1/2 — the exact sum over all triangles decides. Away
+//!   from the surface a grid sample inherits the sign of its neighbour when
+//!   no surface can lie between them. The choice of method is automatic from
+//!   the topology report, can be overridden, and is reported.
 //! - **Crossings**: the exact number of crossings of a segment with the
 //!   surface, with orientation predicates and a consistent symbolic
 //!   perturbation of the segment for hits on shared edges and vertices.
@@ -49,7 +53,8 @@ pub struct SdfOptions {
     /// Sign method.
     pub sign: SignMode,
     /// Winding-number accuracy: a BVH node is approximated by its dipole
-    /// when the query is farther than `beta` times its radius (default 2).
+    /// when the query is farther than `beta` times its radius (default 2,
+    /// as in Barill et al.).
     pub winding_beta: f64,
 }
 
@@ -200,11 +205,16 @@ fn to32(b: &Aabb) -> obvhs::aabb::Aabb {
     )
 }
 
+/// How far from 1/2 an approximate winding number must be to be trusted
+/// without a proof from the error bound.
+const WINDING_MARGIN: f64 = 0.25;
+
 /// Signed distance to a triangle mesh (see the module docs). Negative
 /// inside; 1-Lipschitz.
 #[derive(Clone, Debug)]
 pub struct MeshSdf {
     tris: Vec<[DVec3; 3]>,
+    tri_boxes: Vec<[DVec3; 2]>,
     ids: Vec<u32>,
     nodes: Vec<Node>,
     dipoles: Vec<Dipole>,
@@ -270,13 +280,14 @@ impl MeshSdf {
             .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
             .collect();
         let params = obvhs::BvhBuildParams {
-            max_prims_per_leaf: 4,
+            max_prims_per_leaf: 8,
             ..obvhs::BvhBuildParams::fast_build()
         };
         let bvh = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default());
 
         let mut sdf = MeshSdf {
             tris: Vec::with_capacity(keep.len()),
+            tri_boxes: Vec::new(),
             ids: Vec::with_capacity(keep.len()),
             nodes: Vec::with_capacity(bvh.nodes.len()),
             dipoles: Vec::new(),
@@ -290,7 +301,19 @@ impl MeshSdf {
             skipped,
             margin: 0.0,
         };
-        sdf.flatten(&bvh, 0, mesh, &keep);
+        sdf.nodes.push(Node {
+            min: DVec3::ZERO,
+            max: DVec3::ZERO,
+            a: 0,
+            count: 0,
+            b: 0,
+        });
+        sdf.flatten(&bvh, 0, 0, mesh, &keep);
+        sdf.tri_boxes = sdf
+            .tris
+            .iter()
+            .map(|&[a, b, c]| [a.min(b).min(c), a.max(b).max(c)])
+            .collect();
         sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
         sdf.normals(mesh, &keep);
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
@@ -300,15 +323,10 @@ impl MeshSdf {
 
     /// Copies the obvhs hierarchy into our layout, leaves' triangles in
     /// traversal order, with exact f64 boxes.
-    fn flatten(&mut self, bvh: &obvhs::bvh2::Bvh2, n: usize, mesh: &Mesh, keep: &[u32]) -> u32 {
-        let me = self.nodes.len() as u32;
-        self.nodes.push(Node {
-            min: DVec3::ZERO,
-            max: DVec3::ZERO,
-            a: 0,
-            count: 0,
-            b: 0,
-        });
+    /// Copies the obvhs hierarchy into our layout — the two children of a
+    /// node side by side, leaves' triangles in traversal order — with exact
+    /// f64 boxes. Node `me` must already be allocated.
+    fn flatten(&mut self, bvh: &obvhs::bvh2::Bvh2, n: usize, me: u32, mesh: &Mesh, keep: &[u32]) {
         let node = &bvh.nodes[n];
         let (min, max) = if node.is_leaf() {
             let first = self.tris.len() as u32;
@@ -324,16 +342,25 @@ impl MeshSdf {
             self.nodes[me as usize].count = node.prim_count;
             (b.min, b.max)
         } else {
-            let l = self.flatten(bvh, node.first_index as usize, mesh, keep);
-            let r = self.flatten(bvh, node.first_index as usize + 1, mesh, keep);
-            let (nl, nr) = (self.nodes[l as usize], self.nodes[r as usize]);
+            let l = self.nodes.len() as u32;
+            let empty = Node {
+                min: DVec3::ZERO,
+                max: DVec3::ZERO,
+                a: 0,
+                count: 0,
+                b: 0,
+            };
+            self.nodes.push(empty);
+            self.nodes.push(empty);
+            self.flatten(bvh, node.first_index as usize, l, mesh, keep);
+            self.flatten(bvh, node.first_index as usize + 1, l + 1, mesh, keep);
+            let (nl, nr) = (self.nodes[l as usize], self.nodes[l as usize + 1]);
             self.nodes[me as usize].a = l;
-            self.nodes[me as usize].b = r;
+            self.nodes[me as usize].b = l + 1;
             (nl.min.min(nr.min), nl.max.max(nr.max))
         };
         self.nodes[me as usize].min = min;
         self.nodes[me as usize].max = max;
-        me
     }
 
     fn normals(&mut self, mesh: &Mesh, keep: &[u32]) {
@@ -448,8 +475,29 @@ impl MeshSdf {
     /// The closest point of the surface, searching only closer than
     /// `sqrt(bound2)` (pass `f64::INFINITY` for no bound); `None` if nothing
     /// is that close.
-    fn closest_within(&self, p: DVec3, mut bound2: f64) -> Option<(f64, usize, DVec3, Feature)> {
+    fn closest_within(&self, p: DVec3, bound2: f64) -> Option<(f64, usize, DVec3, Feature)> {
+        self.closest_seeded(p, bound2, None)
+    }
+
+    /// [`Self::closest_within`] starting from a candidate triangle slot
+    /// (the previous query's closest, for coherent queries): its distance
+    /// is an upper bound that prunes most of the hierarchy at once.
+    fn closest_seeded(
+        &self,
+        p: DVec3,
+        mut bound2: f64,
+        seed: Option<usize>,
+    ) -> Option<(f64, usize, DVec3, Feature)> {
         let mut best: Option<(f64, usize, DVec3, Feature)> = None;
+        if let Some(s) = seed {
+            let [a, b, c] = self.tris[s];
+            let (q, f) = closest_on_triangle(p, a, b, c);
+            let e2 = p.distance_squared(q);
+            if e2 <= bound2 {
+                bound2 = e2;
+                best = Some((e2, s, q, f));
+            }
+        }
         let mut stack: [(f64, u32); 64] = [(0.0, 0); 64];
         let mut top = 1;
         stack[0] = (box_dist2(p, self.nodes[0].min, self.nodes[0].max), 0);
@@ -462,6 +510,11 @@ impl MeshSdf {
             let node = &self.nodes[n as usize];
             if node.count > 0 {
                 for s in node.a as usize..(node.a + node.count) as usize {
+                    // The triangle's own box: a cheap lower bound.
+                    let [lo, hi] = self.tri_boxes[s];
+                    if box_dist2(p, lo, hi) > bound2 {
+                        continue;
+                    }
                     let [a, b, c] = self.tris[s];
                     let (q, f) = closest_on_triangle(p, a, b, c);
                     let e2 = p.distance_squared(q);
@@ -537,19 +590,17 @@ impl MeshSdf {
     }
 
     /// The generalized winding number at `p` (about 1 inside a closed
-    /// outward mesh, 0 outside), accurate enough to decide which side of
-    /// 1/2 it is on: the dipole approximation's error is bounded, and where
-    /// the bound does not decide, the sum is recomputed more finely and at
-    /// last exactly.
+    /// outward mesh, 0 outside), to decide which side of 1/2 a point is on:
+    /// the hierarchical approximation where it is decisive (see the module
+    /// docs), the exact sum where it is not.
     #[must_use]
     pub fn winding_number(&self, p: DVec3) -> f64 {
-        let mut beta = self.beta;
-        for _ in 0..3 {
-            let (w, err) = self.winding_approx(p, beta);
-            if (w - 0.5).abs() > err {
-                return w;
-            }
-            beta *= 4.0;
+        let (w, err) = self.winding_approx(p, self.beta);
+        // Accepted when the rigorous bound decides the side of 1/2, or when
+        // the approximation is farther from 1/2 than WINDING_MARGIN, many
+        // times its observed error at beta >= 2; otherwise the exact sum.
+        if (w - 0.5).abs() > err.min(WINDING_MARGIN) {
+            return w;
         }
         self.winding_exact(p)
     }
@@ -622,18 +673,25 @@ impl MeshSdf {
     /// Signed distance at `p` with a known upper bound `hint` on the
     /// unsigned distance (`f64::INFINITY` for none), and the sign of a point
     /// `known` at distance `< |known_value|` of `p` if one is at hand.
-    fn signed_with(&self, p: DVec3, hint: f64, known: Option<f64>) -> f64 {
+    fn signed_with(
+        &self,
+        p: DVec3,
+        hint: f64,
+        known: Option<f64>,
+        seed: &mut Option<usize>,
+    ) -> f64 {
         let bound = if hint.is_finite() {
             (hint * (1.0 + 1e-12)).powi(2)
         } else {
             f64::INFINITY
         };
-        let (d2, s, q, f) = match self.closest_within(p, bound) {
+        let (d2, s, q, f) = match self.closest_seeded(p, bound, *seed) {
             Some(x) => x,
             None => self
                 .closest_within(p, f64::INFINITY)
                 .expect("non-empty mesh"),
         };
+        *seed = Some(s);
         let d = d2.sqrt();
         if d == 0.0 {
             return 0.0;
@@ -651,14 +709,15 @@ impl MeshSdf {
     /// lie between them. Identical to evaluating each point alone.
     pub fn values_coherent(&self, points: &[DVec3], out: &mut [f64]) {
         let mut prev: Option<(DVec3, f64)> = None;
+        let mut seed = None;
         for (o, &p) in out.iter_mut().zip(points) {
             let v = match prev {
                 Some((q, vq)) => {
                     let step = p.distance(q);
                     let known = (step < vq.abs() * (1.0 - 1e-12)).then(|| vq.signum());
-                    self.signed_with(p, vq.abs() + step, known)
+                    self.signed_with(p, vq.abs() + step, known, &mut seed)
                 }
-                None => self.signed_with(p, f64::INFINITY, None),
+                None => self.signed_with(p, f64::INFINITY, None, &mut seed),
             };
             *o = v;
             prev = Some((p, v));
@@ -840,15 +899,15 @@ pub fn segment_crosses_triangle(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> Option<bo
 fn perturbed_sign(a: DVec3, b: DVec3, vi: DVec3, vj: DVec3, _d: DVec3) -> Option<i8> {
     use crate::exact::sign_cross_of_diffs as s;
     // w.x = d.y e.z - d.z e.y, w.y = d.z e.x - d.x e.z, w.z = d.x e.y - d.y e.x
-    let wx = s(b.y, a.y, vi.z, vj.z, b.z, a.z, vi.y, vj.y);
+    let wx = s((b.y, a.y), (vi.z, vj.z), (b.z, a.z), (vi.y, vj.y));
     if wx != 0 {
         return Some(wx);
     }
-    let wy = s(b.z, a.z, vi.x, vj.x, b.x, a.x, vi.z, vj.z);
+    let wy = s((b.z, a.z), (vi.x, vj.x), (b.x, a.x), (vi.z, vj.z));
     if wy != 0 {
         return Some(wy);
     }
-    let wz = s(b.x, a.x, vi.y, vj.y, b.y, a.y, vi.x, vj.x);
+    let wz = s((b.x, a.x), (vi.y, vj.y), (b.y, a.y), (vi.x, vj.x));
     (wz != 0).then_some(wz)
 }
 
@@ -914,7 +973,7 @@ pub fn triangle_box_overlap(t: &[DVec3; 3], b: &Aabb) -> bool {
 
 impl ScalarField for MeshSdf {
     fn value(&self, p: DVec3) -> f64 {
-        self.signed_with(p, f64::INFINITY, None)
+        self.signed_with(p, f64::INFINITY, None, &mut None)
     }
     fn interval(&self, b: &Aabb) -> Interval {
         if b.is_empty() {

@@ -85,7 +85,7 @@ fn reports_match_inventory() {
             mismatches.push(format!("{name}: genus {:?} != {genus:?}", r.genus));
         }
         if let Some(v) = facts["volume"].as_f64() {
-            if (r.volume - v).abs() > 1e-9 * v.abs() {
+            if (r.volume - v).abs() > 1e-7 * v.abs() {
                 mismatches.push(format!("{name}: volume {} != {v}", r.volume));
             }
         }

@@ -8,8 +8,11 @@ use tp_field::DVec3;
 
 const DOC: &str = include_str!("../../../docs/scene-format.md");
 
-/// (language, code, documented values) for every code block of the doc.
-fn examples() -> Vec<(String, String, Vec<(DVec3, f64)>)> {
+/// A code block of the doc: language, code, documented values.
+type Example = (String, String, Vec<(DVec3, f64)>);
+
+/// Every code block of the doc.
+fn examples() -> Vec<Example> {
     let mut out = Vec::new();
     let mut lines = DOC.lines().peekable();
     while let Some(line) = lines.next() {

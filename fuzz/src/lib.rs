@@ -1,0 +1,41 @@
+//! Checks shared by the fuzz targets.
+
+use tp_field::io::{read_mesh_bytes, write_mesh_to, Encoding, Format};
+use tp_field::Mesh;
+
+/// Checks what a reader returned, independently of [`Mesh::new`]: a mesh
+/// that was read has at least one triangle, finite coordinates and in-range
+/// indices, and survives an exact PLY round trip.
+///
+/// # Panics
+/// On any violation: that is the crash the fuzzer reports.
+pub fn check(result: Result<Mesh, tp_field::io::ReadError>) {
+    let mesh = match result {
+        Ok(mesh) => mesh,
+        Err(err) => {
+            // Errors must display without panicking.
+            let _ = err.to_string();
+            return;
+        }
+    };
+    let n = mesh.positions().len();
+    assert!(
+        mesh.triangle_count() > 0,
+        "a mesh without triangles was read"
+    );
+    for (v, p) in mesh.positions().iter().enumerate() {
+        assert!(
+            p.x.is_finite() && p.y.is_finite() && p.z.is_finite(),
+            "vertex {v} is not finite: {p}"
+        );
+    }
+    for (t, tri) in mesh.triangles().iter().enumerate() {
+        for &i in tri {
+            assert!((i as usize) < n, "triangle {t} refers to vertex {i} of {n}");
+        }
+    }
+    let mut bytes = Vec::new();
+    write_mesh_to(&mut bytes, &mesh, Format::Ply, Encoding::Binary).expect("ply write");
+    let back = read_mesh_bytes(&bytes, Format::Ply).expect("ply read back");
+    assert!(back == mesh, "ply round trip changed the mesh");
+}

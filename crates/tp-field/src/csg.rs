@@ -77,6 +77,18 @@ fn box_lower(a: &Aabb, b: &Aabb) -> f64 {
     BoxSdf::new(*b).interval(a).lo()
 }
 
+/// [`box_lower`] for a single point, in plain floating point with a margin
+/// for its rounding (a few ulps of the coordinates involved).
+fn point_box_lower(p: DVec3, b: &Aabb) -> f64 {
+    let c = 0.5 * (b.min + b.max);
+    let h = 0.5 * (b.max - b.min);
+    let q = (p - c).abs() - h;
+    let outside = q.max(DVec3::ZERO).length();
+    let inside = q.max_element().min(0.0);
+    let scale = p.abs().max_element() + b.min.abs().max(b.max.abs()).max_element();
+    outside + inside - 8.0 * f64::EPSILON * scale
+}
+
 /// A bounded child's box and the exact signed distance to it.
 #[derive(Clone, Debug)]
 struct BoxSdf {
@@ -232,7 +244,6 @@ impl Children {
                 arg = Some(i as usize);
             }
         }
-        let pb = Aabb { min: p, max: p };
         let start = best;
         let mut visit = |i: usize| {
             let v = self.child_value(i, p);
@@ -242,7 +253,7 @@ impl Children {
             }
             best
         };
-        self.scan(&|b| box_lower(&pb, b), &mut visit, start);
+        self.scan(&|b| point_box_lower(p, b), &mut visit, start);
         (best, arg)
     }
 

@@ -165,16 +165,6 @@ pub enum SceneError {
         /// The reader's error (it names the mesh file).
         source: Box<crate::io::ReadError>,
     },
-    /// A node this build cannot evaluate yet.
-    #[error("{}{node}: {what}", file_prefix(file))]
-    Unsupported {
-        /// The scene file, if read from one.
-        file: Option<PathBuf>,
-        /// Path of the node.
-        node: String,
-        /// What is missing.
-        what: &'static str,
-    },
 }
 
 fn file_prefix(file: &Option<PathBuf>) -> String {
@@ -492,15 +482,12 @@ impl Scene {
 
     fn mesh(&self, node: &str, file: &Path) -> Result<Field, SceneError> {
         let full = self.base_dir.join(file);
-        let _mesh = crate::io::read_mesh(&full).map_err(|source| SceneError::Mesh {
+        let mesh = crate::io::read_mesh(&full).map_err(|source| SceneError::Mesh {
             file: self.file.clone(),
             node: node.to_owned(),
             source: Box::new(source),
         })?;
-        Err(SceneError::Unsupported {
-            file: self.file.clone(),
-            node: node.to_owned(),
-            what: "mesh nodes need the mesh signed distance field, which is not implemented yet",
-        })
+        let sdf = crate::MeshSdf::new(&mesh).map_err(|e| self.invalid(node, format!("{}: {e}", full.display())))?;
+        Ok(Arc::new(sdf))
     }
 }

@@ -210,10 +210,9 @@ fn mesh_paths_are_relative_to_the_scene_file() {
         &tp_field::shapes::cuboid(DVec3::ONE),
     )
     .unwrap();
-    // Found and read; the field itself waits for MeshSdf.
-    assert!(matches!(
-        Scene::from_path(&scene_path).unwrap().build(),
-        Err(SceneError::Unsupported { .. })
-    ));
+    // Found and read: the mesh's signed distance.
+    let field = Scene::from_path(&scene_path).unwrap().build().unwrap();
+    assert_eq!(field.value(DVec3::ZERO), -0.5);
+    assert_eq!(field.value(DVec3::new(2.0, 0.0, 0.0)), 1.5);
     let _ = std::fs::remove_dir_all(&dir);
 }

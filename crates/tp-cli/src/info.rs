@@ -311,12 +311,7 @@ const CASES: &[Case] = &[
     },
 ];
 
-const FORMATS: &[(&str, Format)] = &[
-    ("obj", Format::Obj),
-    ("stl", Format::Stl),
-    ("ply", Format::Ply),
-    ("glb", Format::Glb),
-];
+const FORMATS: &[&str] = &["obj", "stl", "ply", "glb"];
 
 pub fn demo(out: Option<PathBuf>) -> Result<ExitCode> {
     let (dir, temporary) = match out {
@@ -345,7 +340,7 @@ fn demo_in(dir: &Path) -> Result<ExitCode> {
     let mut failures = 0;
     for case in CASES {
         let mesh = shapes::named(case.name).context("built-in mesh")?;
-        for &(ext, format) in FORMATS {
+        for &ext in FORMATS {
             let path = dir.join(format!("{}.{ext}", case.name));
             io::write_mesh(&path, &mesh).with_context(|| format!("writing {}", path.display()))?;
             let back = io::read_mesh(&path)?;

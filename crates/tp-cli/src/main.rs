@@ -2,7 +2,10 @@
 //!
 //! Subcommands call into the library crates; no geometry happens here.
 
+mod extract;
 mod info;
+mod mc;
+mod sdf;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,6 +28,18 @@ enum Command {
     /// Each INPUT is a mesh file (OBJ, STL, PLY, glTF, GLB; format by
     /// extension) or `@NAME` for a built-in mesh (`@list` lists them).
     Info(info::InfoArgs),
+    /// Marching Cubes on a sampled grid: read a 3-D float32/float64 `.npy`
+    /// array (negative inside), extract the watertight iso surface, write
+    /// it and print its topology report.
+    Mc(mc::McArgs),
+    /// Sample the signed distance of a mesh on a regular grid (cubic
+    /// voxels, N samples along the longest padded axis) and write it as a
+    /// NumPy `.npy` array with a JSON sidecar holding origin and spacing.
+    Sdf(sdf::SdfArgs),
+    /// Extract the surface of a scene or of a mesh's signed distance. Only
+    /// plain uniform-grid Marching Cubes (`--uniform N`) exists so far; the
+    /// certified octree is the next issue.
+    Extract(extract::ExtractArgs),
     /// Run the built-in default job on meshes the program generates: write
     /// each in every format, read it back and check its topology report
     /// against the closed-form answer.
@@ -40,6 +55,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
+        Command::Mc(args) => mc::run(&args),
+        Command::Sdf(args) => sdf::run(&args),
+        Command::Extract(args) => extract::run(&args),
         Command::Demo { out } => info::demo(out),
     };
     match result {

@@ -1,0 +1,155 @@
+//! `tp mc`: Marching Cubes on a sampled grid read from a `.npy` file.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, ValueEnum};
+use tp_field::{io, DVec3, Mesh};
+use tp_ops::tp_octree::tp_mc::npy::{self, Data};
+use tp_ops::tp_octree::tp_mc::{extract_grid, FaceDecision, FaceRule, Grid, Settings};
+
+/// How the array's axes map to x, y, z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Axes {
+    /// Shape `(nz, ny, nx)`: the last axis is x (x fastest in memory), as
+    /// `tp sdf` writes.
+    Zyx,
+    /// Shape `(nx, ny, nz)`: the first axis is x, as numpy's
+    /// `meshgrid(..., indexing="ij")` and scikit-image use.
+    Xyz,
+}
+
+/// Face rule choices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Rule {
+    /// Asymptotic decider on the bilinear face interpolant.
+    Asymptotic,
+    /// Always join the positive corners of an ambiguous face.
+    JoinPositive,
+    /// Always join the negative corners of an ambiguous face.
+    JoinNegative,
+}
+
+#[derive(Args)]
+pub struct McArgs {
+    /// A 3-D float32 or float64 `.npy` array, negative inside. Its sidecar
+    /// `GRID.npy.json` (or `GRID.json`), if present, supplies `origin`,
+    /// `spacing` and `level`; options given here override it.
+    #[arg(value_name = "GRID")]
+    input: PathBuf,
+    /// Output mesh (format by extension: obj, stl, ply, gltf, glb).
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+    /// Iso level: samples below it are inside (default 0).
+    #[arg(long, allow_negative_numbers = true, value_name = "L")]
+    level: Option<f64>,
+    /// Sample spacing: one value for all axes, or three (x y z). Default 1.
+    #[arg(long, num_args = 1..=3, value_name = "S")]
+    spacing: Option<Vec<f64>>,
+    /// Position of the first sample (default 0 0 0).
+    #[arg(long, num_args = 3, allow_negative_numbers = true, value_names = ["X", "Y", "Z"])]
+    origin: Option<Vec<f64>>,
+    /// Array axis order.
+    #[arg(long, value_enum, default_value_t = Axes::Zyx)]
+    axes: Axes,
+    /// How ambiguous faces are resolved.
+    #[arg(long, value_enum, default_value_t = Rule::Asymptotic)]
+    face_rule: Rule,
+    /// Worker threads (default: all cores). The output does not depend on
+    /// it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Print the output's topology report as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &McArgs) -> Result<ExitCode> {
+    let input = &args.input;
+    let array = npy::read_npy(input).with_context(|| format!("reading {}", input.display()))?;
+    let shape = array
+        .grid_dims()
+        .with_context(|| format!("reading {}", input.display()))?;
+    let meta = npy::read_sidecar(input)?.unwrap_or_default();
+
+    let level = args.level.or(meta.level).unwrap_or(0.0);
+    let spacing = match args.spacing.as_deref() {
+        Some([s]) => DVec3::splat(*s),
+        Some([x, y, z]) => DVec3::new(*x, *y, *z),
+        Some(_) => bail!("--spacing takes one value or three"),
+        None => meta.spacing.unwrap_or(DVec3::ONE),
+    };
+    let origin = match args.origin.as_deref() {
+        Some([x, y, z]) => DVec3::new(*x, *y, *z),
+        Some(_) => bail!("--origin takes three values"),
+        None => meta.origin.unwrap_or(DVec3::ZERO),
+    };
+    // In memory the last array axis is fastest; it is the lattice's first
+    // axis. With `--axes xyz` that axis is world z.
+    let swap = args.axes == Axes::Xyz;
+    let flip = |v: DVec3| if swap { DVec3::new(v.z, v.y, v.x) } else { v };
+    let grid = Grid::new(shape, flip(origin), flip(spacing));
+    let settings = Settings {
+        level,
+        face_rule: match args.face_rule {
+            Rule::Asymptotic => FaceRule::Asymptotic,
+            Rule::JoinPositive => FaceRule::Fixed(FaceDecision::JoinPositive),
+            Rule::JoinNegative => FaceRule::Fixed(FaceDecision::JoinNegative),
+        },
+        threads: args.threads,
+        ..Settings::default()
+    };
+
+    let start = Instant::now();
+    let mesh = match &array.data {
+        Data::F32(v) => extract_grid(v, &grid, &settings),
+        Data::F64(v) => extract_grid(v, &grid, &settings),
+    }
+    .with_context(|| format!("extracting the surface of {}", input.display()))?;
+    let elapsed = start.elapsed();
+    if mesh.is_empty() {
+        let (lo, hi) = match &array.data {
+            Data::F32(v) => min_max(v.iter().map(|&x| f64::from(x))),
+            Data::F64(v) => min_max(v.iter().copied()),
+        };
+        bail!(
+            "no surface at level {level}: samples range over [{lo}, {hi}], never crossing the level inside the grid"
+        );
+    }
+    let mesh = if swap { mirror(mesh)? } else { mesh };
+    io::write_mesh(&args.output, &mesh)?;
+
+    let report = mesh.report();
+    let name = args.output.display().to_string();
+    if args.json {
+        println!("{}", crate::info::to_json(&name, &report));
+    } else {
+        println!(
+            "tp mc: {} [{} x {} x {}] at level {level}: {} triangles in {:.3} s",
+            input.display(),
+            shape[0],
+            shape[1],
+            shape[2],
+            mesh.triangle_count(),
+            elapsed.as_secs_f64()
+        );
+        print!("{}", crate::info::table(&name, &report, 12));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    })
+}
+
+/// Swaps x and z (a reflection), reversing triangles to stay outward.
+fn mirror(mesh: Mesh) -> Result<Mesh> {
+    let (p, t) = mesh.into_parts();
+    let p = p.into_iter().map(|v| DVec3::new(v.z, v.y, v.x)).collect();
+    let t = t.into_iter().map(|[a, b, c]| [a, c, b]).collect();
+    Ok(Mesh::new(p, t)?)
+}

@@ -1,0 +1,156 @@
+//! `tp sdf`: a mesh's signed distance sampled on a grid, written as `.npy`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use tp_field::{io, DVec3, MeshSdf, SdfOptions, SignMethod, SignMode};
+use tp_mc::npy::{self, Samples};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Sign {
+    /// Pseudonormals for closed manifolds, winding number otherwise.
+    Auto,
+    /// Angle-weighted pseudonormals.
+    Pseudonormal,
+    /// Generalized winding number.
+    Winding,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Dtype {
+    /// 32-bit floats.
+    F32,
+    /// 64-bit floats.
+    F64,
+}
+
+#[derive(Args)]
+pub struct SdfArgs {
+    /// The mesh (OBJ, STL, PLY, glTF, GLB).
+    mesh: PathBuf,
+    /// Samples along the longest axis of the padded bounding box.
+    #[arg(long, default_value_t = 128)]
+    res: usize,
+    /// Padding on every side, as a fraction of the longest extent.
+    #[arg(long, default_value_t = 0.05)]
+    pad: f64,
+    /// Output `.npy` file (the sidecar `<file>.json` holds origin and spacing).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// How the sign is decided.
+    #[arg(long, value_enum, default_value_t = Sign::Auto)]
+    sign: Sign,
+    /// Sample type written.
+    #[arg(long, value_enum, default_value_t = Dtype::F32)]
+    dtype: Dtype,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print a JSON summary (grid, timings, sign method) on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &SdfArgs) -> Result<ExitCode> {
+    if args.res < 2 || args.res > 4096 {
+        bail!("--res must be between 2 and 4096, got {}", args.res);
+    }
+    if !(args.pad.is_finite() && args.pad >= 0.0) {
+        bail!("--pad must be a finite, non-negative fraction, got {}", args.pad);
+    }
+    let mesh = io::read_mesh(&args.mesh)?;
+    let t0 = Instant::now();
+    let sign = match args.sign {
+        Sign::Auto => SignMode::Auto,
+        Sign::Pseudonormal => SignMode::Pseudonormal,
+        Sign::Winding => SignMode::WindingNumber,
+    };
+    let sdf = MeshSdf::with_options(&mesh, &SdfOptions { sign, ..Default::default() })
+        .with_context(|| format!("{}", args.mesh.display()))?;
+    let build = t0.elapsed().as_secs_f64();
+    if let Some(w) = sdf.warning() {
+        eprintln!("tp: warning: {}: {w}", args.mesh.display());
+    }
+
+    // Cubic voxels: res samples along the longest padded axis.
+    let b = mesh.bounds();
+    let ext = b.size().max_element();
+    if !(ext > 0.0) {
+        bail!("{}: the mesh is flat or a point; no grid can be laid over it", args.mesh.display());
+    }
+    let lo = b.min - DVec3::splat(args.pad * ext);
+    let hi = b.max + DVec3::splat(args.pad * ext);
+    let h = (hi - lo).max_element() / (args.res - 1) as f64;
+    let dims = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / h).ceil() as usize + 1).min(args.res));
+    let total = dims.iter().product::<usize>();
+
+    let bar = indicatif::ProgressBar::new(dims[2] as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} sampling [{bar:40}] {pos}/{len} slices {eta}")
+            .expect("valid template"),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
+    let t1 = Instant::now();
+    let values = pool
+        .install(|| {
+            sdf.sample_grid(lo, h, dims, &|f| bar.set_position((f * dims[2] as f64).round() as u64), &|| true)
+        })
+        .context("sampling was cancelled")?;
+    let sample = t1.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    let shape = [dims[2], dims[1], dims[0]];
+    let written = match args.dtype {
+        Dtype::F64 => npy::write_npy(&args.output, &shape, Samples::F64(&values)),
+        Dtype::F32 => {
+            let v32: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+            npy::write_npy(&args.output, &shape, Samples::F32(&v32))
+        }
+    };
+    written.with_context(|| format!("writing {}", args.output.display()))?;
+    npy::write_sidecar(&args.output, lo, DVec3::splat(h))
+        .with_context(|| format!("writing the sidecar of {}", args.output.display()))?;
+
+    let method = match sdf.sign_method() {
+        SignMethod::Pseudonormal => "pseudonormal",
+        SignMethod::WindingNumber => "winding_number",
+    };
+    if args.json {
+        println!(
+            "{}",
+            json!({
+                "mesh": args.mesh,
+                "output": args.output,
+                "dims": dims,
+                "shape": shape,
+                "origin": lo.to_array(),
+                "spacing": h,
+                "queries": total,
+                "sign": method,
+                "warning": sdf.warning(),
+                "build_seconds": build,
+                "sample_seconds": sample,
+                "queries_per_second": total as f64 / sample,
+                "threads": pool.current_num_threads(),
+            })
+        );
+    } else {
+        eprintln!(
+            "{}: {}x{}x{} samples, spacing {h:.6}, sign by {method}, {:.3} s ({:.0} queries/s)",
+            args.output.display(),
+            dims[0],
+            dims[1],
+            dims[2],
+            sample,
+            total as f64 / sample
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

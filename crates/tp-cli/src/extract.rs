@@ -53,7 +53,8 @@ fn is_scene(path: &Path) -> bool {
 
 fn field_of(input: &str) -> Result<Field> {
     if let Some(name) = input.strip_prefix('@') {
-        let mesh = shapes::named(name).with_context(|| format!("unknown built-in mesh '@{name}'"))?;
+        let mesh =
+            shapes::named(name).with_context(|| format!("unknown built-in mesh '@{name}'"))?;
         return Ok(Arc::new(MeshSdf::new(&mesh)?));
     }
     let path = Path::new(input);
@@ -79,11 +80,17 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
         bail!("--uniform must be between 2 and 2048, got {n}");
     }
     if !(args.pad.is_finite() && args.pad >= 0.0) {
-        bail!("--pad must be a finite, non-negative fraction, got {}", args.pad);
+        bail!(
+            "--pad must be a finite, non-negative fraction, got {}",
+            args.pad
+        );
     }
     let field = field_of(&args.input)?;
     let Some(bounds) = field.bounds().filter(|b| !b.is_empty()) else {
-        bail!("{}: the solid is unbounded or empty; intersect it with a box", args.input);
+        bail!(
+            "{}: the solid is unbounded or empty; intersect it with a box",
+            args.input
+        );
     };
     let ext = bounds.size().max_element();
     if !(ext > 0.0 && ext.is_finite()) {
@@ -102,7 +109,11 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     );
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let settings = Settings {
-        interpolation: if args.linear { Interpolation::Linear } else { Interpolation::REFINE },
+        interpolation: if args.linear {
+            Interpolation::Linear
+        } else {
+            Interpolation::REFINE
+        },
         threads: args.threads,
         progress: Some(&progress),
         ..Settings::default()
@@ -111,7 +122,8 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     let mesh = extract_field(&*field, &grid, &settings)?;
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    io::write_mesh(&args.output, &mesh).with_context(|| format!("writing {}", args.output.display()))?;
+    io::write_mesh(&args.output, &mesh)
+        .with_context(|| format!("writing {}", args.output.display()))?;
     let report = mesh.report();
     if args.json {
         let out = serde_json::json!({
@@ -128,7 +140,10 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
             "tp: uniform {}x{}x{} grid (spacing {h:.6}), {:.3} s; not certified",
             dims[0], dims[1], dims[2], seconds
         );
-        print!("{}", crate::info::table(&args.output.display().to_string(), &report, 12));
+        print!(
+            "{}",
+            crate::info::table(&args.output.display().to_string(), &report, 12)
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

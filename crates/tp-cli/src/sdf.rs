@@ -60,7 +60,10 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         bail!("--res must be between 2 and 4096, got {}", args.res);
     }
     if !(args.pad.is_finite() && args.pad >= 0.0) {
-        bail!("--pad must be a finite, non-negative fraction, got {}", args.pad);
+        bail!(
+            "--pad must be a finite, non-negative fraction, got {}",
+            args.pad
+        );
     }
     let mesh = io::read_mesh(&args.mesh)?;
     let t0 = Instant::now();
@@ -69,8 +72,14 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         Sign::Pseudonormal => SignMode::Pseudonormal,
         Sign::Winding => SignMode::WindingNumber,
     };
-    let sdf = MeshSdf::with_options(&mesh, &SdfOptions { sign, ..Default::default() })
-        .with_context(|| format!("{}", args.mesh.display()))?;
+    let sdf = MeshSdf::with_options(
+        &mesh,
+        &SdfOptions {
+            sign,
+            ..Default::default()
+        },
+    )
+    .with_context(|| format!("{}", args.mesh.display()))?;
     let build = t0.elapsed().as_secs_f64();
     if let Some(w) = sdf.warning() {
         eprintln!("tp: warning: {}: {w}", args.mesh.display());
@@ -79,8 +88,11 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
     // Cubic voxels: res samples along the longest padded axis.
     let b = mesh.bounds();
     let ext = b.size().max_element();
-    if !(ext > 0.0) {
-        bail!("{}: the mesh is flat or a point; no grid can be laid over it", args.mesh.display());
+    if ext.is_nan() || ext <= 0.0 {
+        bail!(
+            "{}: the mesh is flat or a point; no grid can be laid over it",
+            args.mesh.display()
+        );
     }
     let lo = b.min - DVec3::splat(args.pad * ext);
     let hi = b.max + DVec3::splat(args.pad * ext);
@@ -90,8 +102,10 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
 
     let bar = indicatif::ProgressBar::new(dims[2] as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} sampling [{bar:40}] {pos}/{len} slices {eta}")
-            .expect("valid template"),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} sampling [{bar:40}] {pos}/{len} slices {eta}",
+        )
+        .expect("valid template"),
     );
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
@@ -100,7 +114,13 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
     let t1 = Instant::now();
     let values = pool
         .install(|| {
-            sdf.sample_grid(lo, h, dims, &|f| bar.set_position((f * dims[2] as f64).round() as u64), &|| true)
+            sdf.sample_grid(
+                lo,
+                h,
+                dims,
+                &|f| bar.set_position((f * dims[2] as f64).round() as u64),
+                &|| true,
+            )
         })
         .context("sampling was cancelled")?;
     let sample = t1.elapsed().as_secs_f64();

@@ -146,9 +146,21 @@ fn sdf_writes_the_grid_with_its_sidecar() {
     tp_field::io::write_mesh(&mesh_path, &mesh).unwrap();
     let out = temp("sdf-torus.npy");
     let run = tp(&[
-        "sdf", mesh_path.to_str().unwrap(), "--res", "20", "--dtype", "f64", "--json", "-o", out.to_str().unwrap(),
+        "sdf",
+        mesh_path.to_str().unwrap(),
+        "--res",
+        "20",
+        "--dtype",
+        "f64",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
     ]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let info: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(info["sign"], "pseudonormal");
     let arr = tp_mc::npy::read_npy(&out).unwrap();
@@ -163,11 +175,24 @@ fn sdf_writes_the_grid_with_its_sidecar() {
     // Spot-check against the library's own field, bit for bit.
     let sdf = tp_field::MeshSdf::new(&tp_field::io::read_mesh(&mesh_path).unwrap()).unwrap();
     for i in (0..values.len()).step_by(97) {
-        let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
+        let (x, y, z) = (
+            i % dims[0],
+            (i / dims[0]) % dims[1],
+            i / (dims[0] * dims[1]),
+        );
         let p = origin + h * tp_field::DVec3::new(x as f64, y as f64, z as f64);
         assert_eq!(values[i], tp_field::ScalarField::value(&sdf, p));
     }
-    assert!(!tp(&["sdf", mesh_path.to_str().unwrap(), "--res", "1", "-o", out.to_str().unwrap()]).status.success());
+    assert!(!tp(&[
+        "sdf",
+        mesh_path.to_str().unwrap(),
+        "--res",
+        "1",
+        "-o",
+        out.to_str().unwrap()
+    ])
+    .status
+    .success());
 }
 
 #[test]
@@ -180,14 +205,31 @@ fn extract_uniform_on_a_scene_and_refuses_to_pretend_certification() {
     )
     .unwrap();
     let out = temp("two-spheres.obj");
-    let run = tp(&["extract", scene.to_str().unwrap(), "--uniform", "48", "--json", "-o", out.to_str().unwrap()]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = tp(&[
+        "extract",
+        scene.to_str().unwrap(),
+        "--uniform",
+        "48",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let v: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["certified"], false);
     assert_eq!(v["mesh"]["components"].as_u64(), Some(2));
     assert_eq!(v["mesh"]["genus"].as_u64(), Some(0));
     assert_eq!(v["mesh"]["closed"], true);
-    let no_flag = tp(&["extract", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let no_flag = tp(&[
+        "extract",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(!no_flag.status.success());
     assert!(String::from_utf8_lossy(&no_flag.stderr).contains("not implemented"));
 }

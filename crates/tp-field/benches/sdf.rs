@@ -13,13 +13,28 @@ fn sdf(c: &mut Criterion) {
         let mut rng = Rng::new(9);
         let points: Vec<DVec3> = (0..4096).map(|_| rng.point_in(&b)).collect();
         let row: Vec<DVec3> = (0..4096)
-            .map(|i| DVec3::new(b.min.x + (b.max.x - b.min.x) * (i as f64 / 4095.0), 0.1, 0.05))
+            .map(|i| {
+                DVec3::new(
+                    b.min.x + (b.max.x - b.min.x) * (i as f64 / 4095.0),
+                    0.1,
+                    0.05,
+                )
+            })
             .collect();
         let mut out = vec![0.0; 4096];
         g.throughput(Throughput::Elements(4096));
-        for (mode, name) in [(SignMode::Pseudonormal, "pseudonormal"), (SignMode::WindingNumber, "winding")] {
-            let f = MeshSdf::with_options(&mesh, &SdfOptions { sign: mode, ..Default::default() })
-                .expect("valid mesh");
+        for (mode, name) in [
+            (SignMode::Pseudonormal, "pseudonormal"),
+            (SignMode::WindingNumber, "winding"),
+        ] {
+            let f = MeshSdf::with_options(
+                &mesh,
+                &SdfOptions {
+                    sign: mode,
+                    ..Default::default()
+                },
+            )
+            .expect("valid mesh");
             let tris = mesh.triangle_count();
             g.bench_function(BenchmarkId::new(format!("random/{name}"), tris), |bch| {
                 bch.iter(|| {

@@ -487,7 +487,8 @@ impl Scene {
             node: node.to_owned(),
             source: Box::new(source),
         })?;
-        let sdf = crate::MeshSdf::new(&mesh).map_err(|e| self.invalid(node, format!("{}: {e}", full.display())))?;
+        let sdf = crate::MeshSdf::new(&mesh)
+            .map_err(|e| self.invalid(node, format!("{}: {e}", full.display())))?;
         Ok(Arc::new(sdf))
     }
 }

@@ -12,7 +12,11 @@ use tp_field::{io, DVec3, Mesh, MeshSdf, ScalarField, SignMethod};
 
 fn seg_dist(p: DVec3, u: DVec3, v: DVec3) -> f64 {
     let d = v - u;
-    let t = if d.length_squared() > 0.0 { ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if d.length_squared() > 0.0 {
+        ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     p.distance(u + t * d)
 }
 
@@ -22,18 +26,26 @@ fn tri_dist(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let nn = n.length_squared();
     if nn > 0.0 {
         let q = p - n * ((p - a).dot(n) / nn);
-        if [(a, b), (b, c), (c, a)].iter().all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0) {
+        if [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0)
+        {
             return p.distance(q);
         }
     }
-    seg_dist(p, a, b).min(seg_dist(p, b, c)).min(seg_dist(p, c, a))
+    seg_dist(p, a, b)
+        .min(seg_dist(p, b, c))
+        .min(seg_dist(p, c, a))
 }
 
 fn winding(m: &Mesh, p: DVec3) -> f64 {
     m.triangle_positions()
         .map(|[a, b, c]| {
             let (x, y, z) = (a - p, b - p, c - p);
-            let den = x.length() * y.length() * z.length() + x.dot(y) * z.length() + y.dot(z) * x.length() + z.dot(x) * y.length();
+            let den = x.length() * y.length() * z.length()
+                + x.dot(y) * z.length()
+                + y.dot(z) * x.length()
+                + z.dot(x) * y.length();
             2.0 * x.dot(y.cross(z)).atan2(den)
         })
         .sum::<f64>()
@@ -47,7 +59,8 @@ fn corpus_distances_and_signs() {
         return;
     };
     let inv: serde_json::Map<String, Value> =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("inventory.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("inventory.json")).unwrap())
+            .unwrap();
     let mut rng = Rng::new(42);
     for (name, facts) in &inv {
         let mesh = io::read_mesh(dir.join(facts["file"].as_str().unwrap())).unwrap();
@@ -60,12 +73,22 @@ fn corpus_distances_and_signs() {
             assert!(sdf.warning().is_some(), "{name}: no warning");
         }
         let b = mesh.bounds().padded(0.05 * mesh.bounds().diagonal());
-        let n = if mesh.triangle_count() > 100_000 { 12 } else { 40 };
+        let n = if mesh.triangle_count() > 100_000 {
+            12
+        } else {
+            40
+        };
         for _ in 0..n {
             let p = rng.point_in(&b);
-            let brute = mesh.triangle_positions().map(|[a, b, c]| tri_dist(p, a, b, c)).fold(f64::INFINITY, f64::min);
+            let brute = mesh
+                .triangle_positions()
+                .map(|[a, b, c]| tri_dist(p, a, b, c))
+                .fold(f64::INFINITY, f64::min);
             let v = sdf.value(p);
-            assert!((v.abs() - brute).abs() <= 1e-12 * brute, "{name} at {p}: {v} vs {brute}");
+            assert!(
+                (v.abs() - brute).abs() <= 1e-12 * brute,
+                "{name} at {p}: {v} vs {brute}"
+            );
             if brute > 1e-6 * b.diagonal() {
                 let w = winding(&mesh, p);
                 if (w - 0.5).abs() > 0.01 {

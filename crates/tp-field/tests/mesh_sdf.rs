@@ -314,9 +314,16 @@ fn csg_of_mesh_and_primitives_conforms() {
     use std::sync::Arc;
     use tp_field::{Cylinder, Difference, Field, Sphere, Union};
     let cube: Field = Arc::new(MeshSdf::new(&shapes::cuboid(DVec3::splat(1.2))).unwrap());
-    let drill: Field = Arc::new(Cylinder { radius: 0.3, height: 2.0 });
+    let drill: Field = Arc::new(Cylinder {
+        radius: 0.3,
+        height: 2.0,
+    });
     let ball: Field = Arc::new(Sphere { radius: 0.5 });
-    let part = Union::new(vec![Arc::new(Difference::new(cube, vec![drill]).unwrap()), ball]).unwrap();
+    let part = Union::new(vec![
+        Arc::new(Difference::new(cube, vec![drill]).unwrap()),
+        ball,
+    ])
+    .unwrap();
     let mut c = Conformance::new(Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0)));
     c.inside = vec![DVec3::new(0.5, 0.5, 0.0), DVec3::ZERO];
     c.outside = vec![DVec3::new(0.0, 0.0, 0.58), DVec3::splat(0.9)];

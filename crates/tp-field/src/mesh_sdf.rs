@@ -768,25 +768,24 @@ impl MeshSdf {
     }
 
     /// Triangles (input ids) whose closed triangle may meet the box `b`.
-    #[must_use]
-    pub fn triangles_in(&self, b: &Aabb) -> Vec<u32> {
-        let mut out = Vec::new();
+    /// Visits the triangle slots of every leaf whose box meets `b`, until
+    /// `visit` returns `false`.
+    fn visit_leaves(&self, b: &Aabb, mut visit: impl FnMut(usize) -> bool) {
         let mut stack = vec![0u32];
-        let bb = b.padded(self.margin);
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
             if !(Aabb {
                 min: node.min,
                 max: node.max,
             })
-            .intersects(&bb)
+            .intersects(b)
             {
                 continue;
             }
             if node.count > 0 {
                 for s in node.a as usize..(node.a + node.count) as usize {
-                    if triangle_box_overlap(&self.tris[s], &bb) {
-                        out.push(s as u32);
+                    if !visit(s) {
+                        return;
                     }
                 }
             } else {
@@ -794,8 +793,27 @@ impl MeshSdf {
                 stack.push(node.b);
             }
         }
-        out.sort_unstable();
-        out.into_iter().map(|s| self.ids[s as usize]).collect()
+    }
+
+    /// Slots of the triangles that may meet the box `b`, in input order.
+    fn slots_in(&self, b: &Aabb) -> Vec<usize> {
+        let bb = b.padded(self.margin);
+        let mut out = Vec::new();
+        self.visit_leaves(&bb, |s| {
+            if triangle_box_overlap(&self.tris[s], &bb) {
+                out.push(s);
+            }
+            true
+        });
+        out.sort_unstable_by_key(|&s| self.ids[s]);
+        out
+    }
+
+    /// Triangles (input ids, ascending) whose closed triangle may meet the
+    /// box `b`.
+    #[must_use]
+    pub fn triangles_in(&self, b: &Aabb) -> Vec<u32> {
+        self.slots_in(b).into_iter().map(|s| self.ids[s]).collect()
     }
 
     /// The exact number of crossings of the open segment `(a, b)` with the
@@ -805,33 +823,19 @@ impl MeshSdf {
     pub fn count_crossings(&self, a: DVec3, b: DVec3) -> Option<usize> {
         let seg = Aabb::new(a, b);
         let mut count = 0;
-        let mut stack = vec![0u32];
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            if !(Aabb {
-                min: node.min,
-                max: node.max,
-            })
-            .intersects(&seg)
-            {
-                continue;
-            }
-            if node.count > 0 {
-                for s in node.a as usize..(node.a + node.count) as usize {
-                    let t = &self.tris[s];
-                    if !Aabb::from_points(t).intersects(&seg) {
-                        continue;
-                    }
-                    if segment_crosses_triangle(a, b, t)? {
-                        count += 1;
-                    }
+        let mut unresolved = false;
+        self.visit_leaves(&seg, |s| {
+            let t = &self.tris[s];
+            if Aabb::from_points(t).intersects(&seg) {
+                match segment_crosses_triangle(a, b, t) {
+                    Some(true) => count += 1,
+                    Some(false) => {}
+                    None => unresolved = true,
                 }
-            } else {
-                stack.push(node.a);
-                stack.push(node.b);
             }
-        }
-        Some(count)
+            !unresolved
+        });
+        (!unresolved).then_some(count)
     }
 }
 
@@ -1011,33 +1015,8 @@ impl ScalarField for MeshSdf {
         if iv.is_positive() || iv.is_negative() {
             return true;
         }
-        let mut stack = vec![0u32];
-        let bb = b.padded(self.margin);
-        let mut found: Vec<u32> = Vec::new();
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            if !(Aabb {
-                min: node.min,
-                max: node.max,
-            })
-            .intersects(&bb)
-            {
-                continue;
-            }
-            if node.count > 0 {
-                for s in node.a..node.a + node.count {
-                    if triangle_box_overlap(&self.tris[s as usize], &bb) {
-                        found.push(s);
-                    }
-                }
-            } else {
-                stack.push(node.a);
-                stack.push(node.b);
-            }
-        }
-        found.sort_unstable_by_key(|&s| self.ids[s as usize]);
-        out.extend(found.into_iter().map(|s| Piece {
-            surface: PieceSurface::Triangle(self.tris[s as usize]),
+        out.extend(self.slots_in(b).into_iter().map(|s| Piece {
+            surface: PieceSurface::Triangle(self.tris[s]),
             to_local: glam::DAffine3::IDENTITY,
             flipped: false,
         }));

@@ -988,7 +988,9 @@ impl ScalarField for MeshSdf {
         if !r.is_finite() {
             return Interval::ENTIRE;
         }
-        Interval::around(self.value(c), r + self.margin + 1e-15 * r)
+        // The value at `c` is computed with rounding errors that grow with `|c|`.
+        let slack = self.margin + 1e-14 * (c.abs().max_element() + r);
+        Interval::around(self.value(c), r + slack)
     }
     fn gradient(&self, p: DVec3) -> DVec3 {
         let (d2, s, q, _) = self

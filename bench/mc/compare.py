@@ -125,8 +125,9 @@ def main():
 
     print(f"\nMachine: {cpu}, {os.cpu_count()} cores; medians of {REPEATS} runs; Mvox/s = n^3 / time\n")
     print("| grid | n | skimage lewiner | skimage lorensen | pymcubes | tp 1 thread | tp 2 threads "
-          "| tp1 / lewiner | tp2 / lewiner | tp1 / pymcubes | triangles (tp = pymcubes) | tp closed+manifold |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| tp1 / lewiner | tp2 / lewiner | tp1 / pymcubes | triangles (tp = pymcubes) | tp closed+manifold "
+          "| load1 (peers / tp) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in SIZES:
         for label, _ in FIELDS:
             lw, lo, pm = (find(label, n, m) for m in ("skimage lewiner f32", "skimage lorensen f32", "pymcubes f64"))
@@ -136,7 +137,8 @@ def main():
                   f"| {lw['median_s'] / t1['median_s']:.2f}x | {lw['median_s'] / t2['median_s']:.2f}x "
                   f"| {pm['median_s'] / t1['median_s']:.2f}x "
                   f"| {t1['triangles']:,} {'=' if t1['triangles'] == pm['triangles'] else '!='} {pm['triangles']:,} "
-                  f"| {t1['closed'] and t1['manifold']} |")
+                  f"| {t1['closed'] and t1['manifold']} "
+                  f"| {max(r['load1_before'] for r in (lw, lo, pm)):.1f} / {t1['load1_before']:.1f} |")
 
 
 if __name__ == "__main__":

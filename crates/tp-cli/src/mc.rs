@@ -7,8 +7,8 @@ use std::time::Instant;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use tp_field::{io, DVec3, Mesh};
-use tp_ops::tp_octree::tp_mc::npy::{self, Data};
-use tp_ops::tp_octree::tp_mc::{extract_grid, FaceDecision, FaceRule, Grid, Settings};
+use tp_mc::npy::{self, Data};
+use tp_mc::{extract_grid, FaceDecision, FaceRule, Grid, Settings};
 
 /// How the array's axes map to x, y, z.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
-use tp_ops::tp_octree::tp_mc::npy::{self, Samples};
+use tp_mc::npy::{self, Samples};
 
 fn tp(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_tp"))

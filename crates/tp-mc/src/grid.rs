@@ -531,42 +531,46 @@ fn run<S: Source>(source: &S, grid: &Grid, settings: &Settings<'_>) -> Result<Me
 }
 
 fn merge(parts: Vec<ChunkOut>) -> Result<Mesh, McError> {
-    let nv: usize = parts
-        .iter()
-        .enumerate()
-        .map(|(i, p)| p.positions.len() - if i == 0 { 0 } else { p.first_len as usize })
-        .sum();
-    let nt: usize = parts.iter().map(|p| p.triangles.len()).sum();
-    let mut positions = Vec::with_capacity(nv);
-    let mut triangles = Vec::with_capacity(nt);
-    let mut prev_last = 0u32;
-    for (i, p) in parts.into_iter().enumerate() {
-        let base = positions.len() as u32;
-        if i == 0 {
-            positions.extend_from_slice(&p.positions);
-            triangles.extend_from_slice(&p.triangles);
-        } else {
-            let first = p.first_len;
-            debug_assert!(first as usize <= p.positions.len());
-            positions.extend_from_slice(&p.positions[first as usize..]);
+    // Global layout: chunk 0 keeps all its vertices; every later chunk drops
+    // its first plane (the previous chunk's last plane) and maps it there.
+    let mut layout = Vec::with_capacity(parts.len());
+    let (mut nv, mut nt, mut prev_last) = (0usize, 0usize, 0u32);
+    for (i, p) in parts.iter().enumerate() {
+        let skip = if i == 0 { 0 } else { p.first_len };
+        let base = nv as u32;
+        layout.push((base, skip, prev_last, nt));
+        // Global start of this chunk's last plane (never its first plane: a
+        // chunk has at least one slab).
+        prev_last = base + p.last_start - skip;
+        nv += p.positions.len() - skip as usize;
+        nt += p.triangles.len();
+    }
+    let mut positions = vec![DVec3::ZERO; nv];
+    let mut triangles = vec![[0u32; 3]; nt];
+    let mut jobs = Vec::with_capacity(parts.len());
+    let (mut prest, mut trest) = (&mut positions[..], &mut triangles[..]);
+    for (p, &(base, skip, prev, _)) in parts.iter().zip(&layout) {
+        let (pd, pr) = prest.split_at_mut(p.positions.len() - skip as usize);
+        let (td, tr) = trest.split_at_mut(p.triangles.len());
+        prest = pr;
+        trest = tr;
+        jobs.push((p, pd, td, base, skip, prev));
+    }
+    jobs.into_par_iter()
+        .for_each(|(p, pd, td, base, skip, prev)| {
+            pd.copy_from_slice(&p.positions[skip as usize..]);
             let map = |v: u32| {
-                if v < first {
-                    prev_last + v
+                if v < skip {
+                    prev + v
                 } else {
-                    base + (v - first)
+                    base + (v - skip)
                 }
             };
-            triangles.extend(
-                p.triangles
-                    .iter()
-                    .map(|t| [map(t[0]), map(t[1]), map(t[2])]),
-            );
-        }
-        // Global start of this chunk's last plane.
-        // Global start of this chunk's last plane (never its first plane:
-        // a chunk has at least one slab).
-        prev_last = base + p.last_start - if i == 0 { 0 } else { p.first_len };
-    }
+            for (d, t) in td.iter_mut().zip(&p.triangles) {
+                *d = [map(t[0]), map(t[1]), map(t[2])];
+            }
+        });
+    drop(parts);
     Ok(Mesh::new(positions, triangles)?)
 }
 

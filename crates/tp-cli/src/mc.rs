@@ -91,6 +91,14 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     let swap = args.axes == Axes::Xyz;
     let flip = |v: DVec3| if swap { DVec3::new(v.z, v.y, v.x) } else { v };
     let grid = Grid::new(shape, flip(origin), flip(spacing));
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} marching cubes [{bar:40}] {percent}% {eta}",
+        )
+        .expect("valid template"),
+    );
+    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let settings = Settings {
         level,
         face_rule: match args.face_rule {
@@ -99,6 +107,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
             Rule::JoinNegative => FaceRule::Fixed(FaceDecision::JoinNegative),
         },
         threads: args.threads,
+        progress: Some(&progress),
         ..Settings::default()
     };
 
@@ -109,6 +118,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     }
     .with_context(|| format!("extracting the surface of {}", input.display()))?;
     let elapsed = start.elapsed();
+    bar.finish_and_clear();
     if mesh.is_empty() {
         let (lo, hi) = match &array.data {
             Data::F32(v) => min_max(v.iter().map(|&x| f64::from(x))),

@@ -35,6 +35,19 @@ fn push_patches(patches: Vec<Poly3>, b: &Aabb, out: &mut Vec<Piece>) {
     }
 }
 
+const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+const XY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]];
+
+/// `x^2 + y^2 - r2`: the side of a cylinder around z.
+fn z_cylinder(r2: f64) -> Poly3 {
+    Poly3::quadric(XY, DVec3::ZERO, -r2)
+}
+
+/// `x^2 + y^2 + (z - cz)^2 - r2`: a sphere centred on the z axis.
+fn z_ball(cz: f64, r2: f64) -> Poly3 {
+    Poly3::quadric(IDENTITY, DVec3::new(0.0, 0.0, -2.0 * cz), cz * cz - r2)
+}
+
 fn hypot2<N: Num>(x: N, y: N) -> N {
     (x.square() + y.square()).sqrt()
 }
@@ -117,12 +130,7 @@ impl Sphere {
     /// `x^2 + y^2 + z^2 - r^2`.
     #[must_use]
     pub fn patches(&self) -> Vec<Poly3> {
-        let r2 = self.radius * self.radius;
-        vec![Poly3::quadric(
-            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            DVec3::ZERO,
-            -r2,
-        )]
+        vec![z_ball(0.0, self.radius * self.radius)]
     }
 }
 primitive!(Sphere, Some(1.0));
@@ -224,11 +232,7 @@ impl Cylinder {
     pub fn patches(&self) -> Vec<Poly3> {
         let c = 0.5 * self.height;
         vec![
-            Poly3::quadric(
-                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]],
-                DVec3::ZERO,
-                -self.radius * self.radius,
-            ),
+            z_cylinder(self.radius * self.radius),
             Poly3::linear(DVec3::Z, -c),
             Poly3::linear(-DVec3::Z, -c),
         ]
@@ -317,16 +321,7 @@ impl Capsule {
     #[must_use]
     pub fn patches(&self) -> Vec<Poly3> {
         let (r2, c) = (self.radius * self.radius, 0.5 * self.height);
-        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        vec![
-            Poly3::quadric(
-                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]],
-                DVec3::ZERO,
-                -r2,
-            ),
-            Poly3::quadric(id, DVec3::new(0.0, 0.0, -2.0 * c), c * c - r2),
-            Poly3::quadric(id, DVec3::new(0.0, 0.0, 2.0 * c), c * c - r2),
-        ]
+        vec![z_cylinder(r2), z_ball(c, r2), z_ball(-c, r2)]
     }
 }
 primitive!(Capsule, Some(1.0));
@@ -353,15 +348,10 @@ impl Torus {
     #[must_use]
     pub fn patches(&self) -> Vec<Poly3> {
         let (r2, s2) = (self.major * self.major, self.minor * self.minor);
-        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let inner = Poly3::quadric(id, DVec3::ZERO, r2 - s2);
+        // |p|^2 + R^2 - r^2, squared, minus 4 R^2 (x^2 + y^2).
+        let inner = z_ball(0.0, s2 - r2);
         let sq = inner.mul(&inner).expect("degree 4");
-        let xy = Poly3::quadric(
-            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]],
-            DVec3::ZERO,
-            0.0,
-        );
-        vec![sq.add(&xy.scale(-4.0 * r2))]
+        vec![sq.add(&z_cylinder(0.0).scale(-4.0 * r2))]
     }
 }
 primitive!(Torus, Some(1.0));

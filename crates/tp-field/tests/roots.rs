@@ -23,20 +23,47 @@ fn plane_root(n: DVec3, d: f64, a: DVec3, b: DVec3) -> Option<f64> {
     (den != 0.0).then(|| (d - n.dot(a)) / den)
 }
 
+/// Whether the product of planes is far from zero (relative to the size of
+/// its factors, 1e-12) at both ends of the segment and midway between every
+/// two consecutive roots in (0, 1): then nothing but rounding far below
+/// that can make its roots hard to certify.
+fn well_conditioned(planes: &[(DVec3, f64)], a: DVec3, b: DVec3, roots: &[f64]) -> bool {
+    let d = b - a;
+    let value = |t: f64| {
+        planes
+            .iter()
+            .map(|&(n, off)| (n.dot(a + t * d) - off).abs())
+            .product::<f64>()
+    };
+    let scale: f64 = planes
+        .iter()
+        .map(|&(n, off)| n.length() * (a.length() + d.length()) + off.abs())
+        .product();
+    let mut inside: Vec<f64> = roots
+        .iter()
+        .copied()
+        .filter(|&t| t > 0.0 && t < 1.0)
+        .collect();
+    inside.sort_by(f64::total_cmp);
+    let mut probes = vec![0.0, 1.0];
+    probes.extend(inside.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    probes.iter().all(|&t| value(t) > 1e-12 * scale)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     /// Up to four planes: the count is the number of plane roots in (0, 1),
-    /// whenever the roots are well separated from each other and from the
-    /// ends (otherwise the answer may honestly be Unresolved, never wrong).
+    /// whenever the polynomial stays well away from zero between its roots
+    /// and at the ends, relative to the size of its terms (otherwise the
+    /// answer may honestly be Unresolved, but never wrong).
     #[test]
     fn products_of_planes(a in v3(), b in v3(), planes in proptest::collection::vec((v3(), -1.0f64..1.0), 1..5)) {
         let poly = product(&planes);
         let mut roots: Vec<f64> = planes.iter().filter_map(|&(n, d)| plane_root(n, d, a, b)).collect();
         roots.sort_by(f64::total_cmp);
         let inside = roots.iter().filter(|&&t| t > 0.0 && t < 1.0).count();
-        let separated = roots.windows(2).all(|w| w[1] - w[0] > 1e-6)
-            && roots.iter().all(|&t| (t.abs() > 1e-6) && ((t - 1.0).abs() > 1e-6));
+        let separated = well_conditioned(&planes, a, b, &roots);
         match poly.count_crossings(a, b) {
             RootCount::Exact(n) => prop_assert_eq!(n, inside, "roots {:?}", roots),
             RootCount::Unresolved => prop_assert!(!separated, "well-separated roots {:?} unresolved", roots),
@@ -63,9 +90,14 @@ proptest! {
         let d2 = n.dot(a + (t + delta) * (b - a));
         prop_assume!(d1 != d2);
         let poly = product(&[(n, d1), (n, d2)]);
+        let planes = [(n, d1), (n, d2)];
+        let roots = [t, t + delta];
         match poly.count_crossings(a, b) {
             RootCount::Exact(k) => prop_assert_eq!(k, 2),
-            RootCount::Unresolved => prop_assert!(delta < 1e-5, "delta {} unresolved", delta),
+            RootCount::Unresolved => prop_assert!(
+                !well_conditioned(&planes, a, b, &roots),
+                "delta {} unresolved", delta
+            ),
         }
     }
 }

@@ -99,7 +99,6 @@ pub struct TopologyReport {
 /// The element-level findings behind a report, shared with the validation
 /// of [`crate::ClosedManifold`].
 pub(crate) struct Analysis {
-    pub edges: usize,
     /// (edge, its only triangle)
     pub boundary: Vec<([u32; 2], u32)>,
     /// (edge, all its triangles)
@@ -287,7 +286,6 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
         .collect();
 
     Analysis {
-        edges: edge_roots.len(),
         boundary,
         nonmanifold,
         misoriented,
@@ -410,12 +408,12 @@ impl Mesh {
             duplicate_vertices: self.vertex_count() - keys.len(),
             triangles: tris.len(),
             degenerate_triangles: a.degenerate.len(),
-            edges: a.edges,
+            edges: a.edge_components.len(),
             boundary_edges: a.boundary.len(),
             nonmanifold_edges: a.nonmanifold.len(),
             nonmanifold_vertices: a.nonmanifold_vertices.len(),
             misoriented_edges: a.misoriented.len(),
-            euler: referenced as i64 - a.edges as i64 + tris.len() as i64,
+            euler: referenced as i64 - a.edge_components.len() as i64 + tris.len() as i64,
             closed: a.boundary.is_empty() && a.nonmanifold.is_empty(),
             manifold: a.nonmanifold.is_empty() && a.nonmanifold_vertices.is_empty(),
             oriented: a.misoriented.is_empty(),

@@ -288,15 +288,37 @@ fn radial_rec(poly: &Poly3, q: DVec3, b: &Aabb, want_positive: bool, depth: u32)
         .all(|&k| radial_rec(poly, q, &Aabb::new(c, k), want_positive, depth + 1))
 }
 
-/// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`.
-fn edge_ok(
+/// The surface crossings of one segment, as far as E certifies them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct EdgeCrossings {
+    /// Exactly 0, 1 or 2; 2 only with equal end signs.
+    pub count: u8,
+    /// For two crossings: the parameter (along `a -> b`) of a point between
+    /// them where the field has the other sign than the ends (a witness
+    /// used to refine both roots).
+    pub split: f64,
+}
+
+/// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
+/// exact number of surface crossings if it is at most two, or `None` when
+/// it is larger or cannot be certified.
+///
+/// Piece crossings are counted exactly; for a CSG field only those where
+/// the whole field's enclosure on a certified bracket contains 0 can be
+/// crossings of the result, so their number bounds the result's crossings
+/// from above. One kept crossing with a sign change, or none without, is
+/// exact. Two kept crossings with equal end signs are exactly two when the
+/// field has the other sign at a point between their brackets (the sign
+/// changes twice, and at most twice): the crossing pair of a sharp crease
+/// cut by the edge.
+pub(crate) fn edge_crossings(
     field: &dyn ScalarField,
     preps: &[Prep<'_>],
     a: DVec3,
     b: DVec3,
     neg_a: bool,
     neg_b: bool,
-) -> bool {
+) -> Option<EdgeCrossings> {
     let seg = Aabb::new(a, b);
     let pad = 1e-9 * seg.diagonal();
     let near = |p: &&Prep<'_>| match p {
@@ -306,51 +328,85 @@ fn edge_ok(
     let mut raw = 0usize;
     for p in preps.iter().filter(near) {
         match p {
-            Prep::Unknown { .. } => return false,
+            Prep::Unknown { .. } => return None,
             _ => match p.piece().count_crossings(a, b) {
                 RootCount::Exact(n) => raw += n,
-                _ => return false,
+                _ => return None,
             },
         }
     }
-    let differ = usize::from(neg_a != neg_b);
-    if raw == differ {
-        return true;
+    let differ = u8::from(neg_a != neg_b);
+    let single = EdgeCrossings {
+        count: differ,
+        split: 0.5,
+    };
+    if raw == usize::from(differ) {
+        return Some(single);
     }
     if raw == 0 {
         // A sign change without any crossing: the corner signs and the
         // pieces disagree (rounding of the field); not certifiable here.
-        return false;
+        return None;
     }
     // Keep only crossings where the whole field can vanish.
-    let mut kept = 0usize;
+    let mut kept: [[f64; 2]; 2] = [[0.0; 2]; 2];
+    let mut n = 0usize;
     for p in preps.iter().filter(near) {
-        let Some(brs) = p.brackets(a, b) else {
-            return false;
-        };
-        for [t0, t1] in brs {
+        for [t0, t1] in p.brackets(a, b)? {
             let sub = Aabb::new(a.lerp(b, t0), a.lerp(b, t1));
             if field.interval(&sub).contains_zero() {
-                kept += 1;
-                if kept > 1 {
-                    return false;
+                if n == 2 {
+                    return None;
                 }
+                kept[n] = [t0, t1];
+                n += 1;
             }
         }
     }
-    kept == differ
+    if n == usize::from(differ) {
+        return Some(single);
+    }
+    if n != 2 || differ == 1 {
+        return None;
+    }
+    if kept[1][0] < kept[0][0] {
+        kept.swap(0, 1);
+    }
+    if kept[0][1] >= kept[1][0] {
+        return None;
+    }
+    let split = 0.5 * (kept[0][1] + kept[1][0]);
+    let w = field.value(a.lerp(b, split));
+    (w.is_finite() && w != 0.0 && (w < 0.0) != neg_a).then_some(EdgeCrossings { count: 2, split })
+}
+
+/// [`edge_crossings`] for a segment on its own: fetches the pieces that
+/// meet it. `None` without surface access or certification.
+pub(crate) fn segment_crossings(
+    field: &dyn ScalarField,
+    a: DVec3,
+    b: DVec3,
+    neg_a: bool,
+    neg_b: bool,
+) -> Option<EdgeCrossings> {
+    let mut pieces = Vec::new();
+    if !field.pieces(&Aabb::new(a, b), &mut pieces) {
+        return None;
+    }
+    edge_crossings(field, &prepare(&pieces), a, b, neg_a, neg_b)
 }
 
 /// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
 /// for the given pieces over the world box `b`, with the side of the star
 /// point restricted to `required` (`Some(true)`: inside, i.e. negative).
+/// Returns the side of the star point found (`true`: inside).
 fn star_ok(
     preps: &[&Prep<'_>],
     b: &Aabb,
     face_axis: Option<usize>,
     required: Option<bool>,
     tau: f64,
-) -> bool {
+) -> Option<bool> {
     let c = b.center();
     let planes: Vec<(DVec3, f64)> = preps.iter().filter_map(|p| p.tangent(c)).collect();
     for inside in [true, false] {
@@ -376,7 +432,7 @@ fn star_ok(
                     lines.push(HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s));
                 }
                 if degenerate {
-                    return false;
+                    return None;
                 }
                 // Fast path: the face's corners and centre, checked directly
                 // (2D distances to the lines), before the LP.
@@ -388,13 +444,13 @@ fn star_ok(
                 };
                 if let Some(p) = best_candidate(b, slack, tau) {
                     if preps.iter().all(|q| q.radial_ok(p, inside, b)) {
-                        return true;
+                        return Some(inside);
                     }
                 }
                 let lo = DVec2::new(b.min[u], b.min[v]);
                 let hi = DVec2::new(b.max[u], b.max[v]);
                 let Ok(m) = max_margin_2d(&lines, lo, hi) else {
-                    return false;
+                    return None;
                 };
                 if !m.accepts(tau) {
                     continue;
@@ -417,11 +473,11 @@ fn star_ok(
                 };
                 if let Some(p) = best_candidate(b, slack, tau) {
                     if preps.iter().all(|q| q.radial_ok(p, inside, b)) {
-                        return true;
+                        return Some(inside);
                     }
                 }
                 let Ok(m) = max_margin_3d(&spaces, b.min, b.max) else {
-                    return false;
+                    return None;
                 };
                 if !m.accepts(tau) {
                     continue;
@@ -430,10 +486,10 @@ fn star_ok(
             }
         };
         if preps.iter().all(|p| p.radial_ok(point, inside, b)) {
-            return true;
+            return Some(inside);
         }
     }
-    false
+    None
 }
 
 /// The corner or centre of `b` with the largest slack, if it exceeds `tau`:
@@ -450,47 +506,66 @@ fn best_candidate(b: &Aabb, slack: impl Fn(DVec3) -> f64, tau: f64) -> Option<DV
     (best.0 > tau).then_some(best.1)
 }
 
+/// What the criteria proved about a certified cell that the extraction
+/// needs beyond the corner signs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CellInfo {
+    /// Bit `e`: edge `e` (cube numbering) crosses the surface twice (its
+    /// ends have equal signs).
+    pub doubles: u16,
+    /// Bit `f`: face `f` has four or more crossings, so its pairing depends
+    /// on the star point's side (`face_neg`).
+    pub multi: u8,
+    /// Bit `f`: the star point of face `f` is inside (its negative part is
+    /// connected); read for the faces in `multi`.
+    pub face_neg: u8,
+    /// Whether the surface meets the cell (some edge has a crossing).
+    pub surface: bool,
+}
+
 /// Runs E, F and C on the cell `b` with corner values `vals` (cube
 /// numbering of `tp_mc::cube`) and the prepared pieces meeting it.
-/// Returns the first criterion that fails.
+/// Returns what the extraction needs, or the first criterion that fails.
 pub(crate) fn check_cell(
     field: &dyn ScalarField,
     preps: &[Prep<'_>],
     b: &Aabb,
     vals: &[f64; 8],
-) -> Result<(), Criterion> {
-    use tp_mc::tp_field::DVec3 as V;
+) -> Result<CellInfo, Criterion> {
+    use tp_mc::cube::{EDGES, FACES, FACE_EDGES};
     let corner = |c: usize| {
-        V::new(
+        DVec3::new(
             if c & 1 == 1 { b.max.x } else { b.min.x },
             if c & 2 == 2 { b.max.y } else { b.min.y },
             if c & 4 == 4 { b.max.z } else { b.min.z },
         )
     };
-    let neg = |c: usize| vals[c] < 0.0;
+    let neg: [bool; 8] = std::array::from_fn(|c| vals[c] < 0.0);
     if vals.iter().any(|&v| v == 0.0 || !v.is_finite()) {
         return Err(Criterion::Edge);
     }
-    // E on the twelve edges.
+    // E on the twelve edges: exact counts, at most two.
+    let mut counts = [0u8; 12];
+    let mut info = CellInfo::default();
     for e in 0..12 {
-        let [lo, hi] = tp_mc::cube::EDGES[e].map(usize::from);
-        if !edge_ok(field, preps, corner(lo), corner(hi), neg(lo), neg(hi)) {
-            return Err(Criterion::Edge);
+        let [lo, hi] = EDGES[e].map(usize::from);
+        let x = edge_crossings(field, preps, corner(lo), corner(hi), neg[lo], neg[hi])
+            .ok_or(Criterion::Edge)?;
+        counts[e] = x.count;
+        if x.count == 2 {
+            info.doubles |= 1 << e;
         }
     }
+    info.surface = counts.iter().any(|&c| c > 0);
     let scale = b.min.abs().max(b.max.abs()).max_element();
     let tau = 1e-9 * b.size().max_element() + 1e-13 * scale;
     let lipschitz = field.lipschitz().filter(|l| l.is_finite() && *l >= 0.0);
     // F on the six faces.
     let mut touching: Vec<&Prep<'_>> = Vec::with_capacity(preps.len());
+    let mut face_neg = [false; 6];
     for f in 0..6 {
-        let cs = tp_mc::cube::FACES[f].map(usize::from);
-        let changes = (0..4)
-            .filter(|&i| neg(cs[i]) != neg(cs[(i + 1) % 4]))
-            .count();
-        if changes == 4 {
-            return Err(Criterion::Face);
-        }
+        let cs = FACES[f].map(usize::from);
+        let crossings: u8 = FACE_EDGES[f].iter().map(|&e| counts[usize::from(e)]).sum();
         let (axis, side) = (f / 2, f % 2);
         let mut fb = *b;
         if side == 0 {
@@ -499,71 +574,191 @@ pub(crate) fn check_cell(
             fb.min[axis] = b.max[axis];
         }
         // The face is free of surface if its corners prove it (Lipschitz
-        // fields: equal signs and every |value| above L times the face's
-        // half-diagonal) or, for other fields, if the interval excludes 0.
+        // fields: every |value| above L times the face's half-diagonal)
+        // or, for other fields, if the interval excludes 0.
         let free = match lipschitz {
             Some(l) => {
                 let reach = l * 0.5 * fb.diagonal() * (1.0 + 1e-9) + 1e-12 * scale;
-                changes == 0 && cs.iter().all(|&c| vals[c].abs() > reach)
+                crossings == 0 && cs.iter().all(|&c| vals[c].abs() > reach)
             }
             None => !field.interval(&fb).contains_zero(),
         };
         if free {
+            if crossings > 0 {
+                return Err(Criterion::Face);
+            }
             continue;
         }
         touching.clear();
         touching.extend(preps.iter().filter(|p| p.meets(&fb)));
         if touching.is_empty() {
-            if changes == 0 {
+            if crossings == 0 {
                 continue;
             }
             return Err(Criterion::Face);
         }
-        // F3, and F2 for a face without sign change: a star point whose
-        // sign is the corners' proves that no surface meets the face (every
-        // ray from it ends on the face boundary with its own sign, so it
-        // crosses the surface an even number of times, at most once).
-        let required = (changes == 0).then_some(neg(cs[0]));
-        if !star_ok(&touching, &fb, Some(axis), required, tau) {
-            // Last resort for a face without sign change: the field's own
-            // enclosure may still exclude 0 there (one more evaluation for
-            // a mesh, so it is not the first test).
-            if changes == 0 && lipschitz.is_some() && !field.interval(&fb).contains_zero() {
-                continue;
+        // F3, and F2 for a face without crossings: a star point whose sign
+        // is the corners' proves that no surface meets the face (every ray
+        // from it ends on the face boundary with its own sign, so it
+        // crosses the surface an even number of times, at most once). With
+        // crossings, the star point's side fixes how they pair up (F1):
+        // the parts of the boundary of the other sign are cut off one by
+        // one, the part of its own sign is connected.
+        let required = (crossings == 0).then_some(neg[cs[0]]);
+        match star_ok(&touching, &fb, Some(axis), required, tau) {
+            Some(inside) => face_neg[f] = inside,
+            None => {
+                // Last resort for a face without crossings: the field's
+                // own enclosure may still exclude 0 there (one more
+                // evaluation for a mesh, so it is not the first test).
+                if crossings == 0 && lipschitz.is_some() && !field.interval(&fb).contains_zero() {
+                    continue;
+                }
+                return Err(Criterion::Face);
             }
-            return Err(Criterion::Face);
+        }
+        if crossings >= 4 {
+            info.multi |= 1 << f;
+            info.face_neg |= u8::from(face_neg[f]) << f;
         }
     }
-    // C: the star point and its sign.
-    let case = (0..8).fold(0u8, |acc, c| acc | (u8::from(neg(c)) << c));
-    let required = match case {
-        0 => Some(false),
-        255 => Some(true),
-        _ => body_diagonal(case),
+    // C: a star point on a side whose opposite part of the cell boundary is
+    // a union of disks, one per boundary loop (the surface in the cell is
+    // then homeomorphic to that part: one disk per loop).
+    let sides: Vec<bool> = [true, false]
+        .into_iter()
+        .filter(|&inside| boundary_is_disks(&neg, &counts, &face_neg, inside))
+        .collect();
+    let required = match sides.as_slice() {
+        [] => return Err(Criterion::Cell),
+        [one] => Some(*one),
+        _ => None,
     };
     let all: Vec<&Prep<'_>> = preps.iter().collect();
-    if !star_ok(&all, b, None, required, tau) {
+    if star_ok(&all, b, None, required, tau).is_none() {
         return Err(Criterion::Cell);
     }
-    Ok(())
+    Ok(info)
 }
 
-/// For the body-diagonal cases (two opposite corners of one sign, six of
-/// the other) the star point must take the majority sign: `Some(true)`
-/// when the majority is negative.
-fn body_diagonal(case: u8) -> Option<bool> {
-    let (minority, majority_negative) = match case.count_ones() {
-        2 => (case, false),
-        6 => (!case, true),
-        _ => return None,
-    };
-    let a = minority.trailing_zeros();
-    (minority == (1 << a) | (1 << (7 - a))).then_some(majority_negative)
+/// The chords of one face: its crossings listed counter-clockwise seen
+/// from outside, `neg_after(i)` the sign of the boundary just after
+/// crossing `i`, `star_neg` the side of the face's star point. Every
+/// boundary arc of the other side than the star point is cut off by a
+/// chord joining its ends. Chords run from the crossing where the walk
+/// enters the negative part to the one where it leaves it, so the positive
+/// part is on their left seen from outside (the Marching Cubes tables'
+/// orientation, `tp_mc::cube`).
+pub(crate) fn face_chords(
+    n: usize,
+    neg_after: impl Fn(usize) -> bool,
+    star_neg: bool,
+    mut chord: impl FnMut(usize, usize),
+) {
+    for i in 0..n {
+        let a = neg_after(i);
+        if a != star_neg {
+            let j = (i + 1) % n;
+            if a {
+                chord(i, j);
+            } else {
+                chord(j, i);
+            }
+        }
+    }
+}
+
+/// Whether the part of the cell boundary on the other side than a star
+/// point on side `inside` is a union of disks, one per boundary loop of
+/// the surface, given the corner signs, the edge crossing counts and the
+/// face star points' sides.
+///
+/// The part lies on a sphere, so each of its components is a sphere with
+/// `b_i >= 1` holes and Euler characteristic `2 - b_i`; all are disks iff
+/// the Euler characteristic of the part equals the number of loops. The
+/// characteristic is counted on the cell complex of the boundary: corners
+/// and crossings, edge segments and face chords, face regions (a face cut
+/// by `k` chords has one region on its star point's side and `k` on the
+/// other). This subsumes Marching Cubes' sign rule: without crossings the
+/// star point must have the corners' sign (no hidden bubble), and in the
+/// body-diagonal case the majority sign.
+pub(crate) fn boundary_is_disks(
+    neg: &[bool; 8],
+    counts: &[u8; 12],
+    face_neg: &[bool; 6],
+    inside: bool,
+) -> bool {
+    use tp_mc::cube::{EDGES, FACES, FACE_EDGES};
+    // The part's side: negative iff the star point is outside.
+    let part_neg = !inside;
+    let mut base = [0usize; 13];
+    for e in 0..12 {
+        base[e + 1] = base[e] + usize::from(counts[e]);
+    }
+    let crossings = base[12];
+    let mut v = crossings + neg.iter().filter(|&&n| n == part_neg).count();
+    let mut edges = 0usize;
+    for e in 0..12 {
+        let lo = neg[usize::from(EDGES[e][0])];
+        // Segments alternate in sign starting with the lower corner's.
+        edges += (0..=usize::from(counts[e]))
+            .filter(|&k| (lo != (k % 2 == 1)) == part_neg)
+            .count();
+    }
+    let mut faces = 0usize;
+    let mut parent: Vec<usize> = (0..crossings).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let mut ids: Vec<usize> = Vec::with_capacity(8);
+    let mut after: Vec<bool> = Vec::with_capacity(8);
+    for f in 0..6 {
+        ids.clear();
+        after.clear();
+        for i in 0..4 {
+            let c = usize::from(FACES[f][i]);
+            let e = usize::from(FACE_EDGES[f][i]);
+            let k = usize::from(counts[e]);
+            let forward = usize::from(EDGES[e][0]) == c;
+            for j in 0..k {
+                let idx = if forward { j } else { k - 1 - j };
+                ids.push(base[e] + idx);
+                after.push(neg[c] != (j % 2 == 0));
+            }
+        }
+        let k = ids.len() / 2;
+        edges += k;
+        faces += if k == 0 {
+            usize::from(neg[usize::from(FACES[f][0])] == part_neg)
+        } else if face_neg[f] == part_neg {
+            1
+        } else {
+            k
+        };
+        face_chords(
+            ids.len(),
+            |i| after[i],
+            face_neg[f],
+            |i, j| {
+                let (a, b) = (find(&mut parent, ids[i]), find(&mut parent, ids[j]));
+                parent[a] = b;
+            },
+        );
+    }
+    let loops = (0..crossings)
+        .filter(|&x| find(&mut parent, x) == x)
+        .count();
+    v += faces;
+    v == edges + loops
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{body_diagonal, check_cell, prepare};
+    use super::{boundary_is_disks, check_cell, prepare, CellInfo};
     use crate::Criterion;
     use std::sync::Arc;
     use tp_field::{
@@ -576,6 +771,14 @@ mod tests {
 
     /// Runs the criteria on the cell `b` of `field`.
     fn check(field: &dyn ScalarField, b: &Aabb) -> Result<(), Criterion> {
+        let mut pieces = Vec::new();
+        assert!(field.pieces(b, &mut pieces));
+        let vals = b.corners().map(|p| field.value(p));
+        check_cell(field, &prepare(&pieces), b, &vals).map(|_| ())
+    }
+
+    /// The extraction data of a certified cell.
+    fn info(field: &dyn ScalarField, b: &Aabb) -> Result<CellInfo, Criterion> {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
@@ -593,13 +796,72 @@ mod tests {
         assert_eq!(check(&*f, &b), Ok(()));
     }
 
+    /// A long box (a mesh) rotated 45 degrees about z so that one of its
+    /// edges is a ridge along z at `(x, y)`, pointing to +y.
+    fn ridge(x: f64, y: f64) -> tp_field::MeshSdf {
+        let bar = tp_field::shapes::cuboid(DVec3::new(1.0, 1.0, 4.0));
+        let rot = DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4);
+        let c = DVec3::new(x, y - 0.5 * 2f64.sqrt(), 0.5);
+        let positions = bar.positions().iter().map(|&p| rot * p + c).collect();
+        let mesh = tp_field::Mesh::new(positions, bar.triangles().to_vec()).unwrap();
+        tp_field::MeshSdf::new(&mesh).unwrap()
+    }
+
     #[test]
-    fn an_edge_crossing_twice_fails_e() {
-        // A ball smaller than the cell, pierced by the cell's bottom edges'
-        // lines twice: put it on an edge.
-        let f = ball(DVec3::new(0.5, 0.0, 0.0), 0.2);
-        let b = cube(DVec3::new(0.0, 0.0, 0.0), 1.0);
-        assert_eq!(check(&*f, &b), Err(Criterion::Edge));
+    fn a_crease_across_two_edges_is_certified_with_doubles() {
+        // The ridge pokes across the cell's x edges at y = 0 (z = 0 and
+        // z = 1): each crosses the surface twice with both ends outside.
+        // The face y = 0 has four crossings, its negative part is a band:
+        // its star point must be inside.
+        let f = ridge(0.5, 0.05);
+        let b = cube(DVec3::ZERO, 1.0);
+        assert!(b.corners().iter().all(|&p| f.value(p) > 0.0));
+        let i = info(&f, &b).unwrap();
+        assert_eq!(i.doubles, 0b101, "edges 0 and 2");
+        assert_eq!(i.multi, 1 << 2, "face y = 0");
+        assert_eq!(i.face_neg, 1 << 2);
+        assert!(i.surface);
+        // Two ridges through the same edge: four crossings, E fails.
+        let two = Union::new(vec![Arc::new(ridge(0.3, 0.05)), Arc::new(ridge(0.7, 0.05))]).unwrap();
+        assert_eq!(check(&two, &b), Err(Criterion::Edge));
+    }
+
+    #[test]
+    fn two_crossings_outside_the_result_are_not_a_double() {
+        // Union of two unit balls, centres 1.2 apart on x: the x edge at
+        // y = 0.79 passes just inside the crease circle (radius 0.8), so
+        // both spheres cross it close together, but the union contains the
+        // whole edge: no crossing, whatever the brackets say.
+        let u = Union::new(vec![
+            ball(DVec3::new(0.0, 0.0, 0.0), 1.0),
+            ball(DVec3::new(1.2, 0.0, 0.0), 1.0),
+        ])
+        .unwrap();
+        let (p, q) = (DVec3::new(0.5, 0.79, 0.0), DVec3::new(0.7, 0.79, 0.0));
+        let mut pieces = Vec::new();
+        assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
+        let preps = prepare(&pieces);
+        let x = super::edge_crossings(&u, &preps, p, q, true, true);
+        assert!(
+            matches!(x, None | Some(super::EdgeCrossings { count: 0, .. })),
+            "{x:?}"
+        );
+        // The intersection of the same balls has a crease there instead:
+        // the edge leaves the lens and comes back... it is outside at both
+        // ends and inside in the middle.
+        let i = tp_field::Intersection::new(vec![
+            ball(DVec3::new(0.0, 0.0, 0.0), 1.0),
+            ball(DVec3::new(1.2, 0.0, 0.0), 1.0),
+        ])
+        .unwrap();
+        let (p, q) = (DVec3::new(0.5, 0.79, 0.0), DVec3::new(0.7, 0.79, 0.0));
+        assert!(i.value(p) > 0.0 && i.value(q) > 0.0 && i.value(DVec3::new(0.6, 0.79, 0.0)) < 0.0);
+        let mut pieces = Vec::new();
+        assert!(i.pieces(&Aabb::new(p, q), &mut pieces));
+        let x = super::edge_crossings(&i, &prepare(&pieces), p, q, false, false).unwrap();
+        assert_eq!(x.count, 2);
+        let w = p.lerp(q, x.split);
+        assert!(i.value(w) < 0.0);
     }
 
     #[test]
@@ -628,7 +890,10 @@ mod tests {
             })
             .sum();
         assert_eq!(raw, 2, "both spheres cross the edge");
-        assert!(super::edge_ok(&u, &preps, p, q, true, true));
+        assert_eq!(
+            super::edge_crossings(&u, &preps, p, q, true, true).map(|x| x.count),
+            Some(0)
+        );
         assert_eq!(check(&u, &b), Ok(()));
     }
 
@@ -740,12 +1005,48 @@ mod tests {
     }
 
     #[test]
-    fn body_diagonal_cases() {
-        assert_eq!(body_diagonal(0b1000_0001), Some(false));
-        assert_eq!(body_diagonal(!0b1000_0001), Some(true));
-        assert_eq!(body_diagonal(0b0100_0010), Some(false));
-        assert_eq!(body_diagonal(0b0000_0011), None);
-        assert_eq!(body_diagonal(0b0000_0001), None);
-        assert_eq!(body_diagonal(0b0110_0000), None);
+    fn boundary_topology_rule() {
+        let none = [0u8; 12];
+        let pos = [false; 8];
+        let no_faces = [false; 6];
+        // No crossings: the star point must have the corners' sign.
+        assert!(boundary_is_disks(&pos, &none, &no_faces, false));
+        assert!(!boundary_is_disks(&pos, &none, &no_faces, true));
+        // One negative corner: a disk whichever the side.
+        let mut one = pos;
+        one[0] = true;
+        let counts_of = |neg: &[bool; 8]| {
+            tp_mc::cube::EDGES.map(|[a, b]| u8::from(neg[usize::from(a)] != neg[usize::from(b)]))
+        };
+        let counts = counts_of(&one);
+        assert!(boundary_is_disks(&one, &counts, &no_faces, false));
+        assert!(boundary_is_disks(&one, &counts, &no_faces, true));
+        // Body diagonal: only the majority (positive) side.
+        let mut diag = one;
+        diag[7] = true;
+        let counts = counts_of(&diag);
+        assert!(boundary_is_disks(&diag, &counts, &no_faces, false));
+        assert!(!boundary_is_disks(&diag, &counts, &no_faces, true));
+        // A crease through one edge (two crossings, all corners positive):
+        // a lens, a disk on both sides.
+        let mut lens = none;
+        lens[0] = 2;
+        assert!(boundary_is_disks(&pos, &lens, &no_faces, false));
+        assert!(boundary_is_disks(&pos, &lens, &no_faces, true));
+        // A crease through two opposite edges of the face z = 0, the
+        // face's star point inside (its negative part a band joining the
+        // two edges): one loop around lens, band, lens; both parts disks.
+        let mut strip = none;
+        strip[0] = 2; // x edge at y = 0, z = 0
+        strip[1] = 2; // x edge at y = 1, z = 0
+        let mut faces = no_faces;
+        faces[4] = true; // z = 0: the negative band is connected
+        assert!(boundary_is_disks(&pos, &strip, &faces, false));
+        assert!(boundary_is_disks(&pos, &strip, &faces, true));
+        // The same crossings paired the other way on that face (a lens at
+        // each edge): two loops; the negative part is two disks, the
+        // positive part an annulus.
+        assert!(boundary_is_disks(&pos, &strip, &no_faces, false));
+        assert!(!boundary_is_disks(&pos, &strip, &no_faces, true));
     }
 }

@@ -1,56 +1,48 @@
-//! Crack-free Marching Cubes over the leaves of an [`Octree`].
+//! Crack-free polygonization of the leaves of an [`Octree`] from their
+//! boundary curve networks.
 //!
-//! Crossing vertices are keyed by the *finest* lattice edge that contains
-//! them: the lattice points sampled along a line partition it, and every
-//! cell that sees a crossing on one of its edges descends that partition by
-//! sign to the same sub-edge, so cells of different sizes share the vertex.
-//! A face of a leaf whose centre was sampled borders finer cells; its
-//! segment is replaced by the chain of the finer cells' face segments,
-//! walked sub-square by sub-square (DESIGN.md section 5). Positions are
-//! roots refined on the field (Illinois regula falsi).
+//! Every leaf that meets the surface is polygonized from the curves the
+//! surface draws on its boundary (DESIGN.md section 5, generalized): each
+//! face of the leaf is cut into the squares of its finer neighbours (a
+//! quadtree, descended where a square's centre was sampled), each square's
+//! crossings are joined by chords as its star point's side dictates, and
+//! the chords of the six faces close into loops, one polygon each, which
+//! are triangulated. Cells on both sides of a square see the same chords,
+//! so the output is crack-free without 2:1 balance.
+//!
+//! Crossing vertices are keyed by the *finest* lattice edge that holds
+//! them and their order on it: the lattice points sampled along a line
+//! partition it, and every cell that sees a crossing on one of its edges
+//! descends that partition to the same sub-edge. An edge may hold two
+//! crossings (a sharp crease cut by the edge, certified by E); a chord
+//! joining two crossings of one square side gets a middle vertex of its
+//! own, so that the two chords through the same pair of crossings on the
+//! two faces at that side stay distinct mesh edges. Positions are exact
+//! for a single triangle crossing, else roots refined on the field
+//! (Illinois regula falsi).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use tp_field::{DVec3, ScalarField};
-use tp_mc::{Cell, CellComplex, FaceDecision, VertexKey};
+use rayon::prelude::*;
+use tp_field::{DVec3, Mesh, ScalarField};
 
-use crate::octree::{corner, Leaf, LeafKind, Octree};
+use crate::criteria::{face_chords, segment_crossings};
+use crate::octree::{corner, decode_edge, edge_key, Leaf, LeafKind, Octree};
+use crate::OctreeError;
 
-const AXIS_SHIFT: u32 = 57;
-const LOG_SHIFT: u32 = 59;
+/// A mesh vertex: the edge key of a lattice edge and a kind: 0 or 1 for
+/// the first or second crossing on that (finest) edge, `2 + 2 * axis +
+/// dir` for the middle vertex of the chord that joins the two crossings of
+/// that (square side) edge on the square with normal `axis` lying on the
+/// `dir` (1: upper) side of it.
+type Key = u128;
 
-fn edge_key(lo: [u32; 3], axis: usize, log: u32) -> VertexKey {
-    crate::octree::pack(lo) | (axis as u64) << AXIS_SHIFT | u64::from(log) << LOG_SHIFT
+fn vkey(edge: u64, kind: u8) -> Key {
+    u128::from(edge) | u128::from(kind) << 64
 }
 
-fn decode(key: VertexKey) -> ([u32; 3], usize, u32) {
-    const M: u64 = (1 << 19) - 1;
-    (
-        [
-            (key & M) as u32,
-            (key >> 19 & M) as u32,
-            (key >> 38 & M) as u32,
-        ],
-        (key >> AXIS_SHIFT & 3) as usize,
-        (key >> LOG_SHIFT) as u32,
-    )
-}
-
-/// The leaves of an octree as a [`CellComplex`] for [`tp_mc::polygonize`].
-pub struct LeafComplex<'a> {
-    tree: &'a Octree,
-    field: &'a dyn ScalarField,
-    cells: Vec<usize>,
-    failures: AtomicUsize,
-}
-
-impl std::fmt::Debug for LeafComplex<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LeafComplex")
-            .field("cells", &self.cells.len())
-            .field("patch_failures", &self.patch_failures())
-            .finish()
-    }
+fn split_key(k: Key) -> (u64, u8) {
+    (k as u64, (k >> 64) as u8)
 }
 
 /// One square of a face's quadtree: lower corner (3D lattice, the face
@@ -61,37 +53,94 @@ struct Square {
     s: u32,
 }
 
-impl<'a> LeafComplex<'a> {
-    /// The surface and uncertified leaves of `tree` that have a sign
-    /// change; `field` is the one the tree was built on (for root
-    /// refinement).
-    #[must_use]
-    pub fn new(tree: &'a Octree, field: &'a dyn ScalarField) -> Self {
-        let cells = tree
-            .leaves()
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| matches!(l.kind, LeafKind::Surface | LeafKind::Uncertified(_)))
-            .filter(|(_, l)| {
-                let c = Self::case_of(tree, l);
-                c != 0 && c != 255
-            })
-            .map(|(i, _)| i)
-            .collect();
-        LeafComplex {
+/// A chord: from, to, and the middle vertex if both ends lie on one side
+/// of its square.
+type Chord = (Key, Key, Option<Key>);
+
+/// One polygon: its vertices in order and the vertex to fan it from, or
+/// `None` to fan it from a new vertex at its centroid.
+struct Loop {
+    keys: Vec<Key>,
+    apex: Option<usize>,
+}
+
+/// The faces (bit `2 * axis + side`) of the cell at `min` of size `s` that
+/// hold the vertex `key`.
+fn faces_of(key: Key, min: [u32; 3], s: u32) -> u8 {
+    let (edge, kind) = split_key(key);
+    let (lo, axis, _) = decode_edge(edge);
+    let on = |k: usize| {
+        u8::from(lo[k] == min[k]) << (2 * k) | u8::from(lo[k] == min[k] + s) << (2 * k + 1)
+    };
+    if kind >= 2 {
+        on(usize::from((kind - 2) / 2))
+    } else {
+        (0..3).filter(|&k| k != axis).map(on).fold(0, |a, b| a | b)
+    }
+}
+
+/// A vertex of the loop from which every diagonal leaves the cell's
+/// faces (no two of its vertices that are not neighbours on the loop share
+/// a face with it), so fanning from it creates no mesh edge that another
+/// cell could also create; `None` if there is none.
+fn apex_of(keys: &[Key], min: [u32; 3], s: u32) -> Option<usize> {
+    let n = keys.len();
+    if n == 3 {
+        return Some(0);
+    }
+    let faces: Vec<u8> = keys.iter().map(|&k| faces_of(k, min, s)).collect();
+    (0..n).find(|&a| (2..n - 1).all(|d| faces[a] & faces[(a + d) % n] == 0))
+}
+
+/// Per-worker buffers.
+#[derive(Default)]
+struct Scratch {
+    chords: Vec<Chord>,
+    keys: Vec<Key>,
+    side_of: Vec<u8>,
+    after: Vec<bool>,
+    side: Vec<Key>,
+    stack: Vec<Square>,
+    used: Vec<bool>,
+}
+
+/// The polygonizer over the leaves of one octree.
+struct Leaves<'a> {
+    tree: &'a Octree,
+    field: &'a dyn ScalarField,
+    failures: AtomicUsize,
+}
+
+/// Polygonizes the leaves of `tree` (built on `field`): every certified
+/// surface leaf, and the uncertified leaves with a sign change. Returns the
+/// welded, indexed, oriented mesh (vertices in increasing key order) and
+/// the number of cells whose boundary curves could not be closed into
+/// loops (zero when every leaf is certified; a non-zero count makes the
+/// output uncertified). Output does not depend on the thread count;
+/// `settings.threads`, `cancel` and `progress` are honoured.
+///
+/// # Errors
+/// [`OctreeError::Cancelled`], [`OctreeError::Mc`] for a thread pool that
+/// cannot be created or non-finite positions.
+pub fn polygonize(
+    tree: &Octree,
+    field: &dyn ScalarField,
+    settings: &tp_mc::Settings<'_>,
+) -> Result<(Mesh, usize), OctreeError> {
+    tp_mc::run_in_pool(settings.threads, || {
+        let leaves = Leaves {
             tree,
             field,
-            cells,
             failures: AtomicUsize::new(0),
-        }
-    }
+        };
+        let mesh = leaves.run(settings)?;
+        Ok((mesh, leaves.failures.load(Ordering::Relaxed)))
+    })?
+}
 
-    /// Faces whose finer neighbours' segments could not be chained into
-    /// the coarse face's polyline (zero when every leaf is certified; a
-    /// non-zero count makes the output uncertified).
-    #[must_use]
-    pub fn patch_failures(&self) -> usize {
-        self.failures.load(Ordering::Relaxed)
+impl Leaves<'_> {
+    fn fail(&self) {
+        self.failures.fetch_add(1, Ordering::Relaxed);
     }
 
     fn value(&self, p: [u32; 3]) -> f64 {
@@ -100,225 +149,326 @@ impl<'a> LeafComplex<'a> {
             .unwrap_or_else(|| self.field.value(self.tree.point(p)))
     }
 
-    fn case_of(tree: &Octree, l: &Leaf) -> u8 {
-        let s = tree.lattice_size(l.level);
+    fn neg(&self, p: [u32; 3]) -> bool {
+        self.value(p) < 0.0
+    }
+
+    fn case_of(&self, l: &Leaf) -> u8 {
+        let s = self.tree.lattice_size(l.level);
         (0..8).fold(0u8, |acc, c| {
-            let v = tree.value_at(corner(l.min, c, s)).unwrap_or(1.0);
+            let v = self.tree.value_at(corner(l.min, c, s)).unwrap_or(1.0);
             acc | (u8::from(v < 0.0) << c)
         })
     }
 
-    /// The key of the finest sub-edge holding the crossing of the lattice
-    /// edge from `lo` along `axis` of length `2^log`.
-    fn crossing_key(&self, mut lo: [u32; 3], axis: usize, mut log: u32) -> VertexKey {
-        let neg_lo = self.value(lo) < 0.0;
-        while log > 0 {
-            let mut mid = lo;
-            mid[axis] += 1 << (log - 1);
-            let Some(v) = self.tree.value_at(mid) else {
-                break;
-            };
-            if (v < 0.0) == neg_lo {
-                lo = mid;
-            }
-            log -= 1;
+    fn run(&self, settings: &tp_mc::Settings<'_>) -> Result<Mesh, OctreeError> {
+        const BLOCK: usize = 4096;
+        let cells: Vec<usize> = self
+            .tree
+            .leaves()
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| match l.kind {
+                LeafKind::Surface => true,
+                LeafKind::Uncertified(_) => !matches!(self.case_of(l), 0 | 255),
+                LeafKind::Empty | LeafKind::NoSurface => false,
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let blocks = cells.len().div_ceil(BLOCK);
+        let done = AtomicUsize::new(0);
+        let parts: Vec<Option<Vec<Loop>>> = (0..blocks)
+            .into_par_iter()
+            .map_init(Scratch::default, |sc, b| {
+                if settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    return None;
+                }
+                let mut loops = Vec::new();
+                for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
+                    if !self.cell_loops(&self.tree.leaves()[i], sc, &mut loops) {
+                        self.fail();
+                    }
+                }
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(p) = settings.progress {
+                    p(d as f32 / blocks as f32);
+                }
+                Some(loops)
+            })
+            .collect();
+        let mut loops = Vec::new();
+        for p in parts {
+            loops.extend(p.ok_or(OctreeError::Cancelled)?);
         }
-        edge_key(lo, axis, log)
+        let mut keys: Vec<Key> = loops.iter().flat_map(|l| l.keys.iter().copied()).collect();
+        keys.par_sort_unstable();
+        keys.dedup();
+        let mut positions: Vec<DVec3> = keys.par_iter().map(|&k| self.position(k)).collect();
+        let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
+        let mut triangles = Vec::new();
+        let mut ids = Vec::new();
+        for lp in &loops {
+            ids.clear();
+            ids.extend(lp.keys.iter().map(|&k| id(k)));
+            let n = ids.len();
+            match lp.apex {
+                Some(a) => {
+                    for d in 1..n - 1 {
+                        triangles.push([ids[a], ids[(a + d) % n], ids[(a + d + 1) % n]]);
+                    }
+                }
+                None => {
+                    let c = positions.len() as u32;
+                    let sum: DVec3 = ids.iter().map(|&i| positions[i as usize]).sum();
+                    positions.push(sum / n as f64);
+                    for d in 0..n {
+                        triangles.push([c, ids[d], ids[(d + 1) % n]]);
+                    }
+                }
+            }
+        }
+        Mesh::new(positions, triangles).map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))
     }
 
-    fn leaf_edge_key(&self, leaf: &Leaf, e: usize) -> VertexKey {
+    /// Appends the loops of `leaf` to `out`; `false` if its chords do not
+    /// close into loops (nothing is appended then). Each loop is fanned
+    /// from a vertex whose diagonals all cross the cell's interior, or else
+    /// from its centroid, so no triangulation edge can coincide with one of
+    /// a neighbour's.
+    fn cell_loops(&self, leaf: &Leaf, sc: &mut Scratch, out: &mut Vec<Loop>) -> bool {
         let s = self.tree.lattice_size(leaf.level);
-        let lo = usize::from(tp_mc::cube::EDGES[e][0]);
-        self.crossing_key(
-            corner(leaf.min, lo, s),
-            e / 4,
-            self.tree.depth() - leaf.level,
-        )
-    }
-
-    /// Walks the finer segments on the face square `root` (normal `axis`)
-    /// from crossing `from` to crossing `to`, pushing the keys in between.
-    fn walk(
-        &self,
-        root: Square,
-        axis: usize,
-        from: VertexKey,
-        to: VertexKey,
-        out: &mut Vec<VertexKey>,
-    ) -> Option<()> {
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        let locate = |pu: u64, pv: u64| {
-            let mut sq = root;
-            while sq.s > 1 {
+        sc.chords.clear();
+        for f in 0..6 {
+            let (axis, side) = (f / 2, f as u32 % 2);
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let mut o = leaf.min;
+            o[axis] += side * s;
+            sc.stack.push(Square { o, s });
+            while let Some(sq) = sc.stack.pop() {
                 let h = sq.s / 2;
-                let mut c = sq.o;
-                c[u] += h;
-                c[v] += h;
-                if self.tree.value_at(c).is_none() {
-                    break;
+                let mut centre = sq.o;
+                centre[u] += h;
+                centre[v] += h;
+                if sq.s > 1 && self.tree.value_at(centre).is_some() {
+                    for (du, dv) in [(0, 0), (h, 0), (0, h), (h, h)] {
+                        let mut c = sq.o;
+                        c[u] += du;
+                        c[v] += dv;
+                        sc.stack.push(Square { o: c, s: h });
+                    }
+                    continue;
                 }
-                let mut o = sq.o;
-                if pu >= 4 * u64::from(sq.o[u] + h) {
-                    o[u] += h;
-                }
-                if pv >= 4 * u64::from(sq.o[v] + h) {
-                    o[v] += h;
-                }
-                sq = Square { o, s: h };
+                self.square_chords(sq, axis, side == 1, sc);
             }
-            sq
-        };
-        let on_boundary = |key: VertexKey| {
-            let (lo, ax, _) = decode(key);
-            let perp = if ax == u { v } else { u };
-            lo[perp] == root.o[perp] || lo[perp] == root.o[perp] + root.s
-        };
-        // Start inside the face next to `from`.
-        let (lo, ax, log) = decode(from);
-        if ax == axis {
-            return None;
         }
-        let perp = if ax == u { v } else { u };
-        let along = 4 * u64::from(lo[ax]) + 2 * (1u64 << log);
-        let across = if lo[perp] == root.o[perp] {
-            4 * u64::from(lo[perp]) + 1
-        } else {
-            (4 * u64::from(lo[perp])).checked_sub(1)?
-        };
-        let (pu, pv) = if ax == u {
-            (along, across)
-        } else {
-            (across, along)
-        };
-        let mut sq = locate(pu, pv);
-        let mut entry = from;
-        for _ in 0..(1 << 20) {
-            let (keys, neg) = self.square_crossings(sq, u, v);
-            let n = keys.iter().filter(|k| k.is_some()).count();
-            let i = (0..4).find(|&i| keys[i] == Some(entry))?;
-            let j = match n {
-                2 => (0..4).find(|&j| j != i && keys[j].is_some())?,
-                4 => {
-                    // JoinPositive: each negative corner k is cut off by the
-                    // segment joining its edges k - 1 and k.
-                    (0..4).find_map(|k| {
-                        let pair = [(k + 3) % 4, k];
-                        (neg[k] && pair.contains(&i)).then(|| pair[usize::from(pair[0] == i)])
-                    })?
-                }
-                _ => return None,
-            };
-            let exit = keys[j]?;
-            if exit == to {
-                return Some(());
-            }
-            if on_boundary(exit) {
-                return None;
-            }
-            out.push(exit);
-            let (lo, ax, log) = decode(exit);
-            let along = 4 * u64::from(lo[ax]) + 2 * (1u64 << log);
-            // Edges 0 and 2 run along u at v = o[v] and v = o[v] + s; edges 3
-            // and 1 along v at u = o[u] and u = o[u] + s.
-            let (pu, pv) = match j {
-                0 => (along, (4 * u64::from(sq.o[v])).checked_sub(1)?),
-                2 => (along, 4 * u64::from(sq.o[v] + sq.s) + 1),
-                3 => ((4 * u64::from(sq.o[u])).checked_sub(1)?, along),
-                _ => (4 * u64::from(sq.o[u] + sq.s) + 1, along),
-            };
-            sq = locate(pu, pv);
-            entry = exit;
+        // Close the chords into loops: each crossing starts one chord and
+        // ends one.
+        let chords = &mut sc.chords;
+        chords.sort_unstable_by_key(|c| c.0);
+        if chords.windows(2).any(|w| w[0].0 == w[1].0) {
+            return false;
         }
-        None
+        sc.used.clear();
+        sc.used.resize(chords.len(), false);
+        let start = out.len();
+        for first in 0..chords.len() {
+            if sc.used[first] {
+                continue;
+            }
+            let mut lp = Vec::new();
+            let mut i = first;
+            loop {
+                sc.used[i] = true;
+                let (from, to, mid) = chords[i];
+                lp.push(from);
+                lp.extend(mid);
+                match chords.binary_search_by_key(&to, |c| c.0) {
+                    Ok(j) if j == first => break,
+                    Ok(j) if !sc.used[j] => i = j,
+                    _ => {
+                        out.truncate(start);
+                        return false;
+                    }
+                }
+            }
+            if lp.len() < 3 {
+                out.truncate(start);
+                return false;
+            }
+            let apex = apex_of(&lp, leaf.min, s);
+            out.push(Loop { keys: lp, apex });
+        }
+        true
     }
 
-    /// The crossing keys on the four edges of a face square (in cyclic
-    /// order: bottom, right, top, left) and its corners' signs.
-    fn square_crossings(
-        &self,
-        sq: Square,
-        u: usize,
-        v: usize,
-    ) -> ([Option<VertexKey>; 4], [bool; 4]) {
+    /// The chords of one finest square of a leaf's face (normal `axis`,
+    /// outward normal along `+axis` if `upper`), pushed to `sc.chords`.
+    fn square_chords(&self, sq: Square, axis: usize, upper: bool, sc: &mut Scratch) {
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let log = sq.s.trailing_zeros();
         let at = |du: u32, dv: u32| {
             let mut p = sq.o;
-            p[u] += du;
-            p[v] += dv;
+            p[u] += du * sq.s;
+            p[v] += dv * sq.s;
             p
         };
-        let c = [at(0, 0), at(sq.s, 0), at(sq.s, sq.s), at(0, sq.s)];
-        let neg = c.map(|p| self.value(p) < 0.0);
-        let log = sq.s.trailing_zeros();
-        // (lower corner, axis) of edges 0..4.
-        let edges = [(c[0], u), (c[1], v), (c[3], u), (c[0], v)];
-        let keys = std::array::from_fn(|i| {
-            (neg[i] != neg[(i + 1) % 4]).then(|| self.crossing_key(edges[i].0, edges[i].1, log))
-        });
-        (keys, neg)
-    }
-}
-
-impl CellComplex for LeafComplex<'_> {
-    fn cell_count(&self) -> usize {
-        self.cells.len()
-    }
-
-    fn cell(&self, index: usize) -> Option<Cell> {
-        let leaf = &self.tree.leaves()[self.cells[index]];
-        let case = Self::case_of(self.tree, leaf);
-        if case == 0 || case == 255 {
-            return None;
-        }
-        let mut edge_keys = [0; 12];
-        for (e, key) in edge_keys.iter_mut().enumerate() {
-            let [a, b] = tp_mc::cube::EDGES[e];
-            if (case >> a & 1) != (case >> b & 1) {
-                *key = self.leaf_edge_key(leaf, e);
+        // Counter-clockwise seen from outside the leaf.
+        let c = if upper {
+            [at(0, 0), at(1, 0), at(1, 1), at(0, 1)]
+        } else {
+            [at(0, 0), at(0, 1), at(1, 1), at(1, 0)]
+        };
+        let neg = c.map(|p| self.neg(p));
+        sc.keys.clear();
+        sc.side_of.clear();
+        sc.after.clear();
+        for i in 0..4 {
+            let (p, q) = (c[i], c[(i + 1) % 4]);
+            let a = if p[u] != q[u] { u } else { v };
+            let forward = p[a] < q[a];
+            let lo = if forward { p } else { q };
+            let count = if neg[i] != neg[(i + 1) % 4] {
+                1
+            } else if self.tree.is_double(edge_key(lo, a, log)) {
+                2
+            } else {
+                0
+            };
+            sc.side.clear();
+            self.side_crossings(lo, a, log, count, &mut sc.side);
+            if !forward {
+                sc.side.reverse();
+            }
+            for (j, &k) in sc.side.iter().enumerate() {
+                sc.keys.push(k);
+                sc.side_of.push(i as u8);
+                sc.after.push(neg[i] != (j % 2 == 0));
             }
         }
-        Some(Cell {
-            case,
-            edge_keys,
-            decisions: [FaceDecision::JoinPositive; 6],
-        })
+        let n = sc.keys.len();
+        if n == 0 {
+            return;
+        }
+        let star_neg = n >= 4
+            && self
+                .tree
+                .face_star_neg(edge_key(sq.o, axis, log))
+                .unwrap_or(false);
+        let (keys, side_of, after, chords) = (&sc.keys, &sc.side_of, &sc.after, &mut sc.chords);
+        face_chords(
+            n,
+            |i| after[i],
+            star_neg,
+            |i, j| {
+                let mid = (side_of[i] == side_of[j]).then(|| {
+                    let k = usize::from(side_of[i]);
+                    let (p, q) = (c[k], c[(k + 1) % 4]);
+                    let a = if p[u] != q[u] { u } else { v };
+                    let lo = if p[a] < q[a] { p } else { q };
+                    // The square lies on the upper side of this side along the
+                    // third axis if the side is at the square's lower bound.
+                    let w = 3 - axis - a;
+                    let dir = u8::from(lo[w] == sq.o[w]);
+                    vkey(edge_key(lo, a, log), 2 + 2 * axis as u8 + dir)
+                });
+                chords.push((keys[i], keys[j], mid));
+            },
+        );
     }
 
-    fn vertex_position(&self, key: VertexKey) -> DVec3 {
-        let (lo, axis, log) = decode(key);
+    /// The keys of the `count` crossings of the lattice edge from `lo`
+    /// along `axis` of length `2^log`, in order from `lo`, each on the
+    /// finest sampled sub-edge that holds it.
+    fn side_crossings(&self, lo: [u32; 3], axis: usize, log: u32, count: u8, out: &mut Vec<Key>) {
+        if count == 0 {
+            return;
+        }
+        if log > 0 {
+            let mut mid = lo;
+            mid[axis] += 1 << (log - 1);
+            if let Some(vm) = self.tree.value_at(mid) {
+                let (neg_lo, neg_mid) = (self.neg(lo), vm < 0.0);
+                let h = log - 1;
+                if count == 1 {
+                    let from = if neg_mid != neg_lo { lo } else { mid };
+                    return self.side_crossings(from, axis, h, 1, out);
+                }
+                if neg_mid != neg_lo {
+                    self.side_crossings(lo, axis, h, 1, out);
+                    return self.side_crossings(mid, axis, h, 1, out);
+                }
+                // Both crossings in one half: which one is recorded by the
+                // certified leaf that has it as an edge, or counted again.
+                let lower = if self.tree.is_double(edge_key(lo, axis, h)) {
+                    Some(true)
+                } else if self.tree.is_double(edge_key(mid, axis, h)) {
+                    Some(false)
+                } else {
+                    let (pa, pm) = (self.tree.point(lo), self.tree.point(mid));
+                    segment_crossings(self.field, pa, pm, neg_lo, neg_lo).map(|x| x.count == 2)
+                };
+                match lower {
+                    Some(true) => return self.side_crossings(lo, axis, h, 2, out),
+                    Some(false) => return self.side_crossings(mid, axis, h, 2, out),
+                    None => self.fail(),
+                }
+            }
+        }
+        let e = edge_key(lo, axis, log);
+        out.extend((0..count).map(|j| vkey(e, j)));
+    }
+
+    fn position(&self, key: Key) -> DVec3 {
+        let (edge, kind) = split_key(key);
+        let (lo, axis, log) = decode_edge(edge);
+        if kind >= 2 {
+            return self.middle(lo, axis, log, kind - 2);
+        }
         let mut hi = lo;
         hi[axis] += 1 << log;
         let (pa, pb) = (self.tree.point(lo), self.tree.point(hi));
-        if let Some(p) = single_triangle_crossing(self.field, pa, pb) {
-            return p;
+        let (fa, fb) = (self.value(lo), self.value(hi));
+        if (fa < 0.0) != (fb < 0.0) {
+            if let Some(p) = single_triangle_crossing(self.field, pa, pb) {
+                return p;
+            }
+            return refine_root(self.field, pa, pb, fa, fb);
         }
-        refine_root(self.field, pa, pb, self.value(lo), self.value(hi))
+        // Two crossings: one on each side of the witness between them.
+        let neg = fa < 0.0;
+        if let Some(x) = segment_crossings(self.field, pa, pb, neg, neg).filter(|x| x.count == 2) {
+            let w = pa.lerp(pb, x.split);
+            let fw = self.field.value(w);
+            return if kind == 0 {
+                refine_root(self.field, pa, w, fa, fw)
+            } else {
+                refine_root(self.field, w, pb, fw, fb)
+            };
+        }
+        pa.lerp(pb, (1.0 + f64::from(kind)) / 3.0)
     }
 
-    fn face_polyline(&self, index: usize, face: u8, from: u8, to: u8, out: &mut Vec<VertexKey>) {
-        let leaf = &self.tree.leaves()[self.cells[index]];
-        if leaf.level == self.tree.depth() {
-            return;
-        }
-        let s = self.tree.lattice_size(leaf.level);
-        let (axis, side) = (usize::from(face / 2), u32::from(face % 2));
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        let mut o = leaf.min;
-        o[axis] += side * s;
-        let mut centre = o;
-        centre[u] += s / 2;
-        centre[v] += s / 2;
-        if self.tree.value_at(centre).is_none() {
-            return;
-        }
-        let (kf, kt) = (
-            self.leaf_edge_key(leaf, usize::from(from)),
-            self.leaf_edge_key(leaf, usize::from(to)),
-        );
-        let start = out.len();
-        if self.walk(Square { o, s }, axis, kf, kt, out).is_none() {
-            out.truncate(start);
-            self.failures.fetch_add(1, Ordering::Relaxed);
-        }
+    /// The middle vertex of the chord joining the two crossings of the
+    /// square side `(lo, axis, log)` on the square with normal
+    /// `hp / 2` on side `hp % 2` of it: between the crossings, a quarter of
+    /// their distance into the square.
+    fn middle(&self, lo: [u32; 3], axis: usize, log: u32, hp: u8) -> DVec3 {
+        let mut ends = Vec::with_capacity(2);
+        self.side_crossings(lo, axis, log, 2, &mut ends);
+        let p: Vec<DVec3> = ends.iter().map(|&k| self.position(k)).collect();
+        let (a, b) = match p.as_slice() {
+            [a, b] => (*a, *b),
+            _ => {
+                let mut hi = lo;
+                hi[axis] += 1 << log;
+                (self.tree.point(lo), self.tree.point(hi))
+            }
+        };
+        let normal = usize::from(hp / 2);
+        let w = 3 - normal - axis;
+        let mut d = DVec3::ZERO;
+        d[w] = if hp % 2 == 1 { 1.0 } else { -1.0 };
+        0.5 * (a + b) + 0.25 * a.distance(b) * d
     }
 }
 
@@ -481,9 +631,7 @@ mod tests {
             kind: LeafKind::Surface,
         }));
         let tree = Octree::from_parts(3, leaves, &samples);
-        let complex = LeafComplex::new(&tree, &Flat);
-        let mesh = tp_mc::polygonize(&complex, &tp_mc::Settings::default()).unwrap();
-        (mesh, complex.patch_failures())
+        polygonize(&tree, &Flat, &tp_mc::Settings::default()).unwrap()
     }
 
     /// Every Marching Cubes case of a coarse cell, with finer neighbours on
@@ -547,7 +695,9 @@ mod tests {
             ([262_144, 5, 7], 2, 18),
             ([3, 262_143, 1], 1, 9),
         ] {
-            assert_eq!(decode(edge_key(p, axis, log)), (p, axis, log));
+            let k = vkey(edge_key(p, axis, log), 7);
+            assert_eq!(split_key(k), (edge_key(p, axis, log), 7));
+            assert_eq!(decode_edge(split_key(k).0), (p, axis, log));
         }
     }
 }

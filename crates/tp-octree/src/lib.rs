@@ -78,7 +78,7 @@ mod octree;
 
 pub use certificate::{Certificate, LeafCounts, UncertifiedCell};
 pub use error::OctreeError;
-pub use extract::LeafComplex;
+pub use extract::polygonize;
 pub use octree::{Criterion, Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH};
 
 pub use glam::DVec2;
@@ -123,17 +123,13 @@ pub fn extract(field: &dyn ScalarField, options: &Options<'_>) -> Result<Extract
             ..*options
         },
     )?;
-    let complex = LeafComplex::new(&tree, field);
     let settings = tp_mc::Settings {
         threads: options.threads,
         cancel: options.cancel,
         progress: Some(&mc_progress),
         ..tp_mc::Settings::default()
     };
-    let mesh = tp_mc::polygonize(&complex, &settings).map_err(|e| match e {
-        tp_mc::McError::Cancelled => OctreeError::Cancelled,
-        e => OctreeError::Mc(e),
-    })?;
-    let certificate = Certificate::new(&tree, mesh.report(), complex.patch_failures());
+    let (mesh, failures) = polygonize(&tree, field, &settings)?;
+    let certificate = Certificate::new(&tree, mesh.report(), failures);
     Ok(Extraction { mesh, certificate })
 }

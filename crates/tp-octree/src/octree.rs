@@ -3,7 +3,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 use tp_field::{Aabb, DVec3, Piece, ScalarField};
 
 use crate::criteria;
@@ -160,6 +160,13 @@ pub struct Octree {
     eps: f64,
     corners: FxHashMap<u64, f64>,
     leaves: Vec<Leaf>,
+    /// Lattice edges ([`edge_key`]) of certified leaves that cross the
+    /// surface twice (a sharp crease cut by the edge).
+    doubles: FxHashSet<u64>,
+    /// Faces ([`edge_key`] of the lower corner and the normal axis) of
+    /// certified leaves with four or more crossings, and whether their star
+    /// point is inside (which decides how the crossings pair up).
+    face_neg: FxHashMap<u64, bool>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -185,6 +192,23 @@ fn unpack(k: u64) -> [u32; 3] {
     [(k & M) as u32, (k >> 19 & M) as u32, (k >> 38 & M) as u32]
 }
 
+/// The key of the lattice edge from `lo` along `axis` of length `2^log`
+/// (also of the face with lower corner `lo` and normal `axis`).
+#[inline]
+pub(crate) fn edge_key(lo: [u32; 3], axis: usize, log: u32) -> u64 {
+    pack(lo) | (axis as u64) << 57 | u64::from(log) << 59
+}
+
+/// Inverse of [`edge_key`].
+#[inline]
+pub(crate) fn decode_edge(key: u64) -> ([u32; 3], usize, u32) {
+    (
+        unpack(key & ((1 << 57) - 1)),
+        (key >> 57 & 3) as usize,
+        (key >> 59) as u32,
+    )
+}
+
 /// Corner `c` (cube numbering) of the cell at `min` with lattice size `s`.
 #[inline]
 pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
@@ -197,6 +221,8 @@ pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
 
 enum Outcome {
     Leaf(LeafKind),
+    /// A certified surface cell.
+    Surface(criteria::CellInfo),
     /// Larger than `eps`.
     Split,
     /// Failing a criterion below `max_depth`.
@@ -271,6 +297,8 @@ impl Octree {
             eps,
             corners: FxHashMap::default(),
             leaves: Vec::new(),
+            doubles: FxHashSet::default(),
+            face_neg: FxHashMap::default(),
         };
         let cancelled = || o.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
         let mut active: Vec<[u32; 3]> = vec![[0; 3]];
@@ -340,6 +368,10 @@ impl Octree {
             for (&m, out) in active.iter().zip(outcomes) {
                 let kind = match out {
                     Outcome::Leaf(kind) => kind,
+                    Outcome::Surface(info) => {
+                        tree.record(m, level, &info);
+                        LeafKind::Surface
+                    }
                     Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
                     Outcome::Split | Outcome::Refine(_) => {
                         let h = s / 2;
@@ -370,6 +402,43 @@ impl Octree {
             }
         }
         Ok(tree)
+    }
+
+    /// Keeps what the extraction needs of a certified cell's criteria: its
+    /// doubly crossed edges and the star sides of its faces with four or
+    /// more crossings (the first cell to record a face wins; certified
+    /// neighbours agree).
+    fn record(&mut self, m: [u32; 3], level: u32, info: &criteria::CellInfo) {
+        let s = self.lattice_size(level);
+        let log = self.depth - level;
+        for e in 0..12 {
+            if info.doubles >> e & 1 == 1 {
+                let lo = corner(m, usize::from(tp_mc::cube::EDGES[e][0]), s);
+                self.doubles.insert(edge_key(lo, e / 4, log));
+            }
+        }
+        for f in 0..6 {
+            if info.multi >> f & 1 == 1 {
+                let axis = f / 2;
+                let mut o = m;
+                o[axis] += (f as u32 % 2) * s;
+                self.face_neg
+                    .entry(edge_key(o, axis, log))
+                    .or_insert(info.face_neg >> f & 1 == 1);
+            }
+        }
+    }
+
+    /// Whether the lattice edge `key` of a certified leaf crosses the
+    /// surface twice.
+    pub(crate) fn is_double(&self, key: u64) -> bool {
+        self.doubles.contains(&key)
+    }
+
+    /// The recorded star side of the face `key`, if a certified leaf has
+    /// that face with four or more crossings.
+    pub(crate) fn face_star_neg(&self, key: u64) -> Option<bool> {
+        self.face_neg.get(&key).copied()
     }
 
     /// Evaluates the field once at every corner of `cells` not sampled
@@ -455,8 +524,8 @@ impl Octree {
         }
         let preps = criteria::prepare(pieces);
         match criteria::check_cell(field, &preps, &b, &vals) {
-            Ok(()) if case == 0 || case == 255 => Outcome::Leaf(LeafKind::NoSurface),
-            Ok(()) => Outcome::Leaf(LeafKind::Surface),
+            Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
+            Ok(info) => Outcome::Surface(info),
             Err(c) => fail(c),
         }
     }
@@ -472,6 +541,8 @@ impl Octree {
             eps: 1.0,
             corners: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
             leaves,
+            doubles: FxHashSet::default(),
+            face_neg: FxHashMap::default(),
         }
     }
 

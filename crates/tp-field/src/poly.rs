@@ -276,6 +276,92 @@ impl Poly3 {
         eval_terms(&terms, offsets(b, c))
     }
 
+    /// An interval enclosing the radial derivative `(x - q) . grad p(x)` at
+    /// the points of the box `b` where `p(x) = 0` (the surface), usually far
+    /// tighter than [`Poly3::radial_interval`]: on the zero set the
+    /// derivative equals `(x - q) . grad p(x) + lambda p(x)` for any
+    /// `lambda`, and `lambda` is chosen to cancel the part of its gradient
+    /// normal to the surface at the box centre, so the enclosure's width
+    /// comes only from the variation along the surface. Rigorous for any
+    /// `lambda` (outward-rounded interval arithmetic on the merged centred
+    /// form); empty or non-finite boxes give the entire line.
+    #[must_use]
+    pub fn radial_interval_on_zero_set(&self, q: DVec3, b: &crate::Aabb) -> Interval {
+        if b.is_empty() || !b.min.is_finite() || !b.max.is_finite() {
+            return Interval::ENTIRE;
+        }
+        let c = b.center();
+        let g = self.taylor(c);
+        // Dense table of h(c + X) + lambda p(c + X) by exponent.
+        let mut table = [[[Interval::ZERO; 5]; 5]; 5];
+        let mut used = [[[false; 5]; 5]; 5];
+        type Table = [[[Interval; 5]; 5]; 5];
+        fn add(t: &mut Table, used: &mut [[[bool; 5]; 5]; 5], coef: Interval, e: [u32; 3]) {
+            let [i, j, k] = e.map(|x| x as usize);
+            t[i][j][k] = t[i][j][k] + coef;
+            used[i][j][k] = true;
+        }
+        let mut grad_h = DVec3::ZERO;
+        let mut grad_p = DVec3::ZERO;
+        for axis in 0..3 {
+            let shift = Interval::point(c[axis]) - Interval::point(q[axis]);
+            for &(coef, e) in g.as_slice() {
+                if e[axis] == 0 {
+                    continue;
+                }
+                let d = coef * Interval::point(f64::from(e[axis]));
+                let mut lower = e;
+                lower[axis] -= 1;
+                add(&mut table, &mut used, d * shift, lower);
+                add(&mut table, &mut used, d, e);
+            }
+        }
+        for &(coef, e) in g.as_slice() {
+            if e.iter().sum::<u32>() == 1 {
+                let a = e.iter().position(|&x| x == 1).unwrap_or(0);
+                grad_p[a] = coef.mid();
+            }
+        }
+        for (i, plane) in table.iter().enumerate() {
+            for (j, row) in plane.iter().enumerate() {
+                for (k, v) in row.iter().enumerate() {
+                    if i + j + k == 1 {
+                        grad_h[if i == 1 {
+                            0
+                        } else if j == 1 {
+                            1
+                        } else {
+                            2
+                        }] = v.mid();
+                    }
+                }
+            }
+        }
+        let n2 = grad_p.length_squared();
+        let lambda = if n2 > 0.0 && n2.is_finite() {
+            -grad_h.dot(grad_p) / n2
+        } else {
+            0.0
+        };
+        if lambda.is_finite() && lambda != 0.0 {
+            let l = Interval::point(lambda);
+            for &(coef, e) in g.as_slice() {
+                add(&mut table, &mut used, coef * l, e);
+            }
+        }
+        let mut terms = Vec::with_capacity(35);
+        for (i, plane) in table.iter().enumerate() {
+            for (j, row) in plane.iter().enumerate() {
+                for (k, &v) in row.iter().enumerate() {
+                    if used[i][j][k] {
+                        terms.push((v, [i as u32, j as u32, k as u32]));
+                    }
+                }
+            }
+        }
+        eval_terms(&terms, offsets(b, c))
+    }
+
     /// The univariate polynomial `t -> p(a + t (b - a))`, with interval
     /// coefficients that enclose the exact ones.
     #[must_use]
@@ -576,6 +662,108 @@ mod tests {
             c = n;
         }
         upoly(&c)
+    }
+
+    /// Points of the zero set of `p` inside `b`: roots on random segments
+    /// across the box, by bisection.
+    fn zero_points(
+        p: &Poly3,
+        b: &crate::Aabb,
+        rng: &mut crate::testing::Rng,
+        n: usize,
+    ) -> Vec<DVec3> {
+        let mut out = Vec::new();
+        let pick = |rng: &mut crate::testing::Rng| {
+            DVec3::new(
+                rng.range(b.min.x, b.max.x),
+                rng.range(b.min.y, b.max.y),
+                rng.range(b.min.z, b.max.z),
+            )
+        };
+        for _ in 0..50 * n {
+            if out.len() == n {
+                break;
+            }
+            let (mut a, mut c) = (pick(rng), pick(rng));
+            let (fa, fc) = (p.value(a), p.value(c));
+            if (fa < 0.0) == (fc < 0.0) {
+                continue;
+            }
+            for _ in 0..200 {
+                let m = 0.5 * (a + c);
+                if (p.value(m) < 0.0) == (fa < 0.0) {
+                    a = m;
+                } else {
+                    c = m;
+                }
+            }
+            out.push(0.5 * (a + c));
+        }
+        out
+    }
+
+    #[test]
+    fn radial_enclosure_on_the_zero_set_is_rigorous_and_tight() {
+        let mut rng = crate::testing::Rng::new(11);
+        let sphere = Poly3::new([
+            (1.0, [2, 0, 0]),
+            (1.0, [0, 2, 0]),
+            (1.0, [0, 0, 2]),
+            (-1.0, [0, 0, 0]),
+        ])
+        .unwrap();
+        // A torus (R = 1, r = 0.4) and a cubic surface.
+        let r2 = Poly3::new([(1.0, [2, 0, 0]), (1.0, [0, 2, 0]), (1.0, [0, 0, 2])]).unwrap();
+        let k = Poly3::constant(1.0 - 0.16);
+        let s = r2.add(&k);
+        let torus = s
+            .mul(&s)
+            .unwrap()
+            .add(&Poly3::new([(-4.0, [2, 0, 0]), (-4.0, [0, 2, 0])]).unwrap());
+        let cubic = Poly3::new([
+            (1.0, [3, 0, 0]),
+            (-0.5, [1, 2, 0]),
+            (0.7, [0, 1, 2]),
+            (0.3, [0, 0, 1]),
+            (-0.2, [0, 0, 0]),
+        ])
+        .unwrap();
+        let (mut tighter, mut checked, mut boxes) = (0, 0, 0);
+        for p in [&sphere, &torus, &cubic] {
+            for _ in 0..300 {
+                let c = DVec3::new(
+                    rng.range(-1.5, 1.5),
+                    rng.range(-1.5, 1.5),
+                    rng.range(-1.0, 1.0),
+                );
+                let h = 10f64.powf(rng.range(-4.0, -0.5));
+                let b = crate::Aabb::new(c - DVec3::splat(h), c + DVec3::splat(h));
+                if !p.interval(&b).contains_zero() {
+                    continue;
+                }
+                let q = c + DVec3::new(
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                ) * h;
+                boxes += 1;
+                let on = p.radial_interval_on_zero_set(q, &b);
+                let all = p.radial_interval(q, &b);
+                for x in zero_points(p, &b, &mut rng, 20) {
+                    let r = (x - q).dot(p.gradient(x));
+                    let slack = 1e-12 * (1.0 + r.abs()) + 1e-9 * h * p.gradient(x).length();
+                    assert!(
+                        on.lo() - slack <= r && r <= on.hi() + slack,
+                        "{r} outside {on:?} at {x} (box {b:?}, q {q})"
+                    );
+                    checked += 1;
+                }
+                tighter += usize::from(on.hi() - on.lo() < 0.5 * (all.hi() - all.lo()));
+            }
+        }
+        assert!(checked > 800, "{checked}");
+        // Much tighter on most boxes (all but the largest ones).
+        assert!(2 * tighter > boxes, "{tighter} of {boxes}");
     }
 
     #[test]

@@ -275,7 +275,7 @@ fn radial_rec(poly: &Poly3, q: DVec3, b: &Aabb, want_positive: bool, depth: u32)
     if !poly.interval(b).contains_zero() {
         return true;
     }
-    let r = poly.radial_interval(q, b);
+    let r = poly.radial_interval_on_zero_set(q, b);
     if (want_positive && r.lo() > 0.0) || (!want_positive && r.hi() < 0.0) {
         return true;
     }

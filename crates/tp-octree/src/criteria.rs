@@ -131,10 +131,14 @@ impl Prep<'_> {
                     let nl = (local[1] - local[0]).cross(local[2] - local[0]);
                     let (sa, sb) = (nl.dot(la - local[0]), nl.dot(lb - local[0]));
                     let t = sa / (sa - sb);
-                    if !t.is_finite() {
+                    // The rounding of `t` is a few ulps of the ratio (with a
+                    // generous factor); keeping brackets this narrow
+                    // separates the two crossings of a thin fin.
+                    let hw = 1e-12 + 16.0 * f64::EPSILON * (sa.abs() + sb.abs()) / (sa - sb).abs();
+                    if !t.is_finite() || !hw.is_finite() {
                         return None;
                     }
-                    Some(vec![[(t - 1e-6).max(0.0), (t + 1e-6).min(1.0)]])
+                    Some(vec![[(t - hw).max(0.0), (t + hw).min(1.0)]])
                 }
                 _ => None,
             },

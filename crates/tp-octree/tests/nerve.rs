@@ -241,16 +241,18 @@ fn run_nerve(
 fn unions_of_balls_and_boxes_match_the_nerve() {
     let (c, d) = run_nerve(false, 2..=10, 48, 1);
     eprintln!("nerve (balls, boxes): {c} of {d} decided cases certified");
-    // The test must not pass by flagging everything.
-    assert!(d >= 10 && 3 * c >= d, "certified {c} of {d}");
+    // The test must not pass by flagging everything: all 29 decided cases
+    // certify since creases at an angle to the lattice do.
+    assert!(d >= 10 && 10 * c >= 9 * d, "certified {c} of {d}");
 }
 
-/// With octahedra (triangle meshes at an angle to the lattice) the sharp
-/// creases leave cells uncertified more often (docs/adr/0005); whatever is
-/// certified must still match the nerve.
+/// With octahedra (triangle meshes at an angle to the lattice: sharp
+/// creases and vertices cut by lattice edges, docs/adr/0005): most unions
+/// certify (18 of 18 decided cases), and every certified one matches the
+/// nerve.
 #[test]
-fn unions_with_polytopes_are_right_or_flagged() {
+fn unions_with_polytopes_match_the_nerve() {
     let (c, d) = run_nerve(true, 2..=6, 24, 2);
     eprintln!("nerve (with octahedra): {c} of {d} decided cases certified");
-    assert!(d >= 8, "decided {d}");
+    assert!(d >= 8 && 10 * c >= 8 * d, "certified {c} of {d}");
 }

@@ -130,51 +130,50 @@ fn hollow_sphere_has_two_shells() {
     assert!(cert.topology.components.iter().all(|c| c.euler == 2));
 }
 
-/// A ball minus k disjoint cylinders through it: a handlebody of genus k.
-/// The cylinders meet the sphere in curved creases, which lattice edges cut
-/// across at every scale (docs/adr/0005): certified cases must have genus
-/// k, the others must be flagged.
+/// A sphere minus k disjoint cylinders through it, off-centre and tilted
+/// against the lattice (their rims are sharp creases cut by lattice edges
+/// at every angle): genus k by construction.
 #[test]
 fn sphere_minus_cylinders_has_genus_k() {
     let centre = DVec3::new(0.013, -0.021, 0.008);
-    let mut certified = 0;
-    for k in 1..=3u32 {
+    for k in [1u32, 2, 3, 6] {
         let holes: Vec<Field> = (0..k)
             .map(|i| {
-                let x = -0.5 + 0.5 * f64::from(i);
-                let c = centre + DVec3::new(x, 0.1 * f64::from(i), 0.0);
-                cylinder(c, 0.15, 3.0, DQuat::IDENTITY)
+                let a = std::f64::consts::TAU * f64::from(i) / f64::from(k) + 0.3;
+                let c = centre + 0.5 * DVec3::new(a.cos(), a.sin(), 0.0);
+                let tilt = DQuat::from_axis_angle(DVec3::new(a.sin(), -a.cos(), 0.0), 0.1);
+                cylinder(c, 0.1, 3.0, tilt)
             })
             .collect();
         let f = Difference::new(ball(centre, 1.0), holes).unwrap();
-        let out = extract(
-            &f,
-            &Options {
-                eps: Eps::Relative(1.0 / 16.0),
-                max_depth: Some(9),
-                ..Options::default()
-            },
-        )
-        .unwrap();
-        let cert = &out.certificate;
-        if cert.certified {
-            certified += 1;
+        for eps in [1.0 / 16.0, 1.0 / 24.0] {
+            let out = run(&f, Eps::Relative(eps));
+            let cert = &out.certificate;
+            assert!(cert.certified, "k = {k}, eps {eps}: {:?}", cert.problems);
             assert_eq!(cert.topology.components.len(), 1);
-            assert_eq!(cert.topology.genus, Some(k));
-        } else {
-            assert!(!cert.uncertified.is_empty(), "{:?}", cert.problems);
+            assert_eq!(cert.topology.genus, Some(k), "k = {k}, eps {eps}");
         }
     }
-    // The centred hole (a crease circle in a horizontal plane) certifies.
+}
+
+/// A ball minus an overlapping ball: the crease circle is tilted against
+/// the lattice and nearly tangent to lattice planes at its extremes (thin
+/// crescent sections there). Certified, one component, genus 0.
+#[test]
+fn ball_minus_overlapping_ball() {
+    let centre = DVec3::new(0.013, -0.021, 0.008);
     let f = Difference::new(
         ball(centre, 1.0),
-        vec![cylinder(centre, 0.15, 3.0, DQuat::IDENTITY)],
+        vec![ball(centre + DVec3::new(0.8, 0.3, 0.1), 0.6)],
     )
     .unwrap();
-    let out = run(&f, Eps::Relative(1.0 / 24.0));
-    assert!(out.certificate.certified, "{:?}", out.certificate.problems);
-    assert_eq!(out.certificate.topology.genus, Some(1));
-    let _ = certified;
+    for eps in [1.0 / 16.0, 1.0 / 32.0] {
+        let out = run(&f, Eps::Relative(eps));
+        let cert = &out.certificate;
+        assert!(cert.certified, "eps {eps}: {:?}", cert.problems);
+        assert_eq!(cert.topology.components.len(), 1);
+        assert_eq!(cert.topology.genus, Some(0));
+    }
 }
 
 /// A plate far thinner than the coarsest surface cell, and a thin-walled
@@ -204,35 +203,31 @@ fn thin_plate_and_thin_walled_box() {
     assert_eq!(outer_shells(&out.mesh), 1);
 }
 
-/// Sharp creases at an angle to the lattice: some lattice edges cut across
-/// the crease at every scale (two crossings), so E cannot hold there and the
-/// cells are reported (docs/adr/0005). Whatever is certified is right, and
-/// what is not is flagged, never silently wrong.
+/// Sharp creases at an angle to the lattice: lattice edges cut across the
+/// crease at every scale (two crossings with equal end signs), which E
+/// certifies as a double crossing and the extraction joins by the face's
+/// star side (docs/adr/0005). A rotated thin plate, a rotated thin-walled
+/// box (two shells) and a rotated cube certify with the right topology.
 #[test]
-fn rotated_creases_are_certified_or_flagged() {
+fn rotated_creases_are_certified() {
     let rot = DQuat::from_axis_angle(DVec3::new(0.3, 0.2, 1.0).normalize(), 0.4);
     let c = DVec3::new(0.01, 0.02, -0.03);
     let plate = rotated_box(c, DVec3::new(2.0, 1.5, 0.01), rot);
     let outer = rotated_box(c, DVec3::splat(2.0), rot);
     let inner = rotated_box(c, DVec3::splat(1.96), rot);
-    let walled = Difference::new(outer, vec![inner]).unwrap();
-    let cases: [(&dyn ScalarField, usize); 2] = [(&*plate, 1), (&walled, 2)];
-    for (f, shells) in cases {
-        let out = extract(
-            f,
-            &Options {
-                eps: Eps::Relative(1.0 / 8.0),
-                max_depth: Some(8),
-                ..Options::default()
-            },
-        )
-        .unwrap();
+    let walled = Difference::new(outer.clone(), vec![inner]).unwrap();
+    let cases: [(&dyn ScalarField, usize, f64); 3] = [
+        (&*plate, 1, 1.0 / 8.0),
+        (&walled, 2, 1.0 / 8.0),
+        (&*outer, 1, 1.0 / 32.0),
+    ];
+    for (f, shells, eps) in cases {
+        let out = run(f, Eps::Relative(eps));
         let cert = &out.certificate;
-        if cert.certified {
-            assert_eq!(cert.topology.components.len(), shells);
-        } else {
-            assert!(!cert.uncertified.is_empty(), "{:?}", cert.problems);
-        }
+        assert!(cert.certified, "{:?}", cert.problems);
+        assert_eq!(cert.topology.components.len(), shells);
+        assert_eq!(outer_shells(&out.mesh), 1);
+        assert!(cert.topology.components.iter().all(|c| c.genus == Some(0)));
     }
 }
 

@@ -37,6 +37,7 @@ pub mod mesh_sdf;
 mod num;
 pub mod poly;
 mod primitives;
+pub mod selfx;
 pub mod shapes;
 pub mod testing;
 mod topology;

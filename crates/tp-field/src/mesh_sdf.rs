@@ -26,8 +26,8 @@ use crate::{Aabb, Interval, Mesh, RootCount, ScalarField};
 /// How the sign of the distance is decided.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SignMode {
-    /// Pseudonormals for closed oriented manifolds, the winding number
-    /// otherwise.
+    /// Pseudonormals for closed oriented manifolds without
+    /// self-intersections, the winding number otherwise (with a warning).
     #[default]
     Auto,
     /// Angle-weighted pseudonormals (correct only for closed, consistently
@@ -318,7 +318,80 @@ impl MeshSdf {
         sdf.normals(mesh, &keep);
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
         sdf.fit_dipoles(0);
+        if options.sign == SignMode::Auto && method == SignMethod::Pseudonormal {
+            // A closed oriented manifold that self-intersects is not the
+            // boundary of a solid: pseudonormal signs are inconsistent
+            // there, the winding number is not.
+            let pairs = sdf.self_intersections();
+            if let Some(&(a, b)) = pairs.first() {
+                sdf.method = SignMethod::WindingNumber;
+                sdf.warning = Some(format!(
+                    "mesh self-intersects ({} triangle pairs, e.g. triangles {a} and {b}): sign from the generalized winding number",
+                    pairs.len()
+                ));
+            }
+        }
         Ok(sdf)
+    }
+
+    /// The pairs of triangles (input ids, lower first, sorted) that
+    /// intersect other than in the vertices and edge they share, by exact
+    /// predicates ([`crate::selfx::triangles_intersect`]); triangles of zero
+    /// area are not considered. Parallel; the result does not depend on the
+    /// thread count.
+    #[must_use]
+    pub fn self_intersections(&self) -> Vec<(u32, u32)> {
+        use rayon::prelude::*;
+        // One traversal per leaf (up to eight triangles) for the leaves
+        // whose boxes overlap it, each pair of leaves once.
+        let leaves: Vec<u32> = (0..self.nodes.len() as u32)
+            .filter(|&n| self.nodes[n as usize].count > 0)
+            .collect();
+        let mut pairs: Vec<(u32, u32)> = leaves
+            .par_iter()
+            .flat_map_iter(|&l| {
+                let leaf = &self.nodes[l as usize];
+                let (lo, hi) = (leaf.min, leaf.max);
+                let overlaps = |a: DVec3, b: DVec3| a.cmple(hi).all() && b.cmpge(lo).all();
+                let mut out = Vec::new();
+                let mut stack = vec![0u32];
+                while let Some(n) = stack.pop() {
+                    let node = &self.nodes[n as usize];
+                    if !overlaps(node.min, node.max) {
+                        continue;
+                    }
+                    if node.count == 0 {
+                        stack.push(node.a);
+                        stack.push(node.b);
+                        continue;
+                    }
+                    if node.a < leaf.a {
+                        continue;
+                    }
+                    for s in leaf.a as usize..(leaf.a + leaf.count) as usize {
+                        let [sl, sh] = self.tri_boxes[s];
+                        let first = if node.a == leaf.a {
+                            s + 1
+                        } else {
+                            node.a as usize
+                        };
+                        for t in first..(node.a + node.count) as usize {
+                            let [tl, th] = self.tri_boxes[t];
+                            if tl.cmple(sh).all()
+                                && th.cmpge(sl).all()
+                                && crate::selfx::triangles_intersect(&self.tris[s], &self.tris[t])
+                            {
+                                let (a, b) = (self.ids[s], self.ids[t]);
+                                out.push((a.min(b), a.max(b)));
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs
     }
 
     /// Copies the obvhs hierarchy into our layout, leaves' triangles in

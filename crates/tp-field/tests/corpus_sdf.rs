@@ -66,8 +66,26 @@ fn corpus_distances_and_signs() {
         let mesh = io::read_mesh(dir.join(facts["file"].as_str().unwrap())).unwrap();
         let sdf = MeshSdf::new(&mesh).unwrap();
         let closed = facts["watertight"].as_bool().unwrap();
+        // Closed models whose triangles intersect each other, according to
+        // MeshLab's per-face self-intersection selection (pymeshlab
+        // 2025.7, run on the corpus: counter 1539 faces, wingnut 4, every
+        // other closed model 0).
+        let self_intersecting = ["counter", "wingnut"].contains(&name.as_str());
         if closed {
-            assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
+            assert_eq!(
+                !sdf.self_intersections().is_empty(),
+                self_intersecting,
+                "{name}"
+            );
+            if self_intersecting {
+                assert_eq!(sdf.sign_method(), SignMethod::WindingNumber, "{name}");
+                assert!(
+                    sdf.warning().is_some_and(|w| w.contains("self-intersects")),
+                    "{name}"
+                );
+            } else {
+                assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
+            }
         } else {
             assert_eq!(sdf.sign_method(), SignMethod::WindingNumber, "{name}");
             assert!(sdf.warning().is_some(), "{name}: no warning");

@@ -124,6 +124,78 @@ fn signs_match_exact_winding_number() {
     }
 }
 
+/// Brute-force self-intersection oracle: some edge of one triangle crosses
+/// the other's interior strictly (segment-triangle test of the library's
+/// crossing predicate is not used; this is plain floating point with a
+/// margin, enough for the well-separated cases below).
+fn brute_self_intersects(m: &Mesh) -> bool {
+    let tris: Vec<[DVec3; 3]> = m.triangle_positions().collect();
+    let pierces = |p: DVec3, q: DVec3, t: &[DVec3; 3]| {
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let (dp, dq) = (n.dot(p - t[0]), n.dot(q - t[0]));
+        if dp * dq >= 0.0 {
+            return false;
+        }
+        let x = p + (q - p) * (dp / (dp - dq));
+        (0..3).all(|i| (t[(i + 1) % 3] - t[i]).cross(x - t[i]).dot(n) > 1e-9)
+    };
+    tris.iter().enumerate().any(|(i, t)| {
+        tris.iter()
+            .enumerate()
+            .any(|(j, s)| i != j && (0..3).any(|k| pierces(s[k], s[(k + 1) % 3], t)))
+    })
+}
+
+#[test]
+fn self_intersecting_meshes_use_the_winding_number_with_a_warning() {
+    // Two closed cubes overlapping: a closed oriented manifold
+    // combinatorially, but not the boundary of a solid.
+    let a = shapes::cuboid(DVec3::ONE);
+    let b = shapes::cuboid(DVec3::ONE)
+        .transformed(&tp_field::DAffine3::from_translation(DVec3::new(
+            0.5, 0.3, 0.2,
+        )))
+        .unwrap();
+    let mut both = a.clone();
+    both.append(&b).unwrap();
+    assert!(both.report().is_closed_manifold());
+    assert!(brute_self_intersects(&both));
+    let sdf = MeshSdf::new(&both).unwrap();
+    assert_eq!(sdf.sign_method(), SignMethod::WindingNumber);
+    assert!(!sdf.self_intersections().is_empty());
+    assert!(
+        sdf.warning().unwrap().contains("self-intersects"),
+        "{:?}",
+        sdf.warning()
+    );
+    // Inside the overlap (winding number 2) and inside either cube alone.
+    assert!(sdf.value(DVec3::new(0.25, 0.15, 0.1)) < 0.0);
+    assert!(sdf.value(DVec3::new(-0.4, -0.4, -0.4)) < 0.0);
+    assert!(sdf.value(DVec3::new(0.9, 0.7, 0.6)) < 0.0);
+    assert!(sdf.value(DVec3::splat(2.0)) > 0.0);
+    // Disjoint cubes, touching none: pseudonormals, no warning; and every
+    // generated closed mesh agrees with the brute-force oracle.
+    for (name, m) in closed_meshes() {
+        let sdf = MeshSdf::new(&m).unwrap();
+        assert_eq!(
+            sdf.self_intersections().is_empty(),
+            !brute_self_intersects(&m),
+            "{name}"
+        );
+        assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
+    }
+    // Forcing pseudonormals keeps them (the caller's choice).
+    let forced = MeshSdf::with_options(
+        &both,
+        &SdfOptions {
+            sign: SignMode::Pseudonormal,
+            ..SdfOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(forced.sign_method(), SignMethod::Pseudonormal);
+}
+
 #[test]
 fn open_meshes_use_the_winding_number_with_a_warning() {
     // A sphere with a few triangles removed: inside is still inside.

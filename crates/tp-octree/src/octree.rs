@@ -309,44 +309,55 @@ impl Octree {
             }
             let s = 1u32 << (depth - level);
             // At and below the eps level, a cell that no surface piece
-            // meets is a leaf whatever its corners are: ask first, and
-            // sample only the corners of the others.
+            // meets is a leaf whatever its corners are: ask first, sample
+            // only the corners of the others, and classify them with the
+            // pieces already fetched (in chunks, to bound the memory the
+            // piece lists take).
             let small = tree.cell_box([0; 3], s).size().max_element() <= eps;
-            let bare: Vec<bool> = if small {
-                active
-                    .par_iter()
-                    .map_init(Vec::new, |pieces: &mut Vec<Piece>, &m| {
-                        pieces.clear();
-                        field.pieces(&tree.cell_box(m, s), pieces) && pieces.is_empty()
-                    })
-                    .collect()
+            let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
+            if small {
+                const CHUNK: usize = 1 << 15;
+                for chunk in active.chunks(CHUNK) {
+                    let fetched: Vec<(bool, Vec<Piece>)> = chunk
+                        .par_iter()
+                        .map(|&m| {
+                            let mut pieces = Vec::new();
+                            let ok = field.pieces(&tree.cell_box(m, s), &mut pieces);
+                            (ok, pieces)
+                        })
+                        .collect();
+                    let needed: Vec<[u32; 3]> = chunk
+                        .iter()
+                        .zip(&fetched)
+                        .filter(|(_, (ok, p))| !(*ok && p.is_empty()))
+                        .map(|(&m, _)| m)
+                        .collect();
+                    tree.sample_corners(field, &needed, s);
+                    let part: Option<Vec<Outcome>> = chunk
+                        .par_iter()
+                        .zip(fetched.into_par_iter())
+                        .map(|(&m, (ok, mut pieces))| {
+                            (!cancelled()).then(|| {
+                                if ok && pieces.is_empty() {
+                                    Outcome::Leaf(LeafKind::NoSurface)
+                                } else {
+                                    tree.classify(field, m, level, &mut pieces, Some(ok))
+                                }
+                            })
+                        })
+                        .collect();
+                    outcomes.extend(part.ok_or(OctreeError::Cancelled)?);
+                }
             } else {
-                vec![false; active.len()]
-            };
-            let needed: Vec<[u32; 3]> = active
-                .iter()
-                .zip(&bare)
-                .filter(|(_, &b)| !b)
-                .map(|(&m, _)| m)
-                .collect();
-            tree.sample_corners(field, &needed, s);
-            let outcomes: Vec<Option<Outcome>> = active
-                .par_iter()
-                .zip(bare.par_iter())
-                .map_init(Vec::new, |pieces, (&m, &bare)| {
-                    (!cancelled()).then(|| {
-                        if bare {
-                            Outcome::Leaf(LeafKind::NoSurface)
-                        } else {
-                            tree.classify(field, m, level, pieces)
-                        }
+                tree.sample_corners(field, &active, s);
+                let part: Option<Vec<Outcome>> = active
+                    .par_iter()
+                    .map_init(Vec::new, |pieces, &m| {
+                        (!cancelled()).then(|| tree.classify(field, m, level, pieces, None))
                     })
-                })
-                .collect();
-            let outcomes: Vec<Outcome> = outcomes
-                .into_iter()
-                .collect::<Option<_>>()
-                .ok_or(OctreeError::Cancelled)?;
+                    .collect();
+                outcomes = part.ok_or(OctreeError::Cancelled)?;
+            }
             // Refinement for failing criteria is capped: a tangential
             // contact fails on a whole surface and would grow fourfold per
             // level. Past the cap the failing cells of a level are reported
@@ -462,13 +473,15 @@ impl Octree {
     }
 
     /// Classifies one cell; `pieces` is a scratch buffer reused between
-    /// cells of one worker.
+    /// cells of one worker, or holds the cell's pieces already fetched
+    /// (`fetched` then says whether the field gave surface access).
     fn classify(
         &self,
         field: &dyn ScalarField,
         m: [u32; 3],
         level: u32,
         pieces: &mut Vec<Piece>,
+        fetched: Option<bool>,
     ) -> Outcome {
         let s = 1u32 << (self.depth - level);
         let b = self.cell_box(m, s);
@@ -487,11 +500,17 @@ impl Octree {
             }
         }
         let small = b.size().max_element() <= self.eps;
-        pieces.clear();
-        // At the eps level the pieces query comes first: a field that can
-        // enumerate its surface answers "none here" for sign-definite boxes
-        // itself, which saves the separate interval evaluation.
-        let access = small && field.pieces(&b, pieces);
+        // At the eps level the pieces query comes first (or was made by
+        // the caller, `fetched`): a field that can enumerate its surface
+        // answers "none here" for sign-definite boxes itself, which saves
+        // the separate interval evaluation.
+        let access = match fetched {
+            Some(ok) => small && ok,
+            None => {
+                pieces.clear();
+                small && field.pieces(&b, pieces)
+            }
+        };
         if !access {
             let iv = field.interval(&b);
             if !iv.contains_zero() {

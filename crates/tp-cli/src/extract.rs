@@ -15,31 +15,48 @@ use serde_json::{json, Value};
 use tp_field::scene::Scene;
 use tp_field::{io, shapes, DVec3, Field, MeshSdf};
 use tp_mc::{extract_field, Grid, Interpolation, Settings};
-use tp_octree::{Certificate, Eps, Options};
+use tp_octree::{Certificate, Eps};
+
+/// The options of every certified extraction (`extract`, `boolean`,
+/// `csg`).
+#[derive(Args)]
+pub struct CertifyArgs {
+    /// Output mesh (format by extension: obj, stl, ply, gltf, glb).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Hausdorff tolerance in world units: every surface cell is at most
+    /// this large.
+    #[arg(long, value_name = "E", conflicts_with = "eps_rel")]
+    pub eps: Option<f64>,
+    /// Hausdorff tolerance as a fraction of the diagonal of the solid's
+    /// bounds (default 1/64 when neither is given).
+    #[arg(long, value_name = "R")]
+    pub eps_rel: Option<f64>,
+    /// Deepest subdivision level (default: the eps level plus 10, at most
+    /// 18); cells still failing there are reported as uncertified.
+    #[arg(long, value_name = "D")]
+    pub max_depth: Option<u32>,
+    /// Stop with an error instead of creating more cells than this.
+    #[arg(long, value_name = "N", default_value_t = 40_000_000)]
+    pub max_cells: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print one JSON object: `certified`, `uncertified_cells`,
+    /// `hausdorff_bound`, `leaf_cells`, `max_depth_reached`, `seconds`, the
+    /// certificate's details, `warnings`, and `mesh` with the keys of
+    /// `tp info --json`.
+    #[arg(long)]
+    pub json: bool,
+}
 
 #[derive(Args)]
 pub struct ExtractArgs {
     /// A scene file (`.json`, `.toml`), a mesh file (its own signed
     /// distance), or `@NAME` for a built-in mesh.
     input: String,
-    /// Output mesh (format by extension: obj, stl, ply, gltf, glb).
-    #[arg(short, long)]
-    output: PathBuf,
-    /// Hausdorff tolerance in world units: every surface cell is at most
-    /// this large.
-    #[arg(long, value_name = "E", conflicts_with = "eps_rel")]
-    eps: Option<f64>,
-    /// Hausdorff tolerance as a fraction of the diagonal of the solid's
-    /// bounds (default 1/64 when neither is given).
-    #[arg(long, value_name = "R")]
-    eps_rel: Option<f64>,
-    /// Deepest subdivision level (default: the eps level plus 10, at most
-    /// 18); cells still failing there are reported as uncertified.
-    #[arg(long, value_name = "D")]
-    max_depth: Option<u32>,
-    /// Stop with an error instead of creating more cells than this.
-    #[arg(long, value_name = "N", default_value_t = 40_000_000)]
-    max_cells: usize,
+    #[command(flatten)]
+    cert: CertifyArgs,
     /// Plain uniform-grid Marching Cubes with N samples along the longest
     /// axis of the padded bounds (no certificate), for comparison with the
     /// certified path.
@@ -53,14 +70,6 @@ pub struct ExtractArgs {
     /// (default: refined on the field by bisection).
     #[arg(long)]
     linear: bool,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Print one JSON object: `certified`, `uncertified_cells`,
-    /// `hausdorff_bound`, `leaf_cells`, `max_depth_reached`, `seconds`, the
-    /// certificate's details, and `mesh` with the keys of `tp info --json`.
-    #[arg(long)]
-    json: bool,
 }
 
 fn is_scene(path: &Path) -> bool {
@@ -69,22 +78,28 @@ fn is_scene(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("json") || e.eq_ignore_ascii_case("toml"))
 }
 
-fn field_of(input: &str) -> Result<Field> {
+/// The field of an input (a built-in mesh, a scene, a mesh file) and the
+/// warnings about it (mesh operands that are not closed manifolds).
+pub fn field_of(input: &str) -> Result<(Field, Vec<String>)> {
+    let sdf_of = |mesh: &tp_field::Mesh| -> Result<(Field, Vec<String>)> {
+        let sdf = MeshSdf::new(mesh).with_context(|| input.to_string())?;
+        let warnings = sdf
+            .warning()
+            .map(|w| format!("{input}: {w}"))
+            .into_iter()
+            .collect();
+        Ok((Arc::new(sdf), warnings))
+    };
     if let Some(name) = input.strip_prefix('@') {
         let mesh =
             shapes::named(name).with_context(|| format!("unknown built-in mesh '@{name}'"))?;
-        return Ok(Arc::new(MeshSdf::new(&mesh)?));
+        return sdf_of(&mesh);
     }
     let path = Path::new(input);
     if is_scene(path) {
-        return Ok(Scene::from_path(path)?.build()?);
+        return Ok(Scene::from_path(path)?.build_with_warnings()?);
     }
-    let mesh = io::read_mesh(path)?;
-    let sdf = MeshSdf::new(&mesh).with_context(|| input.to_string())?;
-    if let Some(w) = sdf.warning() {
-        eprintln!("tp: warning: {input}: {w}");
-    }
-    Ok(Arc::new(sdf))
+    sdf_of(&io::read_mesh(path)?)
 }
 
 /// Exit code when the mesh was written but is not certified.
@@ -186,6 +201,7 @@ pub fn certificate_json(c: &Certificate) -> Value {
         "samples": c.samples,
         "patch_failures": c.patch_failures,
         "problems": c.problems,
+        "warnings": c.warnings,
     })
 }
 
@@ -213,27 +229,42 @@ fn progress_bar(what: &str) -> indicatif::ProgressBar {
 }
 
 fn run_certified(args: &ExtractArgs) -> Result<ExitCode> {
+    let (field, warnings) = field_of(&args.input)?;
+    certify(&*field, warnings, &args.input, &args.cert)
+}
+
+/// Runs the certified extraction of `field` (named `label` in errors) with
+/// the command-line options, writes the mesh atomically, prints the
+/// certificate (JSON or a summary) and returns the exit code: 0 certified,
+/// [`EXIT_UNCERTIFIED`] written but not certified.
+pub fn certify(
+    field: &dyn tp_field::ScalarField,
+    warnings: Vec<String>,
+    label: &str,
+    args: &CertifyArgs,
+) -> Result<ExitCode> {
     let eps = eps_of(args.eps, args.eps_rel)?;
-    let field = field_of(&args.input)?;
+    for w in &warnings {
+        eprintln!("tp: warning: {w}");
+    }
     let bar = progress_bar("extracting");
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let cancel = cancel_on_ctrl_c();
-    let options = Options {
+    let config = tp_ops::BooleanConfig {
         eps,
         max_depth: args.max_depth,
         max_cells: args.max_cells,
         threads: args.threads,
         progress: Some(&progress),
         cancel: Some(cancel),
-        ..Options::default()
     };
     let t0 = Instant::now();
-    let out = tp_octree::extract(&*field, &options);
+    let out = tp_ops::evaluate_field(field, warnings, &config);
     bar.finish_and_clear();
-    if let Err(tp_octree::OctreeError::Cancelled) = out {
+    if let Err(tp_ops::BooleanError::Octree(tp_octree::OctreeError::Cancelled)) = out {
         bail!("cancelled (Ctrl-C); nothing was written");
     }
-    let out = out.with_context(|| args.input.clone())?;
+    let out = out.with_context(|| label.to_string())?;
     let seconds = t0.elapsed().as_secs_f64();
     write_atomically(&args.output, &out.mesh)?;
     let c = &out.certificate;
@@ -307,7 +338,10 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
             args.pad
         );
     }
-    let field = field_of(&args.input)?;
+    let (field, warnings) = field_of(&args.input)?;
+    for w in &warnings {
+        eprintln!("tp: warning: {w}");
+    }
     let Some(bounds) = field.bounds().filter(|b| !b.is_empty()) else {
         bail!(
             "{}: the solid is unbounded or empty; intersect it with a box",
@@ -332,7 +366,7 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
         } else {
             Interpolation::REFINE
         },
-        threads: args.threads,
+        threads: args.cert.threads,
         progress: Some(&progress),
         ..Settings::default()
     };
@@ -340,16 +374,16 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let mesh = extract_field(&*field, &grid, &settings)?;
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write_atomically(&args.output, &mesh)?;
+    write_atomically(&args.cert.output, &mesh)?;
     let report = mesh.report();
-    if args.json {
+    if args.cert.json {
         let out = json!({
             "certified": false,
             "method": "uniform",
             "grid": dims,
             "spacing": h,
             "seconds": seconds,
-            "mesh": crate::info::to_json(&args.output.display().to_string(), &report),
+            "mesh": crate::info::to_json(&args.cert.output.display().to_string(), &report),
         });
         println!("{out}");
     } else {
@@ -359,7 +393,7 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
         );
         print!(
             "{}",
-            crate::info::table(&args.output.display().to_string(), &report, 12)
+            crate::info::table(&args.cert.output.display().to_string(), &report, 12)
         );
     }
     Ok(ExitCode::SUCCESS)

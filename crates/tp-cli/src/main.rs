@@ -2,6 +2,8 @@
 //!
 //! Subcommands call into the library crates; no geometry happens here.
 
+mod boolean;
+mod demo;
 mod extract;
 mod info;
 mod mc;
@@ -41,10 +43,28 @@ enum Command {
     /// with `--uniform N`, for comparison). Exit code 0 when certified, 3
     /// when the mesh was written but is not certified.
     Extract(extract::ExtractArgs),
-    /// Run the built-in default job on meshes the program generates: write
-    /// each in every format, read it back and check its topology report
-    /// against the closed-form answer.
+    /// Boolean boundary evaluation of two solids (meshes, built-in meshes
+    /// or scenes) by the certified octree: the mesh of `A op B` and the
+    /// report of `tp extract` (same JSON, same exit codes).
+    Boolean(boolean::BooleanArgs),
+    /// Boundary evaluation of a CSG scene (meshes and primitives, see
+    /// docs/scene-format.md) by the certified octree, with the report of
+    /// `tp extract`.
+    Csg(boolean::CsgArgs),
+    /// The certified pipeline on a built-in scene (a mesh plate minus
+    /// algebraic holes, with a thin wall, next to a ball across a small
+    /// gap), printed next to uniform-grid Marching Cubes of the same
+    /// resolution. Writes the meshes to DIR (default `./tp-demo`). Exit 0
+    /// when the certified result has the scene's known topology.
     Demo {
+        /// Directory for the output meshes.
+        #[arg(short, long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Self-test on meshes the program generates: write each in every
+    /// format, read it back and check its topology report against the
+    /// closed-form answer.
+    Selftest {
         /// Keep the written files in this directory (default: a temporary
         /// directory, removed afterwards).
         #[arg(long)]
@@ -59,7 +79,10 @@ fn main() -> ExitCode {
         Command::Mc(args) => mc::run(&args),
         Command::Sdf(args) => sdf::run(&args),
         Command::Extract(args) => extract::run(&args),
-        Command::Demo { out } => info::demo(out),
+        Command::Boolean(args) => boolean::run_boolean(&args),
+        Command::Csg(args) => boolean::run_csg(&args),
+        Command::Demo { out } => demo::run(out),
+        Command::Selftest { out } => info::demo(out),
     };
     match result {
         Ok(code) => code,

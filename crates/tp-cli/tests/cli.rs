@@ -128,8 +128,8 @@ fn written_files_report_like_the_builtin() {
 }
 
 #[test]
-fn demo_checks_every_format() {
-    let out = tp(&["demo"]);
+fn selftest_checks_every_format() {
+    let out = tp(&["selftest"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -345,4 +345,207 @@ fn extract_remeshes_a_builtin_mesh_with_its_topology() {
     let v: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(v["mesh"]["genus"].as_u64(), Some(1));
     assert_eq!(v["mesh"]["components"].as_u64(), Some(1));
+}
+
+#[test]
+fn demo_certifies_what_a_uniform_grid_gets_wrong() {
+    let dir = temp("demo-out");
+    let run = tp(&["demo", "-o", dir.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{text}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(text.contains("CERTIFIED: same genus"), "{text}");
+    assert!(text.contains("WRONG topology"), "{text}");
+    // The written certified mesh has the scene's topology (by construction:
+    // a plate of genus 4 and a ball), read back by `tp info`.
+    let info = tp(&[
+        "info",
+        "--json",
+        dir.join("demo-certified.obj").to_str().unwrap(),
+    ]);
+    let v: Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(v["components"].as_u64(), Some(2));
+    assert_eq!(v["euler"].as_i64(), Some(2 + (2 - 2 * 4)));
+    assert_eq!(v["closed"], true);
+}
+
+#[test]
+fn boolean_and_csg_end_to_end() {
+    // A built-in cube mesh minus a scene's cylinder through it: genus 1, in
+    // every output format.
+    let hole = temp("hole.json");
+    std::fs::write(
+        &hole,
+        r#"{"transform": {"rotate": {"axis": [1, 0.3, 0], "degrees": 12}, "node": {"cylinder": {"radius": 0.2, "height": 3}}}}"#,
+    )
+    .unwrap();
+    for ext in ["obj", "stl", "ply", "glb"] {
+        let out = temp(&format!("cube-minus-hole.{ext}"));
+        let run = tp(&[
+            "boolean",
+            "@cube",
+            hole.to_str().unwrap(),
+            "--op",
+            "difference",
+            "--eps-rel",
+            "0.05",
+            "--json",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{ext}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+        for key in [
+            "certified",
+            "uncertified_cells",
+            "hausdorff_bound",
+            "leaf_cells",
+            "max_depth_reached",
+            "seconds",
+            "warnings",
+            "mesh",
+        ] {
+            assert!(v.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(v["mesh"]["genus"].as_u64(), Some(1), "{ext}");
+        let info = tp(&["info", "--json", out.to_str().unwrap()]);
+        let w: Value = serde_json::from_slice(&info.stdout).unwrap();
+        assert_eq!(w["genus"].as_u64(), Some(1), "{ext} read back");
+    }
+    // Union and intersection of the cube and a ball (a TOML scene) that
+    // pokes out of its +x face.
+    let ball = temp("ball.toml");
+    std::fs::write(
+        &ball,
+        "[transform]\ntranslate = [0.5, 0.013, 0.0]\nnode = { sphere = { radius = 0.4 } }\n",
+    )
+    .unwrap();
+    for (op, genus, comps) in [("union", 0, 1), ("intersection", 0, 1)] {
+        let out = temp(&format!("cube-{op}-ball.obj"));
+        let run = tp(&[
+            "boolean",
+            "@cube",
+            ball.to_str().unwrap(),
+            "--op",
+            op,
+            "--json",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(run.status.code(), Some(0), "{op}");
+        let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+        assert_eq!(v["mesh"]["genus"].as_u64(), Some(genus), "{op}");
+        assert_eq!(v["mesh"]["components"].as_u64(), Some(comps), "{op}");
+    }
+    // An open mesh operand: a warning in the report and on stderr.
+    let out = temp("tube-union.obj");
+    let run = tp(&[
+        "boolean",
+        "@open-cylinder",
+        ball.to_str().unwrap(),
+        "--op",
+        "union",
+        "--eps-rel",
+        "0.1",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(matches!(run.status.code(), Some(0 | 3)));
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert!(
+        v["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("@open-cylinder"),
+        "{v}"
+    );
+    assert!(String::from_utf8_lossy(&run.stderr).contains("warning"));
+
+    // tp csg: the same report for a scene.
+    let scene = temp("drilled.json");
+    std::fs::write(
+        &scene,
+        r#"{"difference": [{"box": {"size": [2, 2, 1]}},
+                           {"transform": {"translate": [-0.5, 0.01, 0], "node": {"cylinder": {"radius": 0.3, "height": 3}}}},
+                           {"transform": {"translate": [0.5, 0.02, 0], "node": {"cylinder": {"radius": 0.3, "height": 3}}}}]}"#,
+    )
+    .unwrap();
+    let out = temp("drilled.stl");
+    let run = tp(&[
+        "csg",
+        scene.to_str().unwrap(),
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(v["certified"], true);
+    assert_eq!(v["mesh"]["genus"].as_u64(), Some(2));
+
+    // Errors: exit 1 with the cause named, nothing written.
+    let never = temp("never.obj");
+    let _ = std::fs::remove_file(&never);
+    let bad_scene = temp("bad.json");
+    std::fs::write(&bad_scene, r#"{"union": [{"sphere": {"radius": -1}}]}"#).unwrap();
+    let missing = temp("missing.obj");
+    for (args, needle) in [
+        (vec!["csg", bad_scene.to_str().unwrap()], "radius"),
+        (
+            vec![
+                "boolean",
+                missing.to_str().unwrap(),
+                "@cube",
+                "--op",
+                "union",
+            ],
+            "missing.obj",
+        ),
+        (
+            vec![
+                "boolean",
+                "@cube",
+                "@torus",
+                "--op",
+                "union",
+                "--eps-rel",
+                "2",
+            ],
+            "--eps-rel",
+        ),
+    ] {
+        let mut a = args.clone();
+        a.extend_from_slice(&["-o", never.to_str().unwrap()]);
+        let run = tp(&a);
+        assert_eq!(run.status.code(), Some(1), "{args:?}");
+        let e = String::from_utf8_lossy(&run.stderr);
+        assert!(e.contains(needle), "{args:?}: {e}");
+        assert!(!never.exists(), "{args:?} wrote a file");
+    }
+    // An unknown operation is a usage error.
+    let run = tp(&[
+        "boolean",
+        "@cube",
+        "@torus",
+        "--op",
+        "xor",
+        "-o",
+        never.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
 }

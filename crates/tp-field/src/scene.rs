@@ -289,7 +289,20 @@ impl Scene {
     /// [`SceneError::Invalid`] naming the first bad node, or an error from a
     /// mesh node.
     pub fn build(&self) -> Result<Field, SceneError> {
-        self.build_node(&self.root, "")
+        self.build_with_warnings().map(|(field, _)| field)
+    }
+
+    /// [`Scene::build`], also returning the warnings of its mesh nodes
+    /// (meshes that are not closed oriented manifolds, or self-intersect,
+    /// get the winding-number sign), each prefixed with the node path and
+    /// the mesh file.
+    ///
+    /// # Errors
+    /// As [`Scene::build`].
+    pub fn build_with_warnings(&self) -> Result<(Field, Vec<String>), SceneError> {
+        let warnings = std::cell::RefCell::new(Vec::new());
+        let field = self.build_node(&self.root, "", &warnings)?;
+        Ok((field, warnings.into_inner()))
     }
 
     fn invalid(&self, node: &str, message: impl Into<String>) -> SceneError {
@@ -316,7 +329,12 @@ impl Scene {
         }
     }
 
-    fn build_node(&self, node: &Node, path: &str) -> Result<Field, SceneError> {
+    fn build_node(
+        &self,
+        node: &Node,
+        path: &str,
+        warn: &std::cell::RefCell<Vec<String>>,
+    ) -> Result<Field, SceneError> {
         let join = |name: &str| {
             if path.is_empty() {
                 name.to_owned()
@@ -332,7 +350,7 @@ impl Scene {
             nodes
                 .iter()
                 .enumerate()
-                .map(|(i, n)| self.build_node(n, &format!("{here}[{i}]")))
+                .map(|(i, n)| self.build_node(n, &format!("{here}[{i}]"), warn))
                 .collect()
         };
         Ok(match node {
@@ -431,7 +449,7 @@ impl Scene {
                 let poly = Poly3::new(t).map_err(|e| self.invalid(&p, e.to_string()))?;
                 Arc::new(Polynomial { poly })
             }
-            Node::Mesh { path: file } => return self.mesh(&join("mesh"), file),
+            Node::Mesh { path: file } => return self.mesh(&join("mesh"), file, warn),
             Node::Union(nodes) => Arc::new(
                 Union::new(children("union", nodes)?)
                     .map_err(|e| self.invalid(path, e.to_string()))?,
@@ -446,7 +464,7 @@ impl Scene {
                 Arc::new(Difference::new(first, c).map_err(|e| self.invalid(path, e.to_string()))?)
             }
             Node::Complement(n) => Arc::new(Complement {
-                node: self.build_node(n, &join("complement"))?,
+                node: self.build_node(n, &join("complement"), warn)?,
             }),
             Node::Transform(t) => {
                 let p = join("transform");
@@ -466,21 +484,26 @@ impl Scene {
                 if let Some(s) = t.scale {
                     sim.scale = self.positive(&p, "scale", s)?;
                 }
-                let child = self.build_node(&t.node, &format!("{p}.node"))?;
+                let child = self.build_node(&t.node, &format!("{p}.node"), warn)?;
                 Arc::new(Transformed::new(child, sim).map_err(|e| self.invalid(&p, e.to_string()))?)
             }
             Node::Offset { distance, node } => {
                 let p = join("offset");
                 self.finite(&p, "distance", &[*distance])?;
                 Arc::new(Offset {
-                    node: self.build_node(node, &format!("{p}.node"))?,
+                    node: self.build_node(node, &format!("{p}.node"), warn)?,
                     distance: *distance,
                 })
             }
         })
     }
 
-    fn mesh(&self, node: &str, file: &Path) -> Result<Field, SceneError> {
+    fn mesh(
+        &self,
+        node: &str,
+        file: &Path,
+        warn: &std::cell::RefCell<Vec<String>>,
+    ) -> Result<Field, SceneError> {
         let full = self.base_dir.join(file);
         let mesh = crate::io::read_mesh(&full).map_err(|source| SceneError::Mesh {
             file: self.file.clone(),
@@ -489,6 +512,11 @@ impl Scene {
         })?;
         let sdf = crate::MeshSdf::new(&mesh)
             .map_err(|e| self.invalid(node, format!("{}: {e}", full.display())))?;
+        if let Some(w) = sdf.warning() {
+            let at = if node.is_empty() { "mesh" } else { node };
+            warn.borrow_mut()
+                .push(format!("{at} ({}): {w}", full.display()));
+        }
         Ok(Arc::new(sdf))
     }
 }

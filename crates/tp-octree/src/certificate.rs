@@ -76,6 +76,12 @@ pub struct Certificate {
     /// Human-readable reasons why the result is not certified (empty when
     /// it is).
     pub problems: Vec<String>,
+    /// Warnings about the input that do not void the certificate but say
+    /// what it speaks about, e.g. a mesh operand that is not a closed
+    /// manifold (its sign comes from the winding number). Filled by callers
+    /// that know the inputs (`tp_ops`, the CLI); empty from
+    /// [`crate::extract`].
+    pub warnings: Vec<String>,
 }
 
 impl Certificate {
@@ -148,6 +154,7 @@ impl Certificate {
             samples: tree.samples(),
             topology,
             problems,
+            warnings: Vec::new(),
         }
     }
 

@@ -1,6 +1,7 @@
 //! The topology report: what a mesh is, computed from its combinatorics.
 
 use glam::DVec3;
+use rayon::slice::ParallelSliceMut as _;
 
 use crate::{Aabb, Mesh, TriangleId};
 
@@ -189,7 +190,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
             half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
         }
     }
-    half.sort_unstable();
+    half.par_sort_unstable();
 
     let mut vertex_uf = UnionFind::new(nv);
     for t in tris {
@@ -248,7 +249,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
             fans.push((v, corner_uf.find(3 * ti as u32 + k as u32)));
         }
     }
-    fans.sort_unstable();
+    fans.par_sort_unstable();
     fans.dedup();
     let mut fan_count = vec![0u32; nv];
     for &(v, _) in &fans {
@@ -394,7 +395,7 @@ impl Mesh {
             .filter(|&&c| c != u32::MAX)
             .count();
         let mut keys: Vec<[u64; 3]> = self.positions().iter().map(|&p| position_key(p)).collect();
-        keys.sort_unstable();
+        keys.par_sort_unstable();
         keys.dedup();
         let genus = comps
             .iter()

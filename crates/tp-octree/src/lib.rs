@@ -5,20 +5,26 @@
 //! field's interval excludes 0), proved free of surface, or a **surface
 //! cell** that passes the sampling criteria of DESIGN.md section 4:
 //!
-//! - **E**: every edge meets the surface at most once (exact crossing
-//!   counts of the pieces, filtered by where the whole field can vanish);
-//! - **F**: no ambiguous face, no surface on a face without sign change,
-//!   and a star-shaped face section (2D max-margin LP, [`lp`]);
-//! - **C**: a star point of the right sign in the cell (3D LP; algebraic
-//!   pieces verified by an interval bound on `(x - p) . grad f`);
+//! - **E**: every edge meets the surface at most twice, the number known
+//!   exactly (exact crossing counts of the pieces, filtered by where the
+//!   whole field can vanish; two only with a witness of the other sign
+//!   between them: a sharp crease cut by the edge);
+//! - **F**: no surface on a face without crossings, and a star-shaped face
+//!   section (2D max-margin LP, [`lp`]) whose star point's side fixes how
+//!   the crossings pair up;
+//! - **C**: a star point in the cell on a side whose opposite part of the
+//!   cell boundary is one disk per boundary loop (3D LP; algebraic pieces
+//!   verified by an interval bound on `(x - p) . grad f` on the surface);
 //! - **H**: surface cells no larger than `eps`.
 //!
 //! Cells still failing at the maximum depth are kept, polygonized and
 //! **reported** in the [`Certificate`] with their box and criterion; the
-//! build never loops and never hides them. Marching Cubes then runs over
-//! the leaves through [`tp_mc::CellComplex`] ([`LeafComplex`]): crossings
-//! keyed by the finest lattice edge holding them, coarse faces patched with
-//! their finer neighbours' crossings, vertices refined on the field.
+//! build never loops and never hides them. The leaves are then
+//! polygonized from the curves the surface draws on their boundaries
+//! ([`polygonize`]: Marching Cubes generalized to edges with two crossings
+//! and to faces next to finer cells): crossings keyed by the finest lattice
+//! edge holding them, one polygon per boundary loop, vertices refined on
+//! the field.
 //!
 //! ```
 //! use tp_octree::{extract, Eps, Options};

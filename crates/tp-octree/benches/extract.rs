@@ -1,11 +1,9 @@
 //! Certified extraction swept over `eps`: a mesh's own distance field
-//! (remeshing) and a CSG of primitives (two balls 0.01 apart, so the
-//! criteria must refine around the gap). Leaf counts against the uniform
-//! grid of the same finest resolution are printed once per case.
-//!
-//! (A CSG with a crease, such as a ball minus a ball, is not benchmarked:
-//! its crease cells refine to the maximum depth and are reported, see
-//! docs/adr/0005, which takes tens of seconds per run today.)
+//! (remeshing), a CSG of primitives (two balls 0.01 apart, so the criteria
+//! must refine around the gap) and a CSG with a sharp crease tilted
+//! against the lattice (a ball minus an overlapping ball: doubly crossed
+//! edges and crescent sections, docs/adr/0005). Leaf counts against the
+//! uniform grid of the same finest resolution are printed once per case.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -26,7 +24,14 @@ fn bench(c: &mut Criterion) {
         ball(DVec3::new(1.005, -0.011, 0.0), 1.0),
     ])
     .unwrap();
-    let cases: [(&str, &dyn tp_field::ScalarField); 2] = [("torus-mesh", &sdf), ("csg", &csg)];
+    let centre = DVec3::new(0.013, -0.021, 0.008);
+    let crease = tp_field::Difference::new(
+        ball(centre, 1.0),
+        vec![ball(centre + DVec3::new(0.8, 0.3, 0.1), 0.6)],
+    )
+    .unwrap();
+    let cases: [(&str, &dyn tp_field::ScalarField); 3] =
+        [("torus-mesh", &sdf), ("csg", &csg), ("crease", &crease)];
     let mut group = c.benchmark_group("extract");
     group.sample_size(10);
     for (name, field) in cases {

@@ -1,5 +1,5 @@
-//! Unions of 2 to 10 convex sets (balls, boxes, and octahedra given as
-//! triangle meshes) against the nerve theorem (DESIGN.md section 7):
+//! Unions of 2 to 10 convex sets (balls, boxes turned at random angles to
+//! the lattice, and octahedra given as triangle meshes) against the nerve theorem (DESIGN.md section 7):
 //! the union is homotopy equivalent to the nerve of the cover, so
 //! `chi(union) = sum over subsets I with a common point of (-1)^(|I|+1)`,
 //! its components are those of the overlap graph, and the boundary of the
@@ -23,9 +23,12 @@ enum Convex {
         c: DVec3,
         r: f64,
     },
+    /// A box of half-sizes `h`, turned by `rot` (an algebraic primitive:
+    /// its edges are sharp creases at an angle to the lattice).
     Box {
         c: DVec3,
         h: DVec3,
+        rot: DQuat,
     },
     /// A regular octahedron `|x| + |y| + |z| <= r` (after rotation),
     /// handed to tp as a triangle mesh: a convex polytope.
@@ -41,8 +44,8 @@ impl Convex {
     fn sd(&self, p: DVec3) -> f64 {
         match *self {
             Convex::Ball { c, r } => (p - c).length() - r,
-            Convex::Box { c, h } => {
-                let q = (p - c).abs() - h;
+            Convex::Box { c, h, rot } => {
+                let q = (rot.inverse() * (p - c)).abs() - h;
                 q.max(DVec3::ZERO).length() + q.max_element().min(0.0)
             }
             // Not a distance, but convex with the polytope as its
@@ -63,7 +66,7 @@ impl Convex {
     fn field(&self) -> Field {
         match *self {
             Convex::Ball { c, r } => ball(c, r),
-            Convex::Box { c, h } => rotated_box(c, 2.0 * h, DQuat::IDENTITY),
+            Convex::Box { c, h, rot } => rotated_box(c, 2.0 * h, rot),
             Convex::Octahedron { c, r, rot } => {
                 let v = [
                     DVec3::X,
@@ -170,12 +173,13 @@ fn convex(polytopes: bool) -> impl Strategy<Value = Convex> {
     let axis = (-1.0..1.0f64, -1.0..1.0f64, 0.2..1.0f64, 0.0..3.0f64);
     prop_oneof![
         3 => (centre.clone(), 0.2..0.6f64).prop_map(|(c, r)| Convex::Ball { c, r }),
-        3 => (centre.clone(), 0.15..0.5f64, 0.15..0.5f64, 0.15..0.5f64).prop_map(|(c, a, b, d)| {
-            Convex::Box {
+        3 => (centre.clone(), (0.15..0.5f64, 0.15..0.5f64, 0.15..0.5f64), axis.clone()).prop_map(
+            |(c, (a, b, d), (x, y, z, angle))| Convex::Box {
                 c,
                 h: DVec3::new(a, b, d),
+                rot: DQuat::from_axis_angle(DVec3::new(x, y, z).normalize(), angle),
             }
-        }),
+        ),
         u32::from(polytopes) => (centre, 0.3..0.7f64, axis).prop_map(|(c, r, (x, y, z, angle))| Convex::Octahedron {
             c,
             r,
@@ -235,14 +239,15 @@ fn run_nerve(
     (certified.into_inner(), decided.into_inner())
 }
 
-/// Balls and axis-aligned boxes: most unions certify, and every certified
-/// one has the nerve's components and Euler characteristic.
+/// Balls and turned boxes: most unions certify, and every certified one has
+/// the nerve's components and Euler characteristic.
 #[test]
 fn unions_of_balls_and_boxes_match_the_nerve() {
-    let (c, d) = run_nerve(false, 2..=10, 48, 1);
-    eprintln!("nerve (balls, boxes): {c} of {d} decided cases certified");
-    // The test must not pass by flagging everything: all 29 decided cases
-    // certify since creases at an angle to the lattice do.
+    let (c, d) = run_nerve(false, 2..=10, 72, 1);
+    eprintln!("nerve (balls, turned boxes): {c} of {d} decided cases certified");
+    // The test must not pass by flagging everything: all 39 decided cases
+    // certify, turned boxes included, since creases at an angle to the
+    // lattice do.
     assert!(d >= 10 && 10 * c >= 9 * d, "certified {c} of {d}");
 }
 

@@ -360,21 +360,6 @@ impl Union {
     }
 }
 
-/// Pieces of `fields` meeting `b`, skipping sign-definite children; false if
-/// some child has no surface access.
-fn collect_pieces(fields: &[&dyn ScalarField], b: &Aabb, out: &mut Vec<Piece>) -> bool {
-    for f in fields {
-        let iv = f.interval(b);
-        if iv.is_positive() || iv.is_negative() {
-            continue;
-        }
-        if !f.pieces(b, out) {
-            return false;
-        }
-    }
-    true
-}
-
 impl ScalarField for Union {
     fn value(&self, p: DVec3) -> f64 {
         self.children.min_at(p).0
@@ -403,13 +388,31 @@ impl ScalarField for Union {
         self.children.bounds()
     }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        let iv = self.interval(b);
-        if iv.is_positive() || iv.is_negative() {
-            return true;
-        }
+        self.pieces_and_interval(b, out).0
+    }
+}
+
+impl Union {
+    /// [`ScalarField::pieces`], and whether the union is certainly
+    /// negative on `b` (then no pieces are added): each child's enclosure
+    /// is computed once (a child negative on the box hides every other
+    /// child's surface there, a positive child has none).
+    fn pieces_and_interval(&self, b: &Aabb, out: &mut Vec<Piece>) -> (bool, bool) {
         let c = &self.children;
-        let near: Vec<&dyn ScalarField> = c.meeting(b).into_iter().map(|i| &*c.fields[i]).collect();
-        collect_pieces(&near, b, out)
+        let near = c.meeting(b);
+        let ivs: Vec<Interval> = near.iter().map(|&i| c.child_interval(i, b)).collect();
+        if ivs.iter().any(Interval::is_negative) {
+            return (true, true);
+        }
+        for (&i, iv) in near.iter().zip(&ivs) {
+            if iv.is_positive() {
+                continue;
+            }
+            if !c.fields[i].pieces(b, out) {
+                return (false, false);
+            }
+        }
+        (true, false)
     }
 }
 
@@ -478,12 +481,21 @@ impl ScalarField for Intersection {
             .reduce(|a, b| a.intersection(&b))
     }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        let iv = self.interval(b);
-        if iv.is_positive() || iv.is_negative() {
+        // One enclosure per child: a positive child hides every other
+        // child's surface on the box, a negative one has none.
+        let ivs: Vec<Interval> = self.fields.iter().map(|f| f.interval(b)).collect();
+        if ivs.iter().any(Interval::is_positive) {
             return true;
         }
-        let near: Vec<&dyn ScalarField> = self.fields.iter().map(|f| &**f).collect();
-        collect_pieces(&near, b, out)
+        for (f, iv) in self.fields.iter().zip(&ivs) {
+            if iv.is_negative() {
+                continue;
+            }
+            if !f.pieces(b, out) {
+                return false;
+            }
+        }
+        true
     }
 }
 
@@ -564,18 +576,28 @@ impl ScalarField for Difference {
         self.first.bounds()
     }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        let iv = self.interval(b);
-        if iv.is_positive() || iv.is_negative() {
+        // max(first, -minus): no surface where first is positive or minus
+        // negative (the result is positive), nor where first is negative
+        // and minus positive (negative). Each enclosure is computed once.
+        let fi = self.first.interval(b);
+        if fi.is_positive() {
             return true;
         }
-        let fi = self.first.interval(b);
-        if !(fi.is_positive() || fi.is_negative() || self.first.pieces(b, out)) {
+        let mut minus = Vec::new();
+        let (ok, minus_negative) = self.minus.pieces_and_interval(b, &mut minus);
+        if minus_negative {
+            return true;
+        }
+        if fi.is_negative() && minus.is_empty() && ok {
+            // Inside first, and no subtracted surface here.
+            return true;
+        }
+        if !fi.is_negative() && !self.first.pieces(b, out) {
             return false;
         }
-        let start = out.len();
-        let ok = self.minus.pieces(b, out);
-        for piece in &mut out[start..] {
+        for mut piece in minus {
             piece.flipped = !piece.flipped;
+            out.push(piece);
         }
         ok
     }

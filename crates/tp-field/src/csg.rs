@@ -360,9 +360,39 @@ impl Union {
     }
 }
 
+/// Children up to which CSG nodes evaluate batches child by child (each
+/// child's own batch evaluation, coherent for meshes) instead of point by
+/// point with the bounding-box pruning of [`Union::value`].
+const BATCH_CHILDREN: usize = 4;
+
 impl ScalarField for Union {
     fn value(&self, p: DVec3) -> f64 {
         self.children.min_at(p).0
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        let c = &self.children;
+        if c.fields.len() > BATCH_CHILDREN {
+            for (o, &p) in out.iter_mut().zip(points) {
+                *o = self.value(p);
+            }
+            return;
+        }
+        // The minimum over all children equals the pruned one of `value`
+        // (a child is pruned only where it cannot be below the minimum).
+        let n = points.len();
+        out[..n].fill(f64::INFINITY);
+        let mut tmp = vec![0.0; n];
+        for i in 0..c.fields.len() {
+            c.fields[i].values(points, &mut tmp);
+            if let Some(bx) = &c.boxes[i] {
+                for (t, &p) in tmp.iter_mut().zip(points) {
+                    *t = t.max(bx.value(p));
+                }
+            }
+            for (o, &t) in out.iter_mut().zip(&tmp) {
+                *o = o.min(t);
+            }
+        }
     }
     fn interval(&self, b: &Aabb) -> Interval {
         self.children.min_interval(b)
@@ -463,6 +493,17 @@ impl ScalarField for Intersection {
     fn value(&self, p: DVec3) -> f64 {
         self.argmax(p).0
     }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        let n = points.len();
+        self.fields[0].values(points, out);
+        let mut tmp = vec![0.0; n];
+        for f in &self.fields[1..] {
+            f.values(points, &mut tmp);
+            for (o, &t) in out.iter_mut().zip(&tmp) {
+                *o = o.max(t);
+            }
+        }
+    }
     fn interval(&self, b: &Aabb) -> Interval {
         let mut it = self.fields.iter().map(|f| f.interval(b));
         let first = it.next().expect("at least one child");
@@ -558,6 +599,15 @@ impl ScalarField for Nothing {
 impl ScalarField for Difference {
     fn value(&self, p: DVec3) -> f64 {
         self.first.value(p).max(-self.minus.value(p))
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        let n = points.len();
+        self.first.values(points, out);
+        let mut tmp = vec![0.0; n];
+        self.minus.values(points, &mut tmp);
+        for (o, &t) in out.iter_mut().zip(&tmp) {
+            *o = o.max(-t);
+        }
     }
     fn interval(&self, b: &Aabb) -> Interval {
         self.first.interval(b).max(-self.minus.interval(b))

@@ -135,6 +135,18 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
         let g = self.node.gradient(self.to_local.transform_point3(p));
         self.similarity.rotation.normalize() * g
     }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        // The inner field's batch (coherent for meshes) on the mapped
+        // points; the same values as one by one.
+        let local: Vec<DVec3> = points
+            .iter()
+            .map(|&p| self.to_local.transform_point3(p))
+            .collect();
+        self.node.values(&local, out);
+        for o in &mut out[..points.len()] {
+            *o *= self.similarity.scale;
+        }
+    }
     fn lipschitz(&self) -> Option<f64> {
         self.node.lipschitz()
     }

@@ -385,3 +385,72 @@ proptest! {
         }
     }
 }
+
+/// Batched evaluation of CSG nodes and transforms (child by child, each
+/// child's own batch, coherent for meshes) gives exactly the values of
+/// point-by-point evaluation.
+#[test]
+fn batched_values_equal_pointwise_values() {
+    use tp_field::{shapes, MeshSdf};
+    let mesh: Field = Arc::new(MeshSdf::new(&shapes::torus(1.0, 0.35, 32, 16)).unwrap());
+    let moved = |f: Field, t: DVec3| -> Field {
+        Arc::new(
+            Transformed::new(
+                f,
+                Similarity {
+                    rotation: tp_field::DQuat::from_rotation_y(0.7),
+                    translation: t,
+                    scale: 1.3,
+                },
+            )
+            .unwrap(),
+        )
+    };
+    let ball: Field = Arc::new(tp_field::Sphere { radius: 0.6 });
+    let fields: Vec<(&str, Field)> = vec![
+        (
+            "transformed mesh",
+            moved(mesh.clone(), DVec3::new(0.3, 0.0, 0.1)),
+        ),
+        (
+            "union",
+            Arc::new(Union::new(vec![mesh.clone(), moved(ball.clone(), DVec3::X)]).unwrap()),
+        ),
+        (
+            "intersection",
+            Arc::new(
+                Intersection::new(vec![mesh.clone(), moved(mesh.clone(), DVec3::Y * 0.4)]).unwrap(),
+            ),
+        ),
+        (
+            "difference",
+            Arc::new(
+                Difference::new(
+                    mesh.clone(),
+                    vec![ball.clone(), moved(ball.clone(), DVec3::Z)],
+                )
+                .unwrap(),
+            ),
+        ),
+        ("complement", Arc::new(Complement { node: mesh.clone() })),
+    ];
+    let mut rng = tp_field::testing::Rng::new(17);
+    // Rows of lattice points (coherent) and random points.
+    let mut pts: Vec<DVec3> = (0..400)
+        .map(|i| DVec3::new(-2.0 + 0.01 * f64::from(i), 0.13, 0.05))
+        .collect();
+    pts.extend((0..400).map(|_| {
+        DVec3::new(
+            rng.range(-2.5, 2.5),
+            rng.range(-2.5, 2.5),
+            rng.range(-1.5, 1.5),
+        )
+    }));
+    for (name, f) in fields {
+        let mut batch = vec![0.0; pts.len()];
+        f.values(&pts, &mut batch);
+        for (p, b) in pts.iter().zip(&batch) {
+            assert_eq!(b.to_bits(), f.value(*p).to_bits(), "{name} at {p}");
+        }
+    }
+}

@@ -418,29 +418,42 @@ impl ScalarField for Union {
         self.children.bounds()
     }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        self.pieces_and_interval(b, out).0
+        self.pieces_and_sign(b, out, false).0
     }
 }
 
 impl Union {
     /// [`ScalarField::pieces`], and whether the union is certainly
-    /// negative on `b` (then no pieces are added): each child's enclosure
-    /// is computed once (a child negative on the box hides every other
-    /// child's surface there, a positive child has none).
-    fn pieces_and_interval(&self, b: &Aabb, out: &mut Vec<Piece>) -> (bool, bool) {
+    /// negative on `b` (then nothing is added). Pieces are asked first: a
+    /// box that no child's surface meets needs no enclosure at all (the
+    /// common case far from the surface); otherwise a child without pieces
+    /// there is sign-definite, and if negative it hides every other
+    /// child's surface. With `need_sign`, the sign is decided even when no
+    /// child has pieces (for [`Difference`]).
+    fn pieces_and_sign(&self, b: &Aabb, out: &mut Vec<Piece>, need_sign: bool) -> (bool, bool) {
         let c = &self.children;
         let near = c.meeting(b);
-        let ivs: Vec<Interval> = near.iter().map(|&i| c.child_interval(i, b)).collect();
-        if ivs.iter().any(Interval::is_negative) {
-            return (true, true);
-        }
-        for (&i, iv) in near.iter().zip(&ivs) {
-            if iv.is_positive() {
-                continue;
-            }
+        let start = out.len();
+        let mut pieceless = Vec::new();
+        for &i in &near {
+            let before = out.len();
             if !c.fields[i].pieces(b, out) {
+                out.truncate(start);
                 return (false, false);
             }
+            if out.len() == before {
+                pieceless.push(i);
+            }
+        }
+        if out.len() == start && !need_sign {
+            return (true, false);
+        }
+        if pieceless
+            .iter()
+            .any(|&i| c.child_interval(i, b).is_negative())
+        {
+            out.truncate(start);
+            return (true, true);
         }
         (true, false)
     }
@@ -522,19 +535,23 @@ impl ScalarField for Intersection {
             .reduce(|a, b| a.intersection(&b))
     }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        // One enclosure per child: a positive child hides every other
-        // child's surface on the box, a negative one has none.
-        let ivs: Vec<Interval> = self.fields.iter().map(|f| f.interval(b)).collect();
-        if ivs.iter().any(Interval::is_positive) {
-            return true;
-        }
-        for (f, iv) in self.fields.iter().zip(&ivs) {
-            if iv.is_negative() {
-                continue;
-            }
+        // Pieces first (no enclosure needed where no child's surface meets
+        // the box); a child without pieces is sign-definite there, and if
+        // positive it hides every other child's surface.
+        let start = out.len();
+        let mut pieceless = Vec::new();
+        for f in &self.fields {
+            let before = out.len();
             if !f.pieces(b, out) {
+                out.truncate(start);
                 return false;
             }
+            if out.len() == before {
+                pieceless.push(f);
+            }
+        }
+        if out.len() > start && pieceless.iter().any(|f| f.interval(b).is_positive()) {
+            out.truncate(start);
         }
         true
     }
@@ -628,27 +645,31 @@ impl ScalarField for Difference {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         // max(first, -minus): no surface where first is positive or minus
         // negative (the result is positive), nor where first is negative
-        // and minus positive (negative). Each enclosure is computed once.
-        let fi = self.first.interval(b);
-        if fi.is_positive() {
-            return true;
-        }
-        let mut minus = Vec::new();
-        let (ok, minus_negative) = self.minus.pieces_and_interval(b, &mut minus);
-        if minus_negative {
-            return true;
-        }
-        if fi.is_negative() && minus.is_empty() && ok {
-            // Inside first, and no subtracted surface here.
-            return true;
-        }
-        if !fi.is_negative() && !self.first.pieces(b, out) {
+        // and minus positive (negative). Pieces first; enclosures only for
+        // operands that have none on the box and whose sign then matters.
+        let start = out.len();
+        if !self.first.pieces(b, out) {
+            out.truncate(start);
             return false;
+        }
+        let first_has = out.len() > start;
+        let mut minus = Vec::new();
+        let (ok, minus_negative) = self.minus.pieces_and_sign(b, &mut minus, first_has);
+        if !ok {
+            out.truncate(start);
+            return false;
+        }
+        if minus_negative {
+            out.truncate(start);
+            return true;
+        }
+        if !first_has && (minus.is_empty() || self.first.interval(b).is_positive()) {
+            return true;
         }
         for mut piece in minus {
             piece.flipped = !piece.flipped;
             out.push(piece);
         }
-        ok
+        true
     }
 }

@@ -18,8 +18,8 @@ pub struct BooleanArgs {
     a: String,
     /// Second operand, as the first.
     b: String,
-    /// The operation.
-    #[arg(long, value_parser = parse_op)]
+    /// The operation: union, intersection or difference (A minus B).
+    #[arg(long, value_name = "OP", value_parser = parse_op)]
     op: Op,
     #[command(flatten)]
     cert: CertifyArgs,

@@ -257,23 +257,7 @@ impl Poly3 {
             return Interval::ENTIRE;
         }
         let c = b.center();
-        let g = self.taylor(c);
-        // h(c + X) = sum_a ((c_a - q_a) + X_a) dG/dX_a (X).
-        let mut terms = Vec::with_capacity(6 * g.len);
-        for axis in 0..3 {
-            let shift = Interval::point(c[axis]) - Interval::point(q[axis]);
-            for &(coef, e) in g.as_slice() {
-                if e[axis] == 0 {
-                    continue;
-                }
-                let d = coef * Interval::point(f64::from(e[axis]));
-                let mut lower = e;
-                lower[axis] -= 1;
-                terms.push((d * shift, lower));
-                terms.push((d, e));
-            }
-        }
-        eval_terms(&terms, offsets(b, c))
+        eval_terms(&radial_terms(&self.taylor(c), c, q), offsets(b, c))
     }
 
     /// An interval enclosing the radial derivative `(x - q) . grad p(x)` at
@@ -303,18 +287,8 @@ impl Poly3 {
         }
         let mut grad_h = DVec3::ZERO;
         let mut grad_p = DVec3::ZERO;
-        for axis in 0..3 {
-            let shift = Interval::point(c[axis]) - Interval::point(q[axis]);
-            for &(coef, e) in g.as_slice() {
-                if e[axis] == 0 {
-                    continue;
-                }
-                let d = coef * Interval::point(f64::from(e[axis]));
-                let mut lower = e;
-                lower[axis] -= 1;
-                add(&mut table, &mut used, d * shift, lower);
-                add(&mut table, &mut used, d, e);
-            }
+        for (coef, e) in radial_terms(&g, c, q) {
+            add(&mut table, &mut used, coef, e);
         }
         for &(coef, e) in g.as_slice() {
             if e.iter().sum::<u32>() == 1 {
@@ -455,6 +429,27 @@ impl Terms {
     fn as_slice(&self) -> &[(Interval, [u32; 3])] {
         &self.items[..self.len]
     }
+}
+
+/// The terms of `h(c + X) = (c + X - q) . grad p(c + X)` from the centred
+/// form `g` of `p` about `c` (unmerged: an exponent may repeat):
+/// `h = sum_a ((c_a - q_a) + X_a) dg/dX_a`.
+fn radial_terms(g: &Terms, c: DVec3, q: DVec3) -> Vec<(Interval, [u32; 3])> {
+    let mut terms = Vec::with_capacity(6 * g.len);
+    for axis in 0..3 {
+        let shift = Interval::point(c[axis]) - Interval::point(q[axis]);
+        for &(coef, e) in g.as_slice() {
+            if e[axis] == 0 {
+                continue;
+            }
+            let d = coef * Interval::point(f64::from(e[axis]));
+            let mut lower = e;
+            lower[axis] -= 1;
+            terms.push((d * shift, lower));
+            terms.push((d, e));
+        }
+    }
+    terms
 }
 
 /// Binomial coefficients up to degree 4.

@@ -66,8 +66,10 @@ pub struct Certificate {
     pub depth_histogram: Vec<usize>,
     /// The uncertified leaves with their boxes and failing criterion.
     pub uncertified: Vec<UncertifiedCell>,
-    /// Coarse faces whose finer neighbours' crossings could not be chained
-    /// (only possible next to uncertified cells).
+    /// Surface cells whose boundary curves could not be closed into loops,
+    /// or whose doubly crossed edges could not be located on the finer
+    /// lattice (only possible next to uncertified cells; their polygons are
+    /// left out and the result is not certified).
     pub patch_failures: usize,
     /// Distinct lattice points where the field was sampled.
     pub samples: usize,
@@ -130,7 +132,7 @@ impl Certificate {
         }
         if patch_failures > 0 {
             problems.push(format!(
-                "{patch_failures} coarse faces could not be patched to their finer neighbours"
+                "{patch_failures} cells' boundary curves could not be closed into loops (next to uncertified cells)"
             ));
         }
         if topology.triangles > 0 && !(topology.closed && topology.manifold && topology.oriented) {

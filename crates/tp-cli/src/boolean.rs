@@ -2,11 +2,9 @@
 //! certified octree (`tp_ops`), with the report of `tp extract`.
 
 use std::process::ExitCode;
-use std::sync::Arc;
 
 use anyhow::{Context as _, Result};
 use clap::Args;
-use tp_field::{Difference, Field, Intersection, Union};
 use tp_ops::Op;
 
 use crate::extract::{certify, field_of, CertifyArgs};
@@ -43,11 +41,7 @@ pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
     let (fb, wb) = field_of(&args.b)?;
     warnings.extend(wb);
     let label = format!("{} {:?} {}", args.a, args.op, args.b);
-    let field: Field = match args.op {
-        Op::Union => Arc::new(Union::new(vec![fa, fb]).context(label.clone())?),
-        Op::Intersection => Arc::new(Intersection::new(vec![fa, fb]).context(label.clone())?),
-        Op::Difference => Arc::new(Difference::new(fa, vec![fb]).context(label.clone())?),
-    };
+    let field = args.op.apply(fa, fb).context(label.clone())?;
     certify(&*field, warnings, &label, &args.cert)
 }
 

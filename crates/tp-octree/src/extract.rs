@@ -319,14 +319,18 @@ impl Leaves<'_> {
             [at(0, 0), at(0, 1), at(1, 1), at(1, 0)]
         };
         let neg = c.map(|p| self.neg(p));
-        sc.keys.clear();
-        sc.side_of.clear();
-        sc.after.clear();
-        for i in 0..4 {
+        // Side i runs from corner i to corner i + 1: its lattice edge (lower
+        // end, axis) and whether the walk goes along it upwards.
+        let sides: [([u32; 3], usize, bool); 4] = std::array::from_fn(|i| {
             let (p, q) = (c[i], c[(i + 1) % 4]);
             let a = if p[u] != q[u] { u } else { v };
             let forward = p[a] < q[a];
-            let lo = if forward { p } else { q };
+            (if forward { p } else { q }, a, forward)
+        });
+        sc.keys.clear();
+        sc.side_of.clear();
+        sc.after.clear();
+        for (i, &(lo, a, forward)) in sides.iter().enumerate() {
             let count = if neg[i] != neg[(i + 1) % 4] {
                 1
             } else if self.tree.is_double(edge_key(lo, a, log)) {
@@ -361,10 +365,7 @@ impl Leaves<'_> {
             star_neg,
             |i, j| {
                 let mid = (side_of[i] == side_of[j]).then(|| {
-                    let k = usize::from(side_of[i]);
-                    let (p, q) = (c[k], c[(k + 1) % 4]);
-                    let a = if p[u] != q[u] { u } else { v };
-                    let lo = if p[a] < q[a] { p } else { q };
+                    let (lo, a, _) = sides[usize::from(side_of[i])];
                     // The square lies on the upper side of this side along the
                     // third axis if the side is at the square's lower bound.
                     let w = 3 - axis - a;

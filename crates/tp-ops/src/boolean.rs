@@ -20,6 +20,20 @@ pub enum Op {
     Difference,
 }
 
+impl Op {
+    /// The CSG field of `a op b` (min/max of the operands' fields).
+    ///
+    /// # Errors
+    /// [`CsgError`] if the node cannot be formed.
+    pub fn apply(self, a: Field, b: Field) -> Result<Field, CsgError> {
+        Ok(match self {
+            Op::Union => Arc::new(Union::new(vec![a, b])?),
+            Op::Intersection => Arc::new(Intersection::new(vec![a, b])?),
+            Op::Difference => Arc::new(Difference::new(a, vec![b])?),
+        })
+    }
+}
+
 impl std::str::FromStr for Op {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -181,11 +195,7 @@ pub fn boolean(
     let mut warnings = Vec::new();
     let fa = field_of(a, 0, &mut warnings)?;
     let fb = field_of(b, 1, &mut warnings)?;
-    let field: Field = match op {
-        Op::Union => Arc::new(Union::new(vec![fa, fb])?),
-        Op::Intersection => Arc::new(Intersection::new(vec![fa, fb])?),
-        Op::Difference => Arc::new(Difference::new(fa, vec![fb])?),
-    };
+    let field = op.apply(fa, fb)?;
     evaluate_field(&*field, warnings, config)
 }
 

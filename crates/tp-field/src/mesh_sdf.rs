@@ -20,6 +20,8 @@
 
 use glam::{DVec3, Vec3A};
 
+mod packet;
+
 use crate::field::{Piece, PieceSurface};
 use crate::{Aabb, Interval, Mesh, RootCount, ScalarField};
 
@@ -215,6 +217,17 @@ const WINDING_MARGIN: f64 = 0.25;
 pub struct MeshSdf {
     tris: Vec<[DVec3; 3]>,
     tri_boxes: Vec<[DVec3; 2]>,
+    /// `tri_boxes` and the nodes' boxes rounded outwards to `f32`, for
+    /// packet queries.
+    tri_boxes32: Vec<[f32; 6]>,
+    boxes32: Vec<[f32; 6]>,
+    nodes32: Vec<packet::Node32>,
+    planes32: Vec<[f32; 4]>,
+    /// Largest coordinate magnitude of the mesh.
+    scale: f64,
+    /// Closed oriented manifold without degenerate triangles: the winding
+    /// number is an integer off the surface.
+    closed: bool,
     ids: Vec<u32>,
     nodes: Vec<Node>,
     dipoles: Vec<Dipole>,
@@ -288,6 +301,12 @@ impl MeshSdf {
         let mut sdf = MeshSdf {
             tris: Vec::with_capacity(keep.len()),
             tri_boxes: Vec::new(),
+            tri_boxes32: Vec::new(),
+            boxes32: Vec::new(),
+            nodes32: Vec::new(),
+            planes32: Vec::new(),
+            scale: 0.0,
+            closed: solid && keep.len() == mesh.triangle_count(),
             ids: Vec::with_capacity(keep.len()),
             nodes: Vec::with_capacity(bvh.nodes.len()),
             dipoles: Vec::new(),
@@ -314,6 +333,19 @@ impl MeshSdf {
             .iter()
             .map(|&[a, b, c]| [a.min(b).min(c), a.max(b).max(c)])
             .collect();
+        sdf.tri_boxes32 = sdf
+            .tri_boxes
+            .iter()
+            .map(|&[lo, hi]| packet::box32(lo, hi))
+            .collect();
+        sdf.boxes32 = sdf
+            .nodes
+            .iter()
+            .map(|n| packet::box32(n.min, n.max))
+            .collect();
+        sdf.nodes32 = sdf.packet_nodes();
+        sdf.planes32 = sdf.tris.iter().map(|&t| packet::plane32(t)).collect();
+        sdf.scale = sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element();
         sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
         sdf.normals(mesh, &keep);
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
@@ -437,35 +469,66 @@ impl MeshSdf {
     }
 
     fn normals(&mut self, mesh: &Mesh, keep: &[u32]) {
-        let unit = |t: usize| {
-            let [a, b, c] = mesh.triangle(t);
-            (b - a).cross(c - a).normalize_or_zero()
-        };
+        use rayon::prelude::*;
+        // Per kept triangle: unit normal and corner angles (in parallel),
+        // then sums in `keep` order, so the result is the same for any
+        // thread count.
+        let per: Vec<(DVec3, [f64; 3])> = keep
+            .par_iter()
+            .map(|&t| {
+                let p = mesh.triangle(t as usize);
+                let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+                let angles = std::array::from_fn(|k| {
+                    (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k])
+                });
+                (n, angles)
+            })
+            .collect();
         let mut vert = vec![DVec3::ZERO; mesh.vertex_count()];
-        let mut edges: std::collections::HashMap<(u32, u32), DVec3> =
-            std::collections::HashMap::new();
-        for &t in keep {
+        for (&t, &(n, angles)) in keep.iter().zip(&per) {
             let tri = mesh.triangles()[t as usize];
-            let p = mesh.triangle(t as usize);
-            let n = unit(t as usize);
             for k in 0..3 {
-                let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-                let angle = u.angle_between(v);
-                if angle.is_finite() {
-                    vert[tri[k] as usize] += angle * n;
+                if angles[k].is_finite() {
+                    vert[tri[k] as usize] += angles[k] * n;
                 }
-                let (i, j) = (tri[k], tri[(k + 1) % 3]);
-                *edges.entry((i.min(j), i.max(j))).or_default() += n;
             }
         }
+        // Edge normals: the half-edges sorted by undirected edge, then by
+        // position in `keep`; each edge's sum of its triangles' normals.
+        let mut half: Vec<(u64, u32)> = keep
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &t)| {
+                let tri = mesh.triangles()[t as usize];
+                (0..3).map(move |k| {
+                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                    (
+                        (u64::from(a.min(b)) << 32) | u64::from(a.max(b)),
+                        (3 * i + k) as u32,
+                    )
+                })
+            })
+            .collect();
+        half.par_sort_unstable();
+        let mut edge = vec![DVec3::ZERO; half.len()];
+        for group in half.chunk_by(|x, y| x.0 == y.0) {
+            let sum = group
+                .iter()
+                .fold(DVec3::ZERO, |acc, &(_, h)| acc + per[h as usize / 3].0);
+            for &(_, h) in group {
+                edge[h as usize] = sum;
+            }
+        }
+        let mut index = vec![u32::MAX; mesh.triangle_count()];
+        for (i, &t) in keep.iter().enumerate() {
+            index[t as usize] = i as u32;
+        }
         for &t in &self.ids {
+            let i = index[t as usize] as usize;
             let tri = mesh.triangles()[t as usize];
-            self.face_n.push(unit(t as usize));
+            self.face_n.push(per[i].0);
             self.vert_n.push(tri.map(|v| vert[v as usize]));
-            self.edge_n.push(std::array::from_fn(|k| {
-                let (i, j) = (tri[k], tri[(k + 1) % 3]);
-                edges[&(i.min(j), i.max(j))]
-            }));
+            self.edge_n.push(std::array::from_fn(|k| edge[3 * i + k]));
         }
     }
 
@@ -798,8 +861,11 @@ impl MeshSdf {
     }
 
     /// Samples the signed distance on a regular grid, `x` fastest
-    /// (`index = x + nx * (y + ny * z)`), in parallel over `z` slices with
-    /// rayon; identical output for any thread count. `progress` is called
+    /// (`index = x + nx * (y + ny * z)`), in parallel over pairs of `z`
+    /// slices with rayon, in packets of 2 x 2 x 2 samples that share one
+    /// descent of the hierarchy (see `mesh_sdf/packet.rs`); each sample is
+    /// identical to [`ScalarField::value`] at its point, for any thread
+    /// count. `progress` is called
     /// with the fraction done; returning `false` from `keep_going` cancels
     /// (the result is then `None`).
     pub fn sample_grid(
@@ -818,24 +884,17 @@ impl MeshSdf {
         }
         let done = std::sync::atomic::AtomicUsize::new(0);
         let cancelled = std::sync::atomic::AtomicBool::new(false);
-        out.par_chunks_mut(nx * ny)
+        let slabs = nz.div_ceil(2);
+        out.par_chunks_mut(2 * nx * ny)
             .enumerate()
-            .for_each(|(z, slab)| {
+            .for_each(|(k, slab)| {
                 if cancelled.load(std::sync::atomic::Ordering::Relaxed) || !keep_going() {
                     cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
                     return;
                 }
-                let mut row = Vec::with_capacity(nx);
-                for y in 0..ny {
-                    row.clear();
-                    row.extend(
-                        (0..nx)
-                            .map(|x| origin + spacing * DVec3::new(x as f64, y as f64, z as f64)),
-                    );
-                    self.values_coherent(&row, &mut slab[y * nx..(y + 1) * nx]);
-                }
+                self.sample_slab(origin, spacing, [nx, ny], 2 * k, slab);
                 let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                progress(d as f64 / nz as f64);
+                progress(d as f64 / slabs as f64);
             });
         (!cancelled.load(std::sync::atomic::Ordering::Relaxed)).then_some(out)
     }
@@ -909,6 +968,38 @@ impl MeshSdf {
             !unresolved
         });
         (!unresolved).then_some(count)
+    }
+}
+
+impl MeshSdf {
+    /// The winding number's change from `a` to `b` on a closed mesh: the
+    /// crossings of the open segment, `+1` entering (from the side the
+    /// triangle's normal points to), `-1` leaving; `None` when a crossing
+    /// is degenerate (as for [`Self::count_crossings`]).
+    fn signed_crossings(&self, a: DVec3, b: DVec3) -> Option<i32> {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let mut w = 0;
+        let mut unresolved = false;
+        self.visit_leaves(&Aabb::new(a, b), |s| {
+            let [tl, th] = self.tri_boxes[s];
+            if tl.cmple(hi).all() && th.cmpge(lo).all() {
+                let t = &self.tris[s];
+                match segment_crosses_triangle(a, b, t) {
+                    // orient > 0: `a` on the side opposite the normal.
+                    Some(true) => {
+                        w += if orient(t[0], t[1], t[2], a) > 0.0 {
+                            -1
+                        } else {
+                            1
+                        }
+                    }
+                    Some(false) => {}
+                    None => unresolved = true,
+                }
+            }
+            !unresolved
+        });
+        (!unresolved).then_some(w)
     }
 }
 

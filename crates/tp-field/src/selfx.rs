@@ -98,8 +98,24 @@ pub fn triangles_intersect(t: &[DVec3; 3], s: &[DVec3; 3]) -> bool {
             }
         }
     }
-    // Sides of each triangle's vertices with respect to the other's plane.
-    let side_s: [f64; 3] = std::array::from_fn(|j| o3(t[0], t[1], t[2], s[j]));
+    // Sides of s's vertices with respect to t's plane; a shared vertex is
+    // on it exactly (not computed: an exact zero is the predicates' slowest
+    // case, and most tested pairs are neighbours).
+    if n >= 2 {
+        // Sharing an edge: they meet elsewhere only if coplanar.
+        let k = (0..3).find(|&j| shared[..n].iter().all(|&(_, sj)| sj != j));
+        return match k {
+            Some(k) if o3(t[0], t[1], t[2], s[k]) != 0.0 => false,
+            _ => coplanar_overlap(t, s),
+        };
+    }
+    let side_s: [f64; 3] = std::array::from_fn(|j| {
+        if n == 1 && shared[0].1 == j {
+            0.0
+        } else {
+            o3(t[0], t[1], t[2], s[j])
+        }
+    });
     if side_s.iter().all(|&x| x == 0.0) {
         return coplanar_overlap(t, s);
     }
@@ -151,8 +167,7 @@ pub fn triangles_intersect(t: &[DVec3; 3], s: &[DVec3; 3]) -> bool {
                 || runs_into(e, se, t, b, c)
                 || runs_into(f, sf, t, b, c)
         }
-        // Sharing an edge and not coplanar: they meet only along it.
-        _ => false,
+        _ => unreachable!("two or more shared vertices handled above"),
     }
 }
 

@@ -381,6 +381,78 @@ fn grid_sampling_is_deterministic_and_exact() {
     );
 }
 
+/// Grid sampling (packets of eight samples, winding numbers carried from
+/// sample to sample by signed crossings on closed meshes) against brute
+/// force: exact distances, and signs of the exact winding number, for both
+/// sign modes on closed meshes, overlapping cubes (winding number 2 in the
+/// overlap) and an open mesh; each sample equals the point evaluation.
+#[test]
+fn grid_samples_match_brute_force_in_both_sign_modes() {
+    let overlapping = {
+        let mut a = shapes::cuboid(DVec3::ONE);
+        let b = shapes::cuboid(DVec3::ONE)
+            .transformed(&tp_field::DAffine3::from_translation(DVec3::new(
+                0.5, 0.3, 0.2,
+            )))
+            .unwrap();
+        a.append(&b).unwrap();
+        a
+    };
+    let open = {
+        let (p, t) = shapes::uv_sphere(1.0, 16, 8).into_parts();
+        Mesh::new(p, t[3..].to_vec()).unwrap()
+    };
+    let mut cases = closed_meshes();
+    cases.push(("overlapping-cubes", overlapping));
+    cases.push(("open-sphere", open));
+    for (name, m) in cases {
+        let closed = m.report().is_closed_manifold();
+        let b = m.bounds();
+        // Spacing and origin off any mesh coordinate; odd dimensions leave
+        // partial packets at every border.
+        let h = b.diagonal() / 13.7;
+        let origin = b.min - DVec3::new(0.31, 0.17, 0.23) * h;
+        let dims = [
+            ((b.max.x - origin.x) / h) as usize + 2,
+            ((b.max.y - origin.y) / h) as usize + 2,
+            ((b.max.z - origin.z) / h) as usize + 3,
+        ];
+        for mode in [SignMode::WindingNumber, SignMode::Pseudonormal] {
+            if mode == SignMode::Pseudonormal && (!closed || name == "overlapping-cubes") {
+                continue;
+            }
+            let sdf = MeshSdf::with_options(
+                &m,
+                &SdfOptions {
+                    sign: mode,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let grid = sdf.sample_grid(origin, h, dims, &|_| {}, &|| true).unwrap();
+            let [nx, ny, _] = dims;
+            for (i, &v) in grid.iter().enumerate() {
+                let p = origin
+                    + h * DVec3::new(
+                        (i % nx) as f64,
+                        ((i / nx) % ny) as f64,
+                        (i / (nx * ny)) as f64,
+                    );
+                let brute = brute_distance(&m, p);
+                assert!(
+                    (v.abs() - brute).abs() <= 1e-12 * brute.max(1e-300),
+                    "{name} {mode:?} sample {i}: {v} vs {brute}"
+                );
+                assert_eq!(v, sdf.value(p), "{name} {mode:?} sample {i}");
+                let w = brute_winding(&m, p);
+                if v.abs() > 1e-9 && (w - 0.5).abs() > 1e-6 {
+                    assert_eq!(v < 0.0, w > 0.5, "{name} {mode:?} sample {i}: {v}, w {w}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn csg_of_mesh_and_primitives_conforms() {
     use std::sync::Arc;

@@ -1,0 +1,368 @@
+//! Packet queries for grids: eight neighbouring points (a 2 x 2 x 2 block
+//! of samples) descend the hierarchy together.
+//!
+//! Each node's box is tested against all eight points at once, in `f32`
+//! lanes the compiler vectorizes, and the descent carries a mask of the
+//! points whose current best distance the box may still beat, so every
+//! point opens exactly the nodes its own query would (up to the `f32`
+//! margin) while the traversal, the stack and the box loads are shared.
+//! The exact point-triangle tests stay per point and in `f64`; the result
+//! is the same closest point, with the same tie rule, as
+//! [`MeshSdf::closest`] gives each point alone.
+//!
+//! Pruning is conservative: the `f32` boxes are rounded outwards and a lane
+//! skips a box only when its `f32` distance exceeds the lane's best by a
+//! relative margin far above `f32` rounding (see [`Lanes::set_best`]).
+
+use glam::DVec3;
+use wide::f32x8;
+
+use super::{closest_on_triangle, Feature, MeshSdf};
+
+/// Points per packet.
+pub(super) const LANES: usize = 8;
+
+/// A closest point: squared distance, triangle slot, point, feature.
+pub(super) type Hit = (f64, usize, DVec3, Feature);
+
+/// An `f64` box rounded outwards to `f32`: `[min x, y, z, max x, y, z]`.
+pub(super) fn box32(min: DVec3, max: DVec3) -> [f32; 6] {
+    let lo = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) > x {
+            f.next_down()
+        } else {
+            f
+        }
+    };
+    let hi = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) < x {
+            f.next_up()
+        } else {
+            f
+        }
+    };
+    [
+        lo(min.x),
+        lo(min.y),
+        lo(min.z),
+        hi(max.x),
+        hi(max.y),
+        hi(max.z),
+    ]
+}
+
+/// The plane of a triangle in `f32`, `[n, d]` with `n . x = d` on it and
+/// `n` of unit length; all zero (no pruning) when the triangle is so thin
+/// that its normal is not known to `f32` accuracy.
+pub(super) fn plane32([a, b, c]: [DVec3; 3]) -> [f32; 4] {
+    let n = (b - a).cross(c - a);
+    let len = n.length();
+    // The cross product's rounding error is about 1e-16 of |b - a| |c - a|;
+    // below 1e-6 of that the direction is not reliable to 1e-10.
+    let reliable = len > 1e-6 * (b - a).length() * (c - a).length();
+    if !reliable {
+        return [0.0; 4];
+    }
+    let n = n / len;
+    let d = n.dot(a);
+    [n.x as f32, n.y as f32, n.z as f32, d as f32]
+}
+
+/// An inner node for packet queries: both children's boxes in one cache
+/// line. `child[k]` is a node index, or for a leaf child (`count[k] > 0`)
+/// its first triangle slot.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub(super) struct Node32 {
+    boxes: [[f32; 6]; 2],
+    child: [u32; 2],
+    count: [u32; 2],
+}
+
+impl MeshSdf {
+    /// The packet layout of the hierarchy (one entry per node; leaves'
+    /// entries unused).
+    pub(super) fn packet_nodes(&self) -> Vec<Node32> {
+        self.nodes
+            .iter()
+            .map(|n| {
+                if n.count > 0 {
+                    return Node32::default();
+                }
+                let side = |k: u32| {
+                    let c = &self.nodes[k as usize];
+                    let first = if c.count > 0 { c.a } else { k };
+                    (box32(c.min, c.max), first, c.count)
+                };
+                let (l, r) = (side(n.a), side(n.b));
+                Node32 {
+                    boxes: [l.0, r.0],
+                    child: [l.1, r.1],
+                    count: [l.2, r.2],
+                }
+            })
+            .collect()
+    }
+}
+
+/// The packet's points in `f32` lanes and each lane's pruning bound.
+struct Lanes {
+    x: f32x8,
+    y: f32x8,
+    z: f32x8,
+    /// A box is opened for a lane when its `f32` squared distance is at
+    /// most this (negative for inactive lanes: never).
+    b2: [f32; LANES],
+    b2v: f32x8,
+    /// Absolute slack of each lane's `f32` arithmetic.
+    slack: [f64; LANES],
+}
+
+impl Lanes {
+    /// The mask of lanes for which box `b` may hold something closer than
+    /// their best, and those lanes' squared distances to it (infinite for
+    /// the others).
+    #[inline(always)]
+    fn within(&self, b: &[f32; 6]) -> (u8, f32x8) {
+        let zero = f32x8::ZERO;
+        let dx = (f32x8::splat(b[0]) - self.x)
+            .fast_max(self.x - f32x8::splat(b[3]))
+            .fast_max(zero);
+        let dy = (f32x8::splat(b[1]) - self.y)
+            .fast_max(self.y - f32x8::splat(b[4]))
+            .fast_max(zero);
+        let dz = (f32x8::splat(b[2]) - self.z)
+            .fast_max(self.z - f32x8::splat(b[5]))
+            .fast_max(zero);
+        let d = dx * dx + dy * dy + dz * dz;
+        let le = d.simd_le(self.b2v);
+        (
+            le.to_bitmask() as u8,
+            le.bitselect(d, f32x8::splat(f32::INFINITY)),
+        )
+    }
+
+    /// The mask of lanes within their bound of the plane `n . x = d` (a
+    /// unit `n`; zero for a triangle too thin for a reliable normal).
+    #[inline(always)]
+    fn near_plane(&self, pl: &[f32; 4]) -> u8 {
+        let e = f32x8::splat(pl[0]) * self.x
+            + f32x8::splat(pl[1]) * self.y
+            + f32x8::splat(pl[2]) * self.z
+            - f32x8::splat(pl[3]);
+        (e * e).simd_le(self.b2v).to_bitmask() as u8
+    }
+
+    /// Lane `i`'s best squared distance is now `e2`. The `f32` distance of
+    /// a box that holds a point at distance `sqrt(e2)` is at most
+    /// `sqrt(e2)` plus the lane's rounding slack (point rounded to `f32`,
+    /// outward boxes, a few `f32` operations); the bound adds that slack
+    /// and a relative margin of 1e-5 before rounding to `f32`.
+    fn set_best(&mut self, i: usize, e2: f64) {
+        let r = (e2.sqrt() + self.slack[i]) * (1.0 + 1e-5);
+        self.b2[i] = (r * r) as f32;
+        self.b2v = f32x8::from(self.b2);
+    }
+}
+
+impl MeshSdf {
+    /// The closest points of the surface to the active points of a packet
+    /// (bit `i` of `active` for `p[i]`), each lane starting from its seed
+    /// triangle slot if any. Active lanes always get a hit.
+    pub(super) fn closest_packet(
+        &self,
+        p: &[DVec3; LANES],
+        active: u8,
+        seeds: &[Option<usize>; LANES],
+        stack: &mut Vec<(u32, u32, u8)>,
+    ) -> [Option<Hit>; LANES] {
+        let mut best: [Option<Hit>; LANES] = [None; LANES];
+        let mut lanes = Lanes {
+            x: f32x8::from(p.map(|q| q.x as f32)),
+            y: f32x8::from(p.map(|q| q.y as f32)),
+            z: f32x8::from(p.map(|q| q.z as f32)),
+            b2: [-1.0; LANES],
+            b2v: f32x8::ZERO,
+            slack: [0.0; LANES],
+        };
+        for i in 0..LANES {
+            if active & (1 << i) == 0 {
+                continue;
+            }
+            // f32 has 24 bits; 2^-20 of the magnitudes involved covers the
+            // point's rounding, the boxes' and the arithmetic's.
+            lanes.slack[i] = (p[i].abs().max_element() + self.scale) * f64::from(2f32.powi(-20));
+            lanes.b2[i] = f32::INFINITY;
+            if let Some(s) = seeds[i] {
+                let [a, b, c] = self.tris[s];
+                let (q, f) = closest_on_triangle(p[i], a, b, c);
+                let e2 = p[i].distance_squared(q);
+                best[i] = Some((e2, s, q, f));
+                lanes.set_best(i, e2);
+            }
+        }
+        lanes.b2v = f32x8::from(lanes.b2);
+        stack.clear();
+        let (m, _) = lanes.within(&self.boxes32[0]);
+        if m != 0 {
+            let root = &self.nodes[0];
+            if root.count > 0 {
+                stack.push((root.a, root.count, m));
+            } else {
+                stack.push((0, 0, m));
+            }
+        }
+        while let Some((n, count, m)) = stack.pop() {
+            if count > 0 {
+                for s in n as usize..(n + count) as usize {
+                    let (mm, _) = lanes.within(&self.tri_boxes32[s]);
+                    let mut mm = mm & m;
+                    if mm != 0 {
+                        mm &= lanes.near_plane(&self.planes32[s]);
+                    }
+                    while mm != 0 {
+                        let i = mm.trailing_zeros() as usize;
+                        mm &= mm - 1;
+                        let [a, b, c] = self.tris[s];
+                        let (q, f) = closest_on_triangle(p[i], a, b, c);
+                        let e2 = p[i].distance_squared(q);
+                        let better = match best[i] {
+                            None => true,
+                            Some((b2, bs, _, _)) => {
+                                e2 < b2 || (e2 == b2 && self.ids[s] < self.ids[bs])
+                            }
+                        };
+                        if better {
+                            best[i] = Some((e2, s, q, f));
+                            lanes.set_best(i, e2);
+                        }
+                    }
+                }
+            } else {
+                let node = &self.nodes32[n as usize];
+                let (ml, dl) = lanes.within(&node.boxes[0]);
+                let (mr, dr) = lanes.within(&node.boxes[1]);
+                let (ml, mr) = (ml & m, mr & m);
+                let nearest = |d: f32x8| d.to_array().into_iter().fold(f32::INFINITY, f32::min);
+                let l = (node.child[0], node.count[0], ml);
+                let r = (node.child[1], node.count[1], mr);
+                let (near, far) = if nearest(dl) <= nearest(dr) {
+                    (l, r)
+                } else {
+                    (r, l)
+                };
+                if far.2 != 0 {
+                    stack.push(far);
+                }
+                if near.2 != 0 {
+                    stack.push(near);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// What a grid sample passes on to the next packet's lane.
+#[derive(Clone, Copy)]
+struct Prev {
+    p: DVec3,
+    v: f64,
+    /// The winding number, when it is an integer (closed meshes) and known.
+    w: Option<i32>,
+    seed: usize,
+}
+
+impl MeshSdf {
+    /// Samples the z-slices `z0..z0 + nzs` (`nzs` 1 or 2) of the grid into
+    /// `out` (`x` fastest), in 2 x 2 x 2 packets along `x` rows; each lane
+    /// is seeded by the same lane of the previous packet (of the previous
+    /// row at a row's start).
+    pub(super) fn sample_slab(
+        &self,
+        origin: DVec3,
+        spacing: f64,
+        [nx, ny]: [usize; 2],
+        z0: usize,
+        out: &mut [f64],
+    ) {
+        let nzs = out.len() / (nx * ny);
+        let mut stack = Vec::with_capacity(64);
+        let mut row_start: [Option<Prev>; LANES] = [None; LANES];
+        for y0 in (0..ny).step_by(2) {
+            let mut prev = row_start;
+            for x0 in (0..nx).step_by(2) {
+                let mut p = [DVec3::ZERO; LANES];
+                let mut idx = [0usize; LANES];
+                let mut active = 0u8;
+                for i in 0..LANES {
+                    let (x, y, z) = (x0 + (i & 1), y0 + ((i >> 1) & 1), i >> 2);
+                    if x < nx && y < ny && z < nzs {
+                        active |= 1 << i;
+                        idx[i] = x + nx * (y + ny * z);
+                    }
+                    p[i] = origin + spacing * DVec3::new(x as f64, y as f64, (z0 + z) as f64);
+                }
+                let seeds = prev.map(|q| q.map(|q| q.seed));
+                let hits = self.closest_packet(&p, active, &seeds, &mut stack);
+                let mut cur = [None; LANES];
+                for i in 0..LANES {
+                    let Some((e2, s, q, f)) = hits[i] else {
+                        continue;
+                    };
+                    let (v, w) = self.grid_value(p[i], e2.sqrt(), (s, q, f), prev[i]);
+                    out[idx[i]] = v;
+                    cur[i] = Some(Prev {
+                        p: p[i],
+                        v,
+                        w,
+                        seed: s,
+                    });
+                }
+                if x0 == 0 {
+                    row_start = cur;
+                }
+                prev = cur;
+            }
+        }
+    }
+
+    /// The signed value of a grid sample at distance `d` with closest
+    /// feature `hit`, given the lane's previous sample. The pseudonormal
+    /// sign is the feature's, as for a point alone. The winding-number sign
+    /// carries over from the previous sample when no surface lies between
+    /// them; on a closed mesh the winding number is an integer that changes
+    /// only by the signed crossings of the segment between the two samples,
+    /// counted exactly; otherwise (and when a crossing is degenerate) it is
+    /// evaluated at the point.
+    fn grid_value(
+        &self,
+        p: DVec3,
+        d: f64,
+        (s, q, f): (usize, DVec3, Feature),
+        prev: Option<Prev>,
+    ) -> (f64, Option<i32>) {
+        if d == 0.0 {
+            return (0.0, None);
+        }
+        if self.method == super::SignMethod::Pseudonormal {
+            return (self.sign_at(p, s, q, f) * d, None);
+        }
+        if let Some(pr) = prev {
+            if p.distance(pr.p) < pr.v.abs() * (1.0 - 1e-12) {
+                return (pr.v.signum() * d, pr.w);
+            }
+            if let (true, Some(w0)) = (self.closed, pr.w) {
+                if let Some(dw) = self.signed_crossings(pr.p, p) {
+                    let w = w0 + dw;
+                    return (if w > 0 { -d } else { d }, Some(w));
+                }
+            }
+        }
+        let w = self.winding_number(p);
+        let wi = self.closed.then(|| w.round() as i32);
+        (if w > 0.5 { -d } else { d }, wi)
+    }
+}

@@ -223,10 +223,12 @@ pub struct MeshSdf {
     boxes32: Vec<[f32; 6]>,
     nodes32: Vec<packet::Node32>,
     planes32: Vec<[f32; 4]>,
+    tris32: Vec<packet::TriF32>,
     /// Largest coordinate magnitude of the mesh.
     scale: f64,
-    /// Closed oriented manifold without degenerate triangles: the winding
-    /// number is an integer off the surface.
+    /// The triangles kept form a cycle (every edge traversed as often in
+    /// each direction, as on any closed oriented surface, manifold or not):
+    /// the winding number is an integer off the surface.
     closed: bool,
     ids: Vec<u32>,
     nodes: Vec<Node>,
@@ -256,6 +258,7 @@ impl MeshSdf {
     /// # Errors
     /// [`SdfError::Empty`] when no triangle has non-zero area.
     pub fn with_options(mesh: &Mesh, options: &SdfOptions) -> Result<Self, SdfError> {
+        use rayon::prelude::*;
         let report = mesh.report();
         let solid = report.is_closed_manifold();
         let method = match options.sign {
@@ -279,6 +282,7 @@ impl MeshSdf {
 
         // Triangles with non-zero area only.
         let keep: Vec<u32> = (0..mesh.triangle_count() as u32)
+            .into_par_iter()
             .filter(|&t| {
                 let [a, b, c] = mesh.triangle(t as usize);
                 (b - a).cross(c - a).length_squared() > 0.0
@@ -289,7 +293,7 @@ impl MeshSdf {
         }
         let skipped = mesh.triangle_count() - keep.len();
         let boxes: Vec<obvhs::aabb::Aabb> = keep
-            .iter()
+            .par_iter()
             .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
             .collect();
         let params = obvhs::BvhBuildParams {
@@ -305,8 +309,9 @@ impl MeshSdf {
             boxes32: Vec::new(),
             nodes32: Vec::new(),
             planes32: Vec::new(),
+            tris32: Vec::new(),
             scale: 0.0,
-            closed: solid && keep.len() == mesh.triangle_count(),
+            closed: false,
             ids: Vec::with_capacity(keep.len()),
             nodes: Vec::with_capacity(bvh.nodes.len()),
             dipoles: Vec::new(),
@@ -330,7 +335,7 @@ impl MeshSdf {
         sdf.flatten(&bvh, 0, 0, mesh, &keep);
         sdf.tri_boxes = sdf
             .tris
-            .iter()
+            .par_iter()
             .map(|&[a, b, c]| [a.min(b).min(c), a.max(b).max(c)])
             .collect();
         sdf.tri_boxes32 = sdf
@@ -344,10 +349,11 @@ impl MeshSdf {
             .map(|n| packet::box32(n.min, n.max))
             .collect();
         sdf.nodes32 = sdf.packet_nodes();
-        sdf.planes32 = sdf.tris.iter().map(|&t| packet::plane32(t)).collect();
+        sdf.planes32 = sdf.tris.par_iter().map(|&t| packet::plane32(t)).collect();
+        sdf.tris32 = sdf.tris.par_iter().map(|&t| packet::TriF32::new(t)).collect();
         sdf.scale = sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element();
         sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
-        sdf.normals(mesh, &keep);
+        sdf.closed = sdf.normals(mesh, &keep);
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
         sdf.fit_dipoles(0);
         if options.sign == SignMode::Auto && method == SignMethod::Pseudonormal {
@@ -468,7 +474,12 @@ impl MeshSdf {
         self.nodes[me as usize].max = max;
     }
 
-    fn normals(&mut self, mesh: &Mesh, keep: &[u32]) {
+    /// Face, edge and vertex pseudonormals of the kept triangles; returns
+    /// whether they form a cycle (every undirected edge traversed as often
+    /// from each end, as on any closed oriented surface, manifold or not),
+    /// so that the winding number is an integer off the surface that
+    /// changes by one across each triangle.
+    fn normals(&mut self, mesh: &Mesh, keep: &[u32]) -> bool {
         use rayon::prelude::*;
         // Per kept triangle: unit normal and corner angles (in parallel),
         // then sums in `keep` order, so the result is the same for any
@@ -511,7 +522,16 @@ impl MeshSdf {
             .collect();
         half.par_sort_unstable();
         let mut edge = vec![DVec3::ZERO; half.len()];
+        let mut cycle = true;
         for group in half.chunk_by(|x, y| x.0 == y.0) {
+            let forward = group
+                .iter()
+                .filter(|&&(key, h)| {
+                    let tri = mesh.triangles()[keep[h as usize / 3] as usize];
+                    u64::from(tri[h as usize % 3]) == key >> 32
+                })
+                .count();
+            cycle &= 2 * forward == group.len();
             let sum = group
                 .iter()
                 .fold(DVec3::ZERO, |acc, &(_, h)| acc + per[h as usize / 3].0);
@@ -530,6 +550,7 @@ impl MeshSdf {
             self.vert_n.push(tri.map(|v| vert[v as usize]));
             self.edge_n.push(std::array::from_fn(|k| edge[3 * i + k]));
         }
+        cycle
     }
 
     fn fit_dipoles(&mut self, n: usize) -> Dipole {

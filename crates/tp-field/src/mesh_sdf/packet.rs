@@ -70,6 +70,42 @@ pub(super) fn plane32([a, b, c]: [DVec3; 3]) -> [f32; 4] {
     [n.x as f32, n.y as f32, n.z as f32, d as f32]
 }
 
+/// A triangle in `f32` for a vectorized lower bound on the distance to it:
+/// corner 0, edges `e_k = v_{k+1} - v_k`, their inverse squared lengths,
+/// the in-plane inward edge normals `m_k = n x e_k` and the unit normal.
+/// A triangle too thin for a reliable normal has `m` and `n` zero, which
+/// makes the bound zero (no pruning).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct TriF32 {
+    v0: [f32; 3],
+    e: [[f32; 3]; 3],
+    inv: [f32; 3],
+    m: [[f32; 3]; 3],
+    n: [f32; 3],
+}
+
+impl TriF32 {
+    pub(super) fn new([a, b, c]: [DVec3; 3]) -> Self {
+        let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        let e = [b - a, c - b, a - c];
+        let n = (b - a).cross(c - a);
+        let len = n.length();
+        let reliable = len > 1e-6 * (b - a).length() * (c - a).length();
+        let (m, nh) = if reliable {
+            (e.map(|e| f(n.cross(e))), f(n / len))
+        } else {
+            ([[0.0; 3]; 3], [0.0; 3])
+        };
+        TriF32 {
+            v0: f(a),
+            e: e.map(f),
+            inv: e.map(|e| (1.0 / e.length_squared()) as f32),
+            m,
+            n: nh,
+        }
+    }
+}
+
 /// An inner node for packet queries: both children's boxes in one cache
 /// line. `child[k]` is a node index, or for a leaf child (`count[k] > 0`)
 /// its first triangle slot.
@@ -116,6 +152,9 @@ struct Lanes {
     /// most this (negative for inactive lanes: never).
     b2: [f32; LANES],
     b2v: f32x8,
+    /// The same for the triangle test, with its larger slack.
+    t2: [f32; LANES],
+    t2v: f32x8,
     /// Absolute slack of each lane's `f32` arithmetic.
     slack: [f64; LANES],
 }
@@ -155,15 +194,52 @@ impl Lanes {
         (e * e).simd_le(self.b2v).to_bitmask() as u8
     }
 
+    /// The mask of lanes whose `f32` distance to triangle `t` is within
+    /// their triangle bound: the face's plane distance where the lane
+    /// projects inside, else the nearest edge's, all in `f32`. Its error
+    /// (rounded inputs, about twenty roundings, a misjudged inside test
+    /// near an edge, where face and edge distances meet) stays below 2^-19
+    /// of the magnitudes; the bound allows 2^-14.
+    #[inline(always)]
+    fn near_triangle(&self, t: &TriF32) -> u8 {
+        let sp = |v: f32| f32x8::splat(v);
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let mut w = [
+            self.x - sp(t.v0[0]),
+            self.y - sp(t.v0[1]),
+            self.z - sp(t.v0[2]),
+        ];
+        let plane = w[0] * sp(t.n[0]) + w[1] * sp(t.n[1]) + w[2] * sp(t.n[2]);
+        let mut inside = f32x8::splat(0.0).simd_le(zero);
+        let mut edge = sp(f32::INFINITY);
+        for k in 0..3 {
+            let [ex, ey, ez] = t.e[k].map(sp);
+            let [mx, my, mz] = t.m[k].map(sp);
+            inside &= (w[0] * mx + w[1] * my + w[2] * mz).simd_ge(zero);
+            let u = ((w[0] * ex + w[1] * ey + w[2] * ez) * sp(t.inv[k]))
+                .fast_max(zero)
+                .fast_min(one);
+            let (rx, ry, rz) = (w[0] - u * ex, w[1] - u * ey, w[2] - u * ez);
+            edge = edge.fast_min(rx * rx + ry * ry + rz * rz);
+            w = [w[0] - ex, w[1] - ey, w[2] - ez];
+        }
+        let d = inside.bitselect(plane * plane, edge);
+        d.simd_le(self.t2v).to_bitmask() as u8
+    }
+
     /// Lane `i`'s best squared distance is now `e2`. The `f32` distance of
     /// a box that holds a point at distance `sqrt(e2)` is at most
     /// `sqrt(e2)` plus the lane's rounding slack (point rounded to `f32`,
     /// outward boxes, a few `f32` operations); the bound adds that slack
     /// and a relative margin of 1e-5 before rounding to `f32`.
     fn set_best(&mut self, i: usize, e2: f64) {
-        let r = (e2.sqrt() + self.slack[i]) * (1.0 + 1e-5);
+        let d = e2.sqrt();
+        let r = (d + self.slack[i]) * (1.0 + 1e-5);
         self.b2[i] = (r * r) as f32;
         self.b2v = f32x8::from(self.b2);
+        let r = (d + 64.0 * self.slack[i]) * (1.0 + 1e-5);
+        self.t2[i] = (r * r) as f32;
+        self.t2v = f32x8::from(self.t2);
     }
 }
 
@@ -185,6 +261,8 @@ impl MeshSdf {
             z: f32x8::from(p.map(|q| q.z as f32)),
             b2: [-1.0; LANES],
             b2v: f32x8::ZERO,
+            t2: [-1.0; LANES],
+            t2v: f32x8::ZERO,
             slack: [0.0; LANES],
         };
         for i in 0..LANES {
@@ -195,6 +273,7 @@ impl MeshSdf {
             // point's rounding, the boxes' and the arithmetic's.
             lanes.slack[i] = (p[i].abs().max_element() + self.scale) * f64::from(2f32.powi(-20));
             lanes.b2[i] = f32::INFINITY;
+            lanes.t2[i] = f32::INFINITY;
             if let Some(s) = seeds[i] {
                 let [a, b, c] = self.tris[s];
                 let (q, f) = closest_on_triangle(p[i], a, b, c);
@@ -204,6 +283,7 @@ impl MeshSdf {
             }
         }
         lanes.b2v = f32x8::from(lanes.b2);
+        lanes.t2v = f32x8::from(lanes.t2);
         stack.clear();
         let (m, _) = lanes.within(&self.boxes32[0]);
         if m != 0 {
@@ -221,6 +301,9 @@ impl MeshSdf {
                     let mut mm = mm & m;
                     if mm != 0 {
                         mm &= lanes.near_plane(&self.planes32[s]);
+                    }
+                    if mm != 0 {
+                        mm &= lanes.near_triangle(&self.tris32[s]);
                     }
                     while mm != 0 {
                         let i = mm.trailing_zeros() as usize;
@@ -307,12 +390,17 @@ impl MeshSdf {
                 }
                 let seeds = prev.map(|q| q.map(|q| q.seed));
                 let hits = self.closest_packet(&p, active, &seeds, &mut stack);
-                let mut cur = [None; LANES];
+                let mut cur: [Option<Prev>; LANES] = [None; LANES];
                 for i in 0..LANES {
                     let Some((e2, s, q, f)) = hits[i] else {
                         continue;
                     };
-                    let (v, w) = self.grid_value(p[i], e2.sqrt(), (s, q, f), prev[i]);
+                    // Earlier samples near this one: the lane's previous
+                    // one, and the packet's lanes done so far.
+                    let mut near = [None; LANES];
+                    near[0] = prev[i];
+                    near[1..=i].copy_from_slice(&cur[..i]);
+                    let (v, w) = self.grid_value(p[i], e2.sqrt(), (s, q, f), &near[..=i]);
                     out[idx[i]] = v;
                     cur[i] = Some(Prev {
                         p: p[i],
@@ -330,19 +418,20 @@ impl MeshSdf {
     }
 
     /// The signed value of a grid sample at distance `d` with closest
-    /// feature `hit`, given the lane's previous sample. The pseudonormal
-    /// sign is the feature's, as for a point alone. The winding-number sign
-    /// carries over from the previous sample when no surface lies between
-    /// them; on a closed mesh the winding number is an integer that changes
-    /// only by the signed crossings of the segment between the two samples,
-    /// counted exactly; otherwise (and when a crossing is degenerate) it is
+    /// feature `hit`, given samples evaluated before it nearby. The
+    /// pseudonormal sign is the feature's, as for a point alone. The
+    /// winding-number sign carries over from an earlier sample when no
+    /// surface lies between them; when the triangles form a cycle the
+    /// winding number is an integer that changes only by the signed
+    /// crossings of the segment from the nearest earlier sample, counted
+    /// exactly; otherwise (and when a crossing is degenerate) it is
     /// evaluated at the point.
     fn grid_value(
         &self,
         p: DVec3,
         d: f64,
         (s, q, f): (usize, DVec3, Feature),
-        prev: Option<Prev>,
+        near: &[Option<Prev>],
     ) -> (f64, Option<i32>) {
         if d == 0.0 {
             return (0.0, None);
@@ -350,15 +439,20 @@ impl MeshSdf {
         if self.method == super::SignMethod::Pseudonormal {
             return (self.sign_at(p, s, q, f) * d, None);
         }
-        if let Some(pr) = prev {
-            if p.distance(pr.p) < pr.v.abs() * (1.0 - 1e-12) {
+        let mut from: Option<(f64, Prev)> = None;
+        for pr in near.iter().flatten() {
+            let step = p.distance(pr.p);
+            if step < pr.v.abs() * (1.0 - 1e-12) {
                 return (pr.v.signum() * d, pr.w);
             }
-            if let (true, Some(w0)) = (self.closed, pr.w) {
-                if let Some(dw) = self.signed_crossings(pr.p, p) {
-                    let w = w0 + dw;
-                    return (if w > 0 { -d } else { d }, Some(w));
-                }
+            if pr.w.is_some() && from.is_none_or(|(st, _)| step < st) {
+                from = Some((step, *pr));
+            }
+        }
+        if let (true, Some((_, pr))) = (self.closed, from) {
+            if let (Some(w0), Some(dw)) = (pr.w, self.signed_crossings(pr.p, p)) {
+                let w = w0 + dw;
+                return (if w > 0 { -d } else { d }, Some(w));
             }
         }
         let w = self.winding_number(p);

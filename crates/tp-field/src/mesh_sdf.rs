@@ -259,7 +259,33 @@ impl MeshSdf {
     /// [`SdfError::Empty`] when no triangle has non-zero area.
     pub fn with_options(mesh: &Mesh, options: &SdfOptions) -> Result<Self, SdfError> {
         use rayon::prelude::*;
-        let report = mesh.report();
+        // Triangles with non-zero area only; their hierarchy is built while
+        // the topology report (which decides the sign method) is computed.
+        let keep: Vec<u32> = (0..mesh.triangle_count() as u32)
+            .into_par_iter()
+            .filter(|&t| {
+                let [a, b, c] = mesh.triangle(t as usize);
+                (b - a).cross(c - a).length_squared() > 0.0
+            })
+            .collect();
+        if keep.is_empty() {
+            return Err(SdfError::Empty);
+        }
+        let skipped = mesh.triangle_count() - keep.len();
+        let (report, bvh) = rayon::join(
+            || mesh.report(),
+            || {
+                let boxes: Vec<obvhs::aabb::Aabb> = keep
+                    .par_iter()
+                    .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
+                    .collect();
+                let params = obvhs::BvhBuildParams {
+                    max_prims_per_leaf: 16,
+                    ..obvhs::BvhBuildParams::fast_build()
+                };
+                obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default())
+            },
+        );
         let solid = report.is_closed_manifold();
         let method = match options.sign {
             SignMode::Auto if solid => SignMethod::Pseudonormal,
@@ -279,28 +305,6 @@ impl MeshSdf {
                 }
             )
         });
-
-        // Triangles with non-zero area only.
-        let keep: Vec<u32> = (0..mesh.triangle_count() as u32)
-            .into_par_iter()
-            .filter(|&t| {
-                let [a, b, c] = mesh.triangle(t as usize);
-                (b - a).cross(c - a).length_squared() > 0.0
-            })
-            .collect();
-        if keep.is_empty() {
-            return Err(SdfError::Empty);
-        }
-        let skipped = mesh.triangle_count() - keep.len();
-        let boxes: Vec<obvhs::aabb::Aabb> = keep
-            .par_iter()
-            .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
-            .collect();
-        let params = obvhs::BvhBuildParams {
-            max_prims_per_leaf: 8,
-            ..obvhs::BvhBuildParams::fast_build()
-        };
-        let bvh = obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default());
 
         let mut sdf = MeshSdf {
             tris: Vec::with_capacity(keep.len()),
@@ -350,10 +354,14 @@ impl MeshSdf {
             .collect();
         sdf.nodes32 = sdf.packet_nodes();
         sdf.planes32 = sdf.tris.par_iter().map(|&t| packet::plane32(t)).collect();
-        sdf.tris32 = sdf.tris.par_iter().map(|&t| packet::TriF32::new(t)).collect();
+        sdf.tris32 = sdf
+            .tris
+            .par_iter()
+            .map(|&t| packet::TriF32::new(t))
+            .collect();
         sdf.scale = sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element();
         sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
-        sdf.closed = sdf.normals(mesh, &keep);
+        sdf.closed = sdf.normals(mesh, &keep, method == SignMethod::Pseudonormal);
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
         sdf.fit_dipoles(0);
         if options.sign == SignMode::Auto && method == SignMethod::Pseudonormal {
@@ -408,6 +416,9 @@ impl MeshSdf {
                     }
                     for s in leaf.a as usize..(leaf.a + leaf.count) as usize {
                         let [sl, sh] = self.tri_boxes[s];
+                        if !(sl.cmple(node.max).all() && sh.cmpge(node.min).all()) {
+                            continue;
+                        }
                         let first = if node.a == leaf.a {
                             s + 1
                         } else {
@@ -474,27 +485,61 @@ impl MeshSdf {
         self.nodes[me as usize].max = max;
     }
 
-    /// Face, edge and vertex pseudonormals of the kept triangles; returns
-    /// whether they form a cycle (every undirected edge traversed as often
-    /// from each end, as on any closed oriented surface, manifold or not),
-    /// so that the winding number is an integer off the surface that
-    /// changes by one across each triangle.
-    fn normals(&mut self, mesh: &Mesh, keep: &[u32]) -> bool {
+    /// Face normals of the kept triangles, and with `pseudo` the edge and
+    /// vertex pseudonormals; returns whether the triangles form a cycle
+    /// (every undirected edge traversed as often from each end, as on any
+    /// closed oriented surface, manifold or not), so that the winding
+    /// number is an integer off the surface that changes by one across
+    /// each triangle.
+    fn normals(&mut self, mesh: &Mesh, keep: &[u32], pseudo: bool) -> bool {
         use rayon::prelude::*;
-        // Per kept triangle: unit normal and corner angles (in parallel),
-        // then sums in `keep` order, so the result is the same for any
-        // thread count.
+        // Per kept triangle: unit normal and corner angles (in parallel);
+        // every sum below runs in `keep` order, so the result is the same
+        // for any thread count.
         let per: Vec<(DVec3, [f64; 3])> = keep
             .par_iter()
             .map(|&t| {
                 let p = mesh.triangle(t as usize);
                 let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-                let angles = std::array::from_fn(|k| {
-                    (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k])
-                });
+                let angles = if pseudo {
+                    std::array::from_fn(|k| {
+                        (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k])
+                    })
+                } else {
+                    [0.0; 3]
+                };
                 (n, angles)
             })
             .collect();
+        // Half-edges sorted by undirected edge, then by position in `keep`:
+        // `(edge, (3 i + k) << 1 | forward)`.
+        let mut half: Vec<(u64, u32)> = keep
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(i, &t)| {
+                let tri = mesh.triangles()[t as usize];
+                (0..3).map(move |k| {
+                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                    let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+                    (key, (((3 * i + k) as u32) << 1) | u32::from(a < b))
+                })
+            })
+            .collect();
+        crate::topology::sort_by_vertex(&mut half, mesh.vertex_count(), |h| (h.0 >> 32) as u32);
+        let groups = || half.chunk_by(|x, y| x.0 == y.0);
+        let cycle = groups().all(|g| 2 * g.iter().filter(|h| h.1 & 1 == 1).count() == g.len());
+        self.face_n = self.ids.iter().map(|_| DVec3::ZERO).collect();
+        let mut index = vec![u32::MAX; mesh.triangle_count()];
+        for (i, &t) in keep.iter().enumerate() {
+            index[t as usize] = i as u32;
+        }
+        let slot_of = |t: u32| index[t as usize] as usize;
+        for (n, &t) in self.face_n.iter_mut().zip(&self.ids) {
+            *n = per[slot_of(t)].0;
+        }
+        if !pseudo {
+            return cycle;
+        }
         let mut vert = vec![DVec3::ZERO; mesh.vertex_count()];
         for (&t, &(n, angles)) in keep.iter().zip(&per) {
             let tri = mesh.triangles()[t as usize];
@@ -504,49 +549,19 @@ impl MeshSdf {
                 }
             }
         }
-        // Edge normals: the half-edges sorted by undirected edge, then by
-        // position in `keep`; each edge's sum of its triangles' normals.
-        let mut half: Vec<(u64, u32)> = keep
-            .iter()
-            .enumerate()
-            .flat_map(|(i, &t)| {
-                let tri = mesh.triangles()[t as usize];
-                (0..3).map(move |k| {
-                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                    (
-                        (u64::from(a.min(b)) << 32) | u64::from(a.max(b)),
-                        (3 * i + k) as u32,
-                    )
-                })
-            })
-            .collect();
-        half.par_sort_unstable();
+        // Each edge's normal: the sum of its triangles' normals.
         let mut edge = vec![DVec3::ZERO; half.len()];
-        let mut cycle = true;
-        for group in half.chunk_by(|x, y| x.0 == y.0) {
-            let forward = group
-                .iter()
-                .filter(|&&(key, h)| {
-                    let tri = mesh.triangles()[keep[h as usize / 3] as usize];
-                    u64::from(tri[h as usize % 3]) == key >> 32
-                })
-                .count();
-            cycle &= 2 * forward == group.len();
-            let sum = group
-                .iter()
-                .fold(DVec3::ZERO, |acc, &(_, h)| acc + per[h as usize / 3].0);
-            for &(_, h) in group {
-                edge[h as usize] = sum;
+        for g in groups() {
+            let sum = g.iter().fold(DVec3::ZERO, |acc, &(_, h)| {
+                acc + per[(h >> 1) as usize / 3].0
+            });
+            for &(_, h) in g {
+                edge[(h >> 1) as usize] = sum;
             }
         }
-        let mut index = vec![u32::MAX; mesh.triangle_count()];
-        for (i, &t) in keep.iter().enumerate() {
-            index[t as usize] = i as u32;
-        }
         for &t in &self.ids {
-            let i = index[t as usize] as usize;
+            let i = slot_of(t);
             let tri = mesh.triangles()[t as usize];
-            self.face_n.push(per[i].0);
             self.vert_n.push(tri.map(|v| vert[v as usize]));
             self.edge_n.push(std::array::from_fn(|k| edge[3 * i + k]));
         }
@@ -1215,5 +1230,38 @@ pub(crate) fn triangle_piece_crossings(t: &[DVec3; 3], a: DVec3, b: DVec3) -> Ro
         Some(true) => RootCount::Exact(1),
         Some(false) => RootCount::Exact(0),
         None => RootCount::Unresolved,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hierarchy (built by obvhs in parallel) is the same for any
+    /// thread count, so every traversal order and every approximate
+    /// winding number is too.
+    #[test]
+    fn hierarchy_does_not_depend_on_the_thread_count() {
+        let mesh = crate::shapes::torus(1.0, 0.3, 256, 128);
+        let build = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| MeshSdf::new(&mesh).unwrap())
+        };
+        let key = |s: &MeshSdf| {
+            (
+                s.ids.clone(),
+                s.nodes
+                    .iter()
+                    .map(|n| (n.min.to_array(), n.max.to_array(), n.a, n.b, n.count))
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let one = key(&build(1));
+        for threads in [2, 3, 4] {
+            assert!(one == key(&build(threads)), "{threads} threads");
+        }
     }
 }

@@ -83,6 +83,54 @@ fn segment_meets(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
     s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0)
 }
 
+/// The sides of points with respect to a triangle's plane in plain floating
+/// point, with Shewchuk's static error bound for the same expression: the
+/// sign of `(q - a) . ((b - a) x (c - a))` where it is certain.
+struct QuickPlane {
+    a: DVec3,
+    n: DVec3,
+    /// Componentwise sums of the absolute cross-product terms.
+    perm: DVec3,
+}
+
+impl QuickPlane {
+    fn new(t: &[DVec3; 3]) -> Self {
+        let (u, v) = (t[1] - t[0], t[2] - t[0]);
+        QuickPlane {
+            a: t[0],
+            n: u.cross(v),
+            perm: DVec3::new(
+                (u.y * v.z).abs() + (u.z * v.y).abs(),
+                (u.z * v.x).abs() + (u.x * v.z).abs(),
+                (u.x * v.y).abs() + (u.y * v.x).abs(),
+            ),
+        }
+    }
+
+    /// `Some(+-1)` when the side of `q` is certain (nonzero), else `None`.
+    fn side(&self, q: DVec3) -> Option<f64> {
+        let d = q - self.a;
+        let x = d.dot(self.n);
+        // o3derrboundA is (7 + 56 eps) eps < 7.8e-16 of the permanent.
+        let bound = 2e-15 * d.abs().dot(self.perm);
+        (x.abs() > bound).then(|| x.signum())
+    }
+
+    /// Whether all of `qs` are certainly strictly on one side.
+    fn one_side(&self, qs: &[DVec3]) -> bool {
+        let mut first = None;
+        for &q in qs {
+            match (self.side(q), first) {
+                (None, _) => return false,
+                (Some(x), None) => first = Some(x),
+                (Some(x), Some(f)) if x != f => return false,
+                _ => {}
+            }
+        }
+        true
+    }
+}
+
 /// Whether triangles `t` and `s` (non-degenerate) intersect other than in
 /// the vertices they share (vertices are shared when their coordinates are
 /// equal) and the edge between two shared vertices.
@@ -97,6 +145,22 @@ pub fn triangles_intersect(t: &[DVec3; 3], s: &[DVec3; 3]) -> bool {
                 n += 1;
             }
         }
+    }
+    // Quick rejections in floating point where the sides are certain (each
+    // implies the exact test's answer below).
+    let mut others = [DVec3::ZERO; 3];
+    let mut no = 0;
+    for (j, &q) in s.iter().enumerate() {
+        if shared[..n].iter().all(|&(_, sj)| sj != j) {
+            others[no] = q;
+            no += 1;
+        }
+    }
+    if n < 3 && QuickPlane::new(t).one_side(&others[..no]) {
+        return false;
+    }
+    if n == 0 && QuickPlane::new(s).one_side(t) {
+        return false;
     }
     // Sides of s's vertices with respect to t's plane; a shared vertex is
     // on it exactly (not computed: an exact zero is the predicates' slowest

@@ -174,6 +174,34 @@ fn slot(t: [u32; 3], v: u32) -> u32 {
     t.iter().position(|&x| x == v).unwrap_or(0) as u32
 }
 
+/// Sorts `items`, whose order begins with a vertex index `lo(item) < nv`,
+/// in linear time: a stable counting sort by that vertex, then a sort of
+/// each vertex's few items. The result is the same as `sort_unstable`'s.
+pub(crate) fn sort_by_vertex<T: Ord + Copy + Default>(
+    items: &mut Vec<T>,
+    nv: usize,
+    lo: impl Fn(&T) -> u32,
+) {
+    let mut start = vec![0u32; nv + 1];
+    for x in items.iter() {
+        start[lo(x) as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut out = vec![T::default(); items.len()];
+    let mut next = start.clone();
+    for &x in items.iter() {
+        let v = lo(&x) as usize;
+        out[next[v] as usize] = x;
+        next[v] += 1;
+    }
+    for v in 0..nv {
+        out[start[v] as usize..start[v + 1] as usize].sort_unstable();
+    }
+    *items = out;
+}
+
 pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
     let tris = mesh.triangles();
     let nv = mesh.vertex_count();
@@ -190,7 +218,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
             half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
         }
     }
-    half.par_sort_unstable();
+    sort_by_vertex(&mut half, nv, |h| (h.0 >> 32) as u32);
 
     let mut vertex_uf = UnionFind::new(nv);
     for t in tris {
@@ -249,7 +277,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
             fans.push((v, corner_uf.find(3 * ti as u32 + k as u32)));
         }
     }
-    fans.par_sort_unstable();
+    sort_by_vertex(&mut fans, nv, |f| f.0);
     fans.dedup();
     let mut fan_count = vec![0u32; nv];
     for &(v, _) in &fans {

@@ -161,8 +161,7 @@ struct Lanes {
 
 impl Lanes {
     /// The mask of lanes for which box `b` may hold something closer than
-    /// their best, and those lanes' squared distances to it (infinite for
-    /// the others).
+    /// their best, and the lanes' squared distances to it.
     #[inline(always)]
     fn within(&self, b: &[f32; 6]) -> (u8, f32x8) {
         let zero = f32x8::ZERO;
@@ -176,11 +175,7 @@ impl Lanes {
             .fast_max(self.z - f32x8::splat(b[5]))
             .fast_max(zero);
         let d = dx * dx + dy * dy + dz * dz;
-        let le = d.simd_le(self.b2v);
-        (
-            le.to_bitmask() as u8,
-            le.bitselect(d, f32x8::splat(f32::INFINITY)),
-        )
+        (d.simd_le(self.b2v).to_bitmask() as u8, d)
     }
 
     /// The mask of lanes within their bound of the plane `n . x = d` (a
@@ -328,10 +323,10 @@ impl MeshSdf {
                 let (ml, dl) = lanes.within(&node.boxes[0]);
                 let (mr, dr) = lanes.within(&node.boxes[1]);
                 let (ml, mr) = (ml & m, mr & m);
-                let nearest = |d: f32x8| d.to_array().into_iter().fold(f32::INFINITY, f32::min);
                 let l = (node.child[0], node.count[0], ml);
                 let r = (node.child[1], node.count[1], mr);
-                let (near, far) = if nearest(dl) <= nearest(dr) {
+                // Nearer on average first.
+                let (near, far) = if (dl - dr).reduce_add() <= 0.0 {
                     (l, r)
                 } else {
                     (r, l)

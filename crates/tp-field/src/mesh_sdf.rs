@@ -222,7 +222,6 @@ pub struct MeshSdf {
     tri_boxes32: Vec<[f32; 6]>,
     boxes32: Vec<[f32; 6]>,
     nodes32: Vec<packet::Node32>,
-    planes32: Vec<[f32; 4]>,
     tris32: Vec<packet::TriF32>,
     /// Largest coordinate magnitude of the mesh.
     scale: f64,
@@ -312,7 +311,6 @@ impl MeshSdf {
             tri_boxes32: Vec::new(),
             boxes32: Vec::new(),
             nodes32: Vec::new(),
-            planes32: Vec::new(),
             tris32: Vec::new(),
             scale: 0.0,
             closed: false,
@@ -353,7 +351,6 @@ impl MeshSdf {
             .map(|n| packet::box32(n.min, n.max))
             .collect();
         sdf.nodes32 = sdf.packet_nodes();
-        sdf.planes32 = sdf.tris.par_iter().map(|&t| packet::plane32(t)).collect();
         sdf.tris32 = sdf
             .tris
             .par_iter()

@@ -1,18 +1,21 @@
 //! Packet queries for grids: eight neighbouring points (a 2 x 2 x 2 block
 //! of samples) descend the hierarchy together.
 //!
-//! Each node's box is tested against all eight points at once, in `f32`
-//! lanes the compiler vectorizes, and the descent carries a mask of the
-//! points whose current best distance the box may still beat, so every
-//! point opens exactly the nodes its own query would (up to the `f32`
-//! margin) while the traversal, the stack and the box loads are shared.
-//! The exact point-triangle tests stay per point and in `f64`; the result
-//! is the same closest point, with the same tie rule, as
-//! [`MeshSdf::closest`] gives each point alone.
+//! Each node's two child boxes (one cache line) are tested against all
+//! eight points at once in `f32` lanes (`wide::f32x8`), and the descent
+//! carries a mask of the points whose current best distance the box may
+//! still beat, so every point opens the nodes its own query would (up to
+//! the `f32` margin) while the traversal, the stack and the loads are
+//! shared. In a leaf each triangle is tested against the lanes by its box,
+//! then by a vectorized `f32` lower bound on the point-triangle distance
+//! (plane, then edges); only lanes that pass get the exact `f64`
+//! closest-point test. The result is the same closest point, with the same
+//! tie rule, as [`MeshSdf::closest`] gives each point alone.
 //!
 //! Pruning is conservative: the `f32` boxes are rounded outwards and a lane
-//! skips a box only when its `f32` distance exceeds the lane's best by a
-//! relative margin far above `f32` rounding (see [`Lanes::set_best`]).
+//! skips a box or a triangle only when its `f32` distance exceeds the
+//! lane's best by a margin far above the `f32` rounding (see
+//! [`Lanes::set_best`] and [`Lanes::near_triangle`]).
 
 use glam::DVec3;
 use wide::f32x8;
@@ -51,23 +54,6 @@ pub(super) fn box32(min: DVec3, max: DVec3) -> [f32; 6] {
         hi(max.y),
         hi(max.z),
     ]
-}
-
-/// The plane of a triangle in `f32`, `[n, d]` with `n . x = d` on it and
-/// `n` of unit length; all zero (no pruning) when the triangle is so thin
-/// that its normal is not known to `f32` accuracy.
-pub(super) fn plane32([a, b, c]: [DVec3; 3]) -> [f32; 4] {
-    let n = (b - a).cross(c - a);
-    let len = n.length();
-    // The cross product's rounding error is about 1e-16 of |b - a| |c - a|;
-    // below 1e-6 of that the direction is not reliable to 1e-10.
-    let reliable = len > 1e-6 * (b - a).length() * (c - a).length();
-    if !reliable {
-        return [0.0; 4];
-    }
-    let n = n / len;
-    let d = n.dot(a);
-    [n.x as f32, n.y as f32, n.z as f32, d as f32]
 }
 
 /// A triangle in `f32` for a vectorized lower bound on the distance to it:
@@ -121,8 +107,9 @@ impl MeshSdf {
     /// The packet layout of the hierarchy (one entry per node; leaves'
     /// entries unused).
     pub(super) fn packet_nodes(&self) -> Vec<Node32> {
+        use rayon::prelude::*;
         self.nodes
-            .iter()
+            .par_iter()
             .map(|n| {
                 if n.count > 0 {
                     return Node32::default();
@@ -178,25 +165,14 @@ impl Lanes {
         (d.simd_le(self.b2v).to_bitmask() as u8, d)
     }
 
-    /// The mask of lanes within their bound of the plane `n . x = d` (a
-    /// unit `n`; zero for a triangle too thin for a reliable normal).
-    #[inline(always)]
-    fn near_plane(&self, pl: &[f32; 4]) -> u8 {
-        let e = f32x8::splat(pl[0]) * self.x
-            + f32x8::splat(pl[1]) * self.y
-            + f32x8::splat(pl[2]) * self.z
-            - f32x8::splat(pl[3]);
-        (e * e).simd_le(self.b2v).to_bitmask() as u8
-    }
-
-    /// The mask of lanes whose `f32` distance to triangle `t` is within
+    /// The lanes of `mask` whose `f32` distance to triangle `t` is within
     /// their triangle bound: the face's plane distance where the lane
     /// projects inside, else the nearest edge's, all in `f32`. Its error
     /// (rounded inputs, about twenty roundings, a misjudged inside test
     /// near an edge, where face and edge distances meet) stays below 2^-19
     /// of the magnitudes; the bound allows 2^-14.
     #[inline(always)]
-    fn near_triangle(&self, t: &TriF32) -> u8 {
+    fn near_triangle(&self, t: &TriF32, mask: u8) -> u8 {
         let sp = |v: f32| f32x8::splat(v);
         let (zero, one) = (f32x8::ZERO, f32x8::ONE);
         let mut w = [
@@ -205,6 +181,12 @@ impl Lanes {
             self.z - sp(t.v0[2]),
         ];
         let plane = w[0] * sp(t.n[0]) + w[1] * sp(t.n[1]) + w[2] * sp(t.n[2]);
+        // The plane's distance alone is a lower bound: most triangles stop
+        // here.
+        let plane_mask = (plane * plane).simd_le(self.t2v).to_bitmask() as u8;
+        if plane_mask & mask == 0 {
+            return 0;
+        }
         let mut inside = f32x8::splat(0.0).simd_le(zero);
         let mut edge = sp(f32::INFINITY);
         for k in 0..3 {
@@ -219,7 +201,7 @@ impl Lanes {
             w = [w[0] - ex, w[1] - ey, w[2] - ez];
         }
         let d = inside.bitselect(plane * plane, edge);
-        d.simd_le(self.t2v).to_bitmask() as u8
+        mask & d.simd_le(self.t2v).to_bitmask() as u8
     }
 
     /// Lane `i`'s best squared distance is now `e2`. The `f32` distance of
@@ -295,10 +277,7 @@ impl MeshSdf {
                     let (mm, _) = lanes.within(&self.tri_boxes32[s]);
                     let mut mm = mm & m;
                     if mm != 0 {
-                        mm &= lanes.near_plane(&self.planes32[s]);
-                    }
-                    if mm != 0 {
-                        mm &= lanes.near_triangle(&self.tris32[s]);
+                        mm = lanes.near_triangle(&self.tris32[s], mm);
                     }
                     while mm != 0 {
                         let i = mm.trailing_zeros() as usize;

@@ -936,8 +936,20 @@ impl MeshSdf {
     /// Visits the triangle slots of every leaf whose box meets `b`, until
     /// `visit` returns `false`.
     fn visit_leaves(&self, b: &Aabb, mut visit: impl FnMut(usize) -> bool) {
-        let mut stack = vec![0u32];
-        while let Some(n) = stack.pop() {
+        // A fixed stack (the tree is far shallower than 64 levels), spilling
+        // to the heap only if it were not.
+        let mut fixed = [0u32; 64];
+        let mut top = 1;
+        let mut spill: Vec<u32> = Vec::new();
+        loop {
+            let n = if let Some(n) = spill.pop() {
+                n
+            } else if top > 0 {
+                top -= 1;
+                fixed[top]
+            } else {
+                break;
+            };
             let node = &self.nodes[n as usize];
             if !(Aabb {
                 min: node.min,
@@ -953,9 +965,13 @@ impl MeshSdf {
                         return;
                     }
                 }
+            } else if top + 2 <= fixed.len() {
+                fixed[top] = node.a;
+                fixed[top + 1] = node.b;
+                top += 2;
             } else {
-                stack.push(node.a);
-                stack.push(node.b);
+                spill.push(node.a);
+                spill.push(node.b);
             }
         }
     }
@@ -965,7 +981,11 @@ impl MeshSdf {
         let bb = b.padded(self.margin);
         let mut out = Vec::new();
         self.visit_leaves(&bb, |s| {
-            if triangle_box_overlap(&self.tris[s], &bb) {
+            let [lo, hi] = self.tri_boxes[s];
+            if lo.cmple(bb.max).all()
+                && hi.cmpge(bb.min).all()
+                && triangle_box_overlap(&self.tris[s], &bb)
+            {
                 out.push(s);
             }
             true
@@ -1201,7 +1221,7 @@ impl ScalarField for MeshSdf {
     }
     fn values(&self, points: &[DVec3], out: &mut [f64]) {
         assert!(out.len() >= points.len(), "output slice too short");
-        self.values_coherent(points, out);
+        self.values_packets(points, &mut out[..points.len()]);
     }
     fn lipschitz(&self) -> Option<f64> {
         Some(1.0)

@@ -186,6 +186,20 @@ pub(crate) fn pack(p: [u32; 3]) -> u64 {
     u64::from(p[0]) | u64::from(p[1]) << 19 | u64::from(p[2]) << 38
 }
 
+/// The Morton code of a lattice point (bits of x, y, z interleaved).
+fn morton(p: [u32; 3]) -> u64 {
+    fn spread(v: u32) -> u64 {
+        let mut x = u64::from(v) & 0x1f_ffff;
+        x = (x | x << 32) & 0x1f_0000_0000_ffff;
+        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        x = (x | x << 2) & 0x1249_2492_4924_9249;
+        x
+    }
+    spread(p[0]) | spread(p[1]) << 1 | spread(p[2]) << 2
+}
+
 #[inline]
 fn unpack(k: u64) -> [u32; 3] {
     const M: u64 = (1 << 19) - 1;
@@ -462,14 +476,31 @@ impl Octree {
             .collect();
         keys.par_sort_unstable();
         keys.dedup();
-        let points: Vec<DVec3> = keys.par_iter().map(|&k| self.point(unpack(k))).collect();
+        // Evaluated in Morton order: runs of consecutive points are compact
+        // blocks, which fields with coherent batches (mesh distances in
+        // packets of eight) exploit.
+        let mut order: Vec<(u64, u32)> = keys
+            .par_iter()
+            .enumerate()
+            .map(|(i, &k)| (morton(unpack(k)), i as u32))
+            .collect();
+        order.par_sort_unstable();
+        let points: Vec<DVec3> = order
+            .par_iter()
+            .map(|&(_, i)| self.point(unpack(keys[i as usize])))
+            .collect();
         let mut values = vec![0.0; points.len()];
         points
             .par_chunks(256)
             .zip(values.par_chunks_mut(256))
             .for_each(|(p, v)| field.values(p, v));
         self.corners.reserve(keys.len());
-        self.corners.extend(keys.into_iter().zip(values));
+        self.corners.extend(
+            order
+                .iter()
+                .zip(values)
+                .map(|(&(_, i), v)| (keys[i as usize], v)),
+        );
     }
 
     /// Classifies one cell; `pieces` is a scratch buffer reused between

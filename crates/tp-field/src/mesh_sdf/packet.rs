@@ -434,3 +434,43 @@ impl MeshSdf {
         (if w > 0.5 { -d } else { d }, wi)
     }
 }
+
+impl MeshSdf {
+    /// Signed distances at a sequence of points, eight consecutive points
+    /// to a packet, each lane seeded by the same lane of the previous
+    /// packet; signs as in [`MeshSdf::values_coherent`] (the winding-number
+    /// sign carried from the previous point when no surface can lie
+    /// between them). Identical to evaluating each point alone; fast when
+    /// runs of eight consecutive points are near each other (points in
+    /// Morton order).
+    pub fn values_packets(&self, points: &[DVec3], out: &mut [f64]) {
+        let mut stack = Vec::with_capacity(64);
+        let mut seeds: [Option<usize>; LANES] = [None; LANES];
+        let mut last: Option<(DVec3, f64)> = None;
+        for (ps, os) in points.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let mut p = [ps[0]; LANES];
+            p[..ps.len()].copy_from_slice(ps);
+            let active = ((1u32 << ps.len()) - 1) as u8;
+            let hits = self.closest_packet(&p, active, &seeds, &mut stack);
+            for (i, o) in os.iter_mut().enumerate() {
+                let (e2, s, q, f) = hits[i].expect("active lanes get a hit");
+                seeds[i] = Some(s);
+                let d = e2.sqrt();
+                let v = if d == 0.0 {
+                    0.0
+                } else if self.method == super::SignMethod::Pseudonormal {
+                    self.sign_at(p[i], s, q, f) * d
+                } else {
+                    match last {
+                        Some((lp, lv)) if p[i].distance(lp) < lv.abs() * (1.0 - 1e-12) => {
+                            lv.signum() * d
+                        }
+                        _ => self.sign_at(p[i], s, q, f) * d,
+                    }
+                };
+                *o = v;
+                last = Some((p[i], v));
+            }
+        }
+    }
+}

@@ -207,6 +207,12 @@ fn to32(b: &Aabb) -> obvhs::aabb::Aabb {
     )
 }
 
+thread_local! {
+    /// The field (by address) and triangle slot of this thread's last point
+    /// query: a seed for the next one.
+    static LAST_CLOSEST: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, usize::MAX)) };
+}
+
 /// How far from 1/2 an approximate winding number must be to be trusted
 /// without a proof from the error bound.
 const WINDING_MARGIN: f64 = 0.25;
@@ -1194,7 +1200,20 @@ pub fn triangle_box_overlap(t: &[DVec3; 3], b: &Aabb) -> bool {
 
 impl ScalarField for MeshSdf {
     fn value(&self, p: DVec3) -> f64 {
-        self.signed_with(p, f64::INFINITY, None, &mut None)
+        // Seeded by the closest triangle of this thread's previous query on
+        // this field (callers such as the octree query nearby points one
+        // after another); the seed only bounds the search, the answer is
+        // the same without it.
+        let me = std::ptr::from_ref(self) as usize;
+        let mut seed = LAST_CLOSEST.with(|c| {
+            let (sdf, slot) = c.get();
+            (sdf == me && slot < self.tris.len()).then_some(slot)
+        });
+        let v = self.signed_with(p, f64::INFINITY, None, &mut seed);
+        if let Some(slot) = seed {
+            LAST_CLOSEST.with(|c| c.set((me, slot)));
+        }
+        v
     }
     fn interval(&self, b: &Aabb) -> Interval {
         if b.is_empty() {

@@ -1,5 +1,6 @@
 //! MeshSdf queries per second on generated meshes, sizes swept: random
-//! points (incoherent) and grid rows (coherent), both sign modes.
+//! points (incoherent), grid rows (coherent, point after point) and a
+//! 32^3 grid (`sample_grid`, packets of eight samples), both sign modes.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use tp_field::testing::Rng;
@@ -46,6 +47,12 @@ fn sdf(c: &mut Criterion) {
             g.bench_function(BenchmarkId::new(format!("row/{name}"), tris), |bch| {
                 bch.iter(|| f.values_coherent(&row, &mut out))
             });
+            let h = b.size().max_element() / 31.0;
+            g.throughput(Throughput::Elements(32 * 32 * 32));
+            g.bench_function(BenchmarkId::new(format!("grid/{name}"), tris), |bch| {
+                bch.iter(|| f.sample_grid(b.min, h, [32, 32, 32], &|_| {}, &|| true))
+            });
+            g.throughput(Throughput::Elements(4096));
         }
     }
     g.finish();

@@ -2,7 +2,11 @@
 //!
 //! - **Distance**: exact closest point (face, edge or vertex) through a
 //!   bounding-volume hierarchy (built with obvhs, refitted with exact `f64`
-//!   boxes), nearest-first with pruning.
+//!   boxes), nearest-first with pruning. Grids and batches are evaluated in
+//!   packets of eight nearby points that share one descent (`f32` lanes,
+//!   see `mesh_sdf/packet.rs`); single points start from the closest
+//!   triangle of the thread's previous query. Both give exactly the answer
+//!   of a query from scratch.
 //! - **Sign**: angle-weighted pseudonormals (Bærentzen and Aanæs) for closed,
 //!   consistently oriented manifolds; otherwise the generalized winding
 //!   number (Jacobson et al.), evaluated hierarchically with a dipole
@@ -12,8 +16,13 @@
 //!   at `beta = 2`); otherwise — near holes and cracks, where the value is
 //!   truly close to 1/2 — the exact sum over all triangles decides. Away
 //!   from the surface a grid sample inherits the sign of its neighbour when
-//!   no surface can lie between them. The choice of method is automatic from
-//!   the topology report, can be overridden, and is reported.
+//!   no surface can lie between them; when the triangles form a cycle
+//!   (every edge traversed equally often both ways: any closed oriented
+//!   surface, manifold or not) the winding number is an integer off the
+//!   surface, and a grid sample near it gets its neighbour's plus the
+//!   signed exact crossings of the segment between them. The choice of
+//!   method is automatic from the topology report, can be overridden, and
+//!   is reported.
 //! - **Crossings**: the exact number of crossings of a segment with the
 //!   surface, with orientation predicates and a consistent symbolic
 //!   perturbation of the segment for hits on shared edges and vertices.

@@ -423,13 +423,12 @@ impl ScalarField for Union {
 }
 
 impl Union {
-    /// [`ScalarField::pieces`], and whether the union is certainly
-    /// negative on `b` (then nothing is added). Pieces are asked first: a
-    /// box that no child's surface meets needs no enclosure at all (the
-    /// common case far from the surface); otherwise a child without pieces
-    /// there is sign-definite, and if negative it hides every other
-    /// child's surface. With `need_sign`, the sign is decided even when no
-    /// child has pieces (for [`Difference`]).
+    /// [`ScalarField::pieces`], and with `need_sign` (for [`Difference`])
+    /// whether the union is certainly negative on `b` (then nothing is
+    /// added). Pieces are asked first: a box that no child's surface meets
+    /// needs no enclosure at all (the common case far from the surface);
+    /// otherwise a child without pieces there is sign-definite, and if
+    /// negative it hides every other child's surface.
     fn pieces_and_sign(&self, b: &Aabb, out: &mut Vec<Piece>, need_sign: bool) -> (bool, bool) {
         let c = &self.children;
         let near = c.meeting(b);
@@ -445,7 +444,14 @@ impl Union {
                 pieceless.push(i);
             }
         }
-        if out.len() == start && !need_sign {
+        // Without `need_sign` the pieces are returned as they are: a child
+        // without pieces may hide the others' surface (if negative on `b`),
+        // but deciding that costs an enclosure of that child, for a mesh a
+        // distance query from deep inside or far outside it, which costs
+        // more than the hidden pieces do (the criteria filter crossings by
+        // the union's own sign): 7.2 s -> 5.9 s for the armadillo union at
+        // 1/512, no change for unions of primitives.
+        if !need_sign {
             return (true, false);
         }
         if pieceless

@@ -8,8 +8,7 @@ use serde_json::Value;
 
 #[test]
 fn info_json_agrees_with_inventory() {
-    let Some(dir) = std::env::var_os("TP_CORPUS").map(PathBuf::from) else {
-        eprintln!("TP_CORPUS is not set: corpus test skipped");
+    let Some(dir) = tp_field::testing::corpus_dir() else {
         return;
     };
     let text = std::fs::read_to_string(dir.join("inventory.json")).expect("inventory.json");

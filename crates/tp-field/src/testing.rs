@@ -394,3 +394,22 @@ pub fn check(
     }
     Ok(report)
 }
+
+/// The corpus folder named by `TP_CORPUS`, for tests that need the shared
+/// models (`None`, with a note on stderr, when it is not set). A relative
+/// path is taken from the current directory if it names the corpus there
+/// (it has `inventory.json`), else from the workspace root, so that
+/// `TP_CORPUS=../shared/models cargo test` works from the root although
+/// cargo runs each crate's tests in that crate's folder.
+#[must_use]
+pub fn corpus_dir() -> Option<std::path::PathBuf> {
+    let Some(dir) = std::env::var_os("TP_CORPUS").map(std::path::PathBuf::from) else {
+        eprintln!("TP_CORPUS is not set: corpus test skipped");
+        return None;
+    };
+    if dir.is_absolute() || dir.join("inventory.json").is_file() {
+        return Some(dir);
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Some(root.join(dir))
+}

@@ -11,13 +11,7 @@ use serde_json::Value;
 use tp_field::io;
 
 fn corpus() -> Option<PathBuf> {
-    match std::env::var_os("TP_CORPUS") {
-        Some(dir) => Some(PathBuf::from(dir)),
-        None => {
-            eprintln!("TP_CORPUS is not set: corpus test skipped");
-            None
-        }
-    }
+    tp_field::testing::corpus_dir()
 }
 
 #[test]

@@ -4,8 +4,6 @@
 //! open and non-manifold meshes.
 #![cfg(feature = "io")]
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 use tp_field::testing::Rng;
 use tp_field::{io, DVec3, Mesh, MeshSdf, ScalarField, SignMethod};
@@ -54,8 +52,7 @@ fn winding(m: &Mesh, p: DVec3) -> f64 {
 
 #[test]
 fn corpus_distances_and_signs() {
-    let Some(dir) = std::env::var_os("TP_CORPUS").map(PathBuf::from) else {
-        eprintln!("TP_CORPUS is not set: corpus test skipped");
+    let Some(dir) = tp_field::testing::corpus_dir() else {
         return;
     };
     let inv: serde_json::Map<String, Value> =

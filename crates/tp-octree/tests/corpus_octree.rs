@@ -8,8 +8,6 @@
 
 mod common;
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 use tp_field::testing::Rng;
 use tp_field::{io, DVec3, MeshSdf};
@@ -17,8 +15,7 @@ use tp_octree::{extract, Eps, Options};
 
 #[test]
 fn corpus_remeshing_keeps_topology() {
-    let Some(dir) = std::env::var_os("TP_CORPUS").map(PathBuf::from) else {
-        eprintln!("TP_CORPUS is not set: corpus test skipped");
+    let Some(dir) = tp_field::testing::corpus_dir() else {
         return;
     };
     let inventory: Value =

@@ -542,7 +542,9 @@ impl Octree {
                 small && field.pieces(&b, pieces)
             }
         };
-        if !access {
+        // An enclosure can only prove a cell empty when its corners agree
+        // in sign (with a sign change it contains 0): skip it otherwise.
+        if !access && (case == 0 || case == 255) {
             let iv = field.interval(&b);
             if !iv.contains_zero() {
                 return Outcome::Leaf(LeafKind::Empty);

@@ -70,6 +70,16 @@ pub trait ScalarField: Send + Sync {
         let _ = (b, out);
         false
     }
+
+    /// Where the segment `a -> b` crosses the surface, for a field that can
+    /// tell cheaply and exactly that it crosses exactly once (a mesh's
+    /// distance field: one triangle crossed, counted with exact
+    /// predicates); `None` when it cannot, and then callers find the point
+    /// otherwise (from [`ScalarField::pieces`] or by root refinement).
+    fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        let _ = (a, b);
+        None
+    }
 }
 
 /// The geometry of a [`Piece`].
@@ -160,6 +170,9 @@ macro_rules! forward {
             }
             fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
                 (**self).pieces(b, out)
+            }
+            fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+                (**self).crossing_point(a, b)
             }
         }
     )*};

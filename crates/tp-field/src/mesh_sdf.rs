@@ -1257,6 +1257,29 @@ impl ScalarField for MeshSdf {
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bounds.padded(self.margin))
     }
+    fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        // The one triangle the open segment crosses (exact count, as in
+        // `count_crossings`), and its plane's intersection with the segment.
+        let (lo, hi) = (a.min(b), a.max(b));
+        let mut hit = None;
+        let mut fail = false;
+        self.visit_leaves(&Aabb::new(a, b), |s| {
+            let [tl, th] = self.tri_boxes[s];
+            if tl.cmple(hi).all() && th.cmpge(lo).all() {
+                match segment_crosses_triangle(a, b, &self.tris[s]) {
+                    Some(false) => {}
+                    Some(true) if hit.is_none() => hit = Some(s),
+                    _ => fail = true,
+                }
+            }
+            !fail
+        });
+        let t = self.tris[hit.filter(|_| !fail)?];
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let (sa, sb) = (n.dot(a - t[0]), n.dot(b - t[0]));
+        let s = sa / (sa - sb);
+        (s.is_finite() && (0.0..=1.0).contains(&s)).then(|| a.lerp(b, s))
+    }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         // No interval test first: a box that meets a triangle meets the
         // surface, so it is never sign-definite, and one that meets none

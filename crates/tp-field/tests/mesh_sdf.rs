@@ -349,6 +349,46 @@ fn crossing_parity_matches_winding_on_curved_meshes() {
     }
 }
 
+/// `crossing_point` against brute force: a point exactly when one triangle
+/// crosses the segment, on that triangle and on the segment.
+#[test]
+fn crossing_points_match_brute_force() {
+    let mut rng = Rng::new(11);
+    for (name, m) in closed_meshes() {
+        let sdf = MeshSdf::new(&m).unwrap();
+        let region = m.bounds().padded(0.2);
+        let mut found = 0;
+        for i in 0..2000 {
+            let a = rng.point_in(&region);
+            // Short segments too, as the octree's edges are.
+            let b = if i % 2 == 0 {
+                rng.point_in(&region)
+            } else {
+                a + 0.1 * (rng.point_in(&region) - a)
+            };
+            let crossed: Vec<[DVec3; 3]> = m
+                .triangle_positions()
+                .filter(|t| segment_crosses_triangle(a, b, t) == Some(true))
+                .collect();
+            match sdf.crossing_point(a, b) {
+                Some(p) => {
+                    found += 1;
+                    assert_eq!(crossed.len(), 1, "{name}: {a} {b}");
+                    let d = point_triangle_distance(p, crossed[0][0], crossed[0][1], crossed[0][2]);
+                    assert!(d <= 1e-12 * (1.0 + a.distance(b)), "{name}: {p} is {d} off");
+                    let on = (p - a).cross(b - a).length() / a.distance(b);
+                    assert!(
+                        on <= 1e-12 * (1.0 + a.length()),
+                        "{name}: {p} is {on} off the segment"
+                    );
+                }
+                None => assert_ne!(crossed.len(), 1, "{name}: {a} {b} crosses once"),
+            }
+        }
+        assert!(found > 100, "{name}: only {found} single crossings");
+    }
+}
+
 #[test]
 fn grid_sampling_is_deterministic_and_exact() {
     let m = shapes::holed_plate(2, 0.5);

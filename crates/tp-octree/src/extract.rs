@@ -430,6 +430,9 @@ impl Leaves<'_> {
         let (pa, pb) = (self.tree.point(lo), self.tree.point(hi));
         let (fa, fb) = (self.value(lo), self.value(hi));
         if (fa < 0.0) != (fb < 0.0) {
+            if let Some(p) = self.field.crossing_point(pa, pb) {
+                return p;
+            }
             if let Some(p) = single_triangle_crossing(self.field, pa, pb) {
                 return p;
             }

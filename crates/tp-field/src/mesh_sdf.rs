@@ -357,12 +357,12 @@ impl MeshSdf {
             .collect();
         sdf.tri_boxes32 = sdf
             .tri_boxes
-            .iter()
+            .par_iter()
             .map(|&[lo, hi]| packet::box32(lo, hi))
             .collect();
         sdf.boxes32 = sdf
             .nodes
-            .iter()
+            .par_iter()
             .map(|n| packet::box32(n.min, n.max))
             .collect();
         sdf.nodes32 = sdf.packet_nodes();

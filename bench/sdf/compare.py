@@ -4,8 +4,9 @@
 For each mesh, `tp sdf --res N` picks the grid (cubic voxels, N samples on the
 longest axis of the 5%-padded box) and writes it with its sidecar; this script
 rebuilds exactly those points, times libigl's signed_distance with the
-pseudonormal and the fast-winding-number sign on them, times tp in both sign
-modes (BVH build + sampling, as reported by tp itself; file writing excluded,
+pseudonormal and the fast-winding-number sign on them, times tp in the same
+two sign modes and in its default `auto` (compared with libigl's
+pseudonormal) (BVH build + sampling, as reported by tp itself; file writing excluded,
 as libigl's arrays stay in memory), checks that the values agree, and prints
 the ratios of queries per second.
 
@@ -67,7 +68,12 @@ def main():
         path = os.path.join(MODELS, name + ".obj")
         V, F = load_obj(path)
         exact = None
-        for tp_sign, igl_sign, label in [("auto", T.SIGNED_DISTANCE_TYPE_PSEUDONORMAL, "pseudonormal"),
+        igl_runs = {}
+        # Same sign mode on both sides (tp's pseudonormal is, like libigl's,
+        # wrong on meshes that are not closed manifolds), plus tp's default
+        # `auto`, which picks the winding number for those.
+        for tp_sign, igl_sign, label in [("pseudonormal", T.SIGNED_DISTANCE_TYPE_PSEUDONORMAL, "pseudonormal"),
+                                        ("auto", T.SIGNED_DISTANCE_TYPE_PSEUDONORMAL, "auto"),
                                         ("winding", T.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER, "winding")]:
             out = os.path.join(tmp, f"{name}-{tp_sign}.npy")
             t_tp, info = run_tp(path, out, tp_sign)
@@ -76,7 +82,9 @@ def main():
             h, o = info["spacing"], np.array(info["origin"])
             z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
             P = np.stack([o[0] + h * x.ravel(), o[1] + h * y.ravel(), o[2] + h * z.ravel()], 1)
-            t_igl, S = median_time(lambda: igl.signed_distance(P, V, F, igl_sign)[0])
+            if igl_sign not in igl_runs:
+                igl_runs[igl_sign] = median_time(lambda: igl.signed_distance(P, V, F, igl_sign)[0])
+            t_igl, S = igl_runs[igl_sign]
             if exact is None:
                 # libigl's exact unsigned distance: the magnitude to agree with
                 # (its fast-winding mode reports approximate magnitudes).
@@ -86,6 +94,8 @@ def main():
             near = np.abs(S) > 1e-9 * np.abs(S).max()
             agree = np.mean(np.sign(ours[near]) == np.sign(S[near]))
             q = len(P)
+            if label == "auto":
+                label = "auto=" + ("pn" if info["sign"] == "pseudonormal" else "wn")
             print(f"{name:14s} {label:14s} {q:9d} {q / t_tp:11.0f} {q / t_igl:11.0f} {t_igl / t_tp:6.2f} {diff:11.2e} {agree:10.6f}",
                   flush=True)
 

@@ -571,12 +571,18 @@ impl MeshSdf {
                 edge[(h >> 1) as usize] = sum;
             }
         }
-        for &t in &self.ids {
-            let i = slot_of(t);
-            let tri = mesh.triangles()[t as usize];
-            self.vert_n.push(tri.map(|v| vert[v as usize]));
-            self.edge_n.push(std::array::from_fn(|k| edge[3 * i + k]));
-        }
+        (self.vert_n, self.edge_n) = self
+            .ids
+            .par_iter()
+            .map(|&t| {
+                let i = slot_of(t);
+                let tri = mesh.triangles()[t as usize];
+                (
+                    tri.map(|v| vert[v as usize]),
+                    std::array::from_fn(|k| edge[3 * i + k]),
+                )
+            })
+            .unzip();
         cycle
     }
 

@@ -194,26 +194,8 @@ fn box_dist2(p: DVec3, min: DVec3, max: DVec3) -> f64 {
 }
 
 fn to32(b: &Aabb) -> obvhs::aabb::Aabb {
-    let lo = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) > x {
-            f.next_down()
-        } else {
-            f
-        }
-    };
-    let hi = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) < x {
-            f.next_up()
-        } else {
-            f
-        }
-    };
-    obvhs::aabb::Aabb::new(
-        Vec3A::new(lo(b.min.x), lo(b.min.y), lo(b.min.z)),
-        Vec3A::new(hi(b.max.x), hi(b.max.y), hi(b.max.z)),
-    )
+    let [x0, y0, z0, x1, y1, z1] = packet::box32(b.min, b.max);
+    obvhs::aabb::Aabb::new(Vec3A::new(x0, y0, z0), Vec3A::new(x1, y1, z1))
 }
 
 thread_local! {

@@ -53,6 +53,18 @@ fn brute_winding(m: &Mesh, p: DVec3) -> f64 {
     total / (4.0 * std::f64::consts::PI)
 }
 
+/// The signed distance to `m` with the sign mode `mode`.
+fn sdf_with(m: &Mesh, mode: SignMode) -> MeshSdf {
+    MeshSdf::with_options(
+        m,
+        &SdfOptions {
+            sign: mode,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
 fn closed_meshes() -> Vec<(&'static str, Mesh)> {
     vec![
         ("sphere", shapes::uv_sphere(1.0, 24, 12)),
@@ -104,14 +116,7 @@ fn signs_match_exact_winding_number() {
     let mut rng = Rng::new(2);
     for (name, m) in closed_meshes() {
         for mode in [SignMode::Pseudonormal, SignMode::WindingNumber] {
-            let sdf = MeshSdf::with_options(
-                &m,
-                &SdfOptions {
-                    sign: mode,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+            let sdf = sdf_with(&m, mode);
             for p in queries(&m, &mut rng, 1000) {
                 let v = sdf.value(p);
                 if v.abs() < 1e-9 {
@@ -461,14 +466,7 @@ fn grid_samples_match_brute_force_in_both_sign_modes() {
             if mode == SignMode::Pseudonormal && (!closed || name == "overlapping-cubes") {
                 continue;
             }
-            let sdf = MeshSdf::with_options(
-                &m,
-                &SdfOptions {
-                    sign: mode,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+            let sdf = sdf_with(&m, mode);
             let grid = sdf.sample_grid(origin, h, dims, &|_| {}, &|| true).unwrap();
             let [nx, ny, _] = dims;
             for (i, &v) in grid.iter().enumerate() {

@@ -522,15 +522,12 @@ impl MeshSdf {
         crate::topology::sort_by_vertex(&mut half, mesh.vertex_count(), |h| (h.0 >> 32) as u32);
         let groups = || half.chunk_by(|x, y| x.0 == y.0);
         let cycle = groups().all(|g| 2 * g.iter().filter(|h| h.1 & 1 == 1).count() == g.len());
-        self.face_n = self.ids.iter().map(|_| DVec3::ZERO).collect();
         let mut index = vec![u32::MAX; mesh.triangle_count()];
         for (i, &t) in keep.iter().enumerate() {
             index[t as usize] = i as u32;
         }
         let slot_of = |t: u32| index[t as usize] as usize;
-        for (n, &t) in self.face_n.iter_mut().zip(&self.ids) {
-            *n = per[slot_of(t)].0;
-        }
+        self.face_n = self.ids.iter().map(|&t| per[slot_of(t)].0).collect();
         if !pseudo {
             return cycle;
         }

@@ -1006,21 +1006,32 @@ impl MeshSdf {
     /// lies on the surface or the segment lies in a triangle's plane.
     #[must_use]
     pub fn count_crossings(&self, a: DVec3, b: DVec3) -> Option<usize> {
-        let seg = Aabb::new(a, b);
         let mut count = 0;
-        let mut unresolved = false;
-        self.visit_leaves(&seg, |s| {
-            let t = &self.tris[s];
-            if Aabb::from_points(t).intersects(&seg) {
-                match segment_crosses_triangle(a, b, t) {
-                    Some(true) => count += 1,
-                    Some(false) => {}
-                    None => unresolved = true,
-                }
+        self.visit_crossed(a, b, |_| {
+            count += 1;
+            true
+        })
+        .then_some(count)
+    }
+
+    /// Calls `hit` with the slot of every triangle the open segment `(a, b)`
+    /// crosses ([`segment_crosses_triangle`]) until it returns `false`;
+    /// returns `false` when it did or a crossing is degenerate.
+    fn visit_crossed(&self, a: DVec3, b: DVec3, mut hit: impl FnMut(usize) -> bool) -> bool {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let mut ok = true;
+        self.visit_leaves(&Aabb::new(a, b), |s| {
+            let [tl, th] = self.tri_boxes[s];
+            if tl.cmple(hi).all() && th.cmpge(lo).all() {
+                ok = match segment_crosses_triangle(a, b, &self.tris[s]) {
+                    Some(true) => hit(s),
+                    Some(false) => true,
+                    None => false,
+                };
             }
-            !unresolved
+            ok
         });
-        (!unresolved).then_some(count)
+        ok
     }
 }
 
@@ -1030,29 +1041,18 @@ impl MeshSdf {
     /// triangle's normal points to), `-1` leaving; `None` when a crossing
     /// is degenerate (as for [`Self::count_crossings`]).
     fn signed_crossings(&self, a: DVec3, b: DVec3) -> Option<i32> {
-        let (lo, hi) = (a.min(b), a.max(b));
         let mut w = 0;
-        let mut unresolved = false;
-        self.visit_leaves(&Aabb::new(a, b), |s| {
-            let [tl, th] = self.tri_boxes[s];
-            if tl.cmple(hi).all() && th.cmpge(lo).all() {
-                let t = &self.tris[s];
-                match segment_crosses_triangle(a, b, t) {
-                    // orient > 0: `a` on the side opposite the normal.
-                    Some(true) => {
-                        w += if orient(t[0], t[1], t[2], a) > 0.0 {
-                            -1
-                        } else {
-                            1
-                        }
-                    }
-                    Some(false) => {}
-                    None => unresolved = true,
-                }
-            }
-            !unresolved
-        });
-        (!unresolved).then_some(w)
+        self.visit_crossed(a, b, |s| {
+            let t = &self.tris[s];
+            // orient > 0: `a` on the side opposite the normal.
+            w += if orient(t[0], t[1], t[2], a) > 0.0 {
+                -1
+            } else {
+                1
+            };
+            true
+        })
+        .then_some(w)
     }
 }
 
@@ -1245,21 +1245,9 @@ impl ScalarField for MeshSdf {
     fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
         // The one triangle the open segment crosses (exact count, as in
         // `count_crossings`), and its plane's intersection with the segment.
-        let (lo, hi) = (a.min(b), a.max(b));
         let mut hit = None;
-        let mut fail = false;
-        self.visit_leaves(&Aabb::new(a, b), |s| {
-            let [tl, th] = self.tri_boxes[s];
-            if tl.cmple(hi).all() && th.cmpge(lo).all() {
-                match segment_crosses_triangle(a, b, &self.tris[s]) {
-                    Some(false) => {}
-                    Some(true) if hit.is_none() => hit = Some(s),
-                    _ => fail = true,
-                }
-            }
-            !fail
-        });
-        let t = self.tris[hit.filter(|_| !fail)?];
+        let single = self.visit_crossed(a, b, |s| hit.replace(s).is_none());
+        let t = self.tris[hit.filter(|_| single)?];
         let n = (t[1] - t[0]).cross(t[2] - t[0]);
         let (sa, sb) = (n.dot(a - t[0]), n.dot(b - t[0]));
         let s = sa / (sa - sb);

@@ -29,6 +29,7 @@
 
 use glam::{DVec3, Vec3A};
 
+mod lanes;
 mod packet;
 
 use crate::field::{Piece, PieceSurface};
@@ -135,6 +136,7 @@ struct Dipole {
 /// Closest point on triangle `abc` to `p` (Ericson, *Real-Time Collision
 /// Detection*, 5.1.5), with the feature it lies on.
 #[must_use]
+#[inline(always)]
 pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Feature) {
     let ab = b - a;
     let ac = c - a;

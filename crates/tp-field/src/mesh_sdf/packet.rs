@@ -2,7 +2,7 @@
 //! of samples) descend the hierarchy together.
 //!
 //! Each node's two child boxes (one cache line) are tested against all
-//! eight points at once in `f32` lanes (`wide::f32x8`), and the descent
+//! eight points at once in `f32` lanes ([`lanes::Lane8`](super::lanes::Lane8): 256-bit AVX registers where the CPU has them), and the descent
 //! carries a mask of the points whose current best distance the box may
 //! still beat, so every point opens the nodes its own query would (up to
 //! the `f32` margin) while the traversal, the stack and the loads are
@@ -19,6 +19,8 @@
 
 use glam::DVec3;
 use wide::f32x8;
+
+use super::lanes::Lane8;
 
 use super::{closest_on_triangle, Feature, MeshSdf};
 
@@ -131,38 +133,38 @@ impl MeshSdf {
 }
 
 /// The packet's points in `f32` lanes and each lane's pruning bound.
-struct Lanes {
-    x: f32x8,
-    y: f32x8,
-    z: f32x8,
+struct Lanes<V> {
+    x: V,
+    y: V,
+    z: V,
     /// A box is opened for a lane when its `f32` squared distance is at
     /// most this (negative for inactive lanes: never).
     b2: [f32; LANES],
-    b2v: f32x8,
+    b2v: V,
     /// The same for the triangle test, with its larger slack.
     t2: [f32; LANES],
-    t2v: f32x8,
+    t2v: V,
     /// Absolute slack of each lane's `f32` arithmetic.
     slack: [f64; LANES],
 }
 
-impl Lanes {
+impl<V: Lane8> Lanes<V> {
     /// The mask of lanes for which box `b` may hold something closer than
     /// their best, and the lanes' squared distances to it.
     #[inline(always)]
-    fn within(&self, b: &[f32; 6]) -> (u8, f32x8) {
-        let zero = f32x8::ZERO;
-        let dx = (f32x8::splat(b[0]) - self.x)
-            .fast_max(self.x - f32x8::splat(b[3]))
-            .fast_max(zero);
-        let dy = (f32x8::splat(b[1]) - self.y)
-            .fast_max(self.y - f32x8::splat(b[4]))
-            .fast_max(zero);
-        let dz = (f32x8::splat(b[2]) - self.z)
-            .fast_max(self.z - f32x8::splat(b[5]))
-            .fast_max(zero);
+    fn within(&self, b: &[f32; 6]) -> (u8, V) {
+        let zero = V::splat(0.0);
+        let dx = (V::splat(b[0]) - self.x)
+            .max(self.x - V::splat(b[3]))
+            .max(zero);
+        let dy = (V::splat(b[1]) - self.y)
+            .max(self.y - V::splat(b[4]))
+            .max(zero);
+        let dz = (V::splat(b[2]) - self.z)
+            .max(self.z - V::splat(b[5]))
+            .max(zero);
         let d = dx * dx + dy * dy + dz * dz;
-        (d.simd_le(self.b2v).to_bitmask() as u8, d)
+        (d.le(self.b2v), d)
     }
 
     /// The lanes of `mask` whose `f32` distance to triangle `t` is within
@@ -173,8 +175,8 @@ impl Lanes {
     /// of the magnitudes; the bound allows 2^-14.
     #[inline(always)]
     fn near_triangle(&self, t: &TriF32, mask: u8) -> u8 {
-        let sp = |v: f32| f32x8::splat(v);
-        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let sp = |v: f32| V::splat(v);
+        let (zero, one) = (V::splat(0.0), V::splat(1.0));
         let mut w = [
             self.x - sp(t.v0[0]),
             self.y - sp(t.v0[1]),
@@ -183,25 +185,25 @@ impl Lanes {
         let plane = w[0] * sp(t.n[0]) + w[1] * sp(t.n[1]) + w[2] * sp(t.n[2]);
         // The plane's distance alone is a lower bound: most triangles stop
         // here.
-        let plane_mask = (plane * plane).simd_le(self.t2v).to_bitmask() as u8;
+        let plane2 = plane * plane;
+        let plane_mask = plane2.le(self.t2v);
         if plane_mask & mask == 0 {
             return 0;
         }
-        let mut inside = f32x8::splat(0.0).simd_le(zero);
+        let mut inside = u8::MAX;
         let mut edge = sp(f32::INFINITY);
         for k in 0..3 {
             let [ex, ey, ez] = t.e[k].map(sp);
             let [mx, my, mz] = t.m[k].map(sp);
-            inside &= (w[0] * mx + w[1] * my + w[2] * mz).simd_ge(zero);
+            inside &= zero.le(w[0] * mx + w[1] * my + w[2] * mz);
             let u = ((w[0] * ex + w[1] * ey + w[2] * ez) * sp(t.inv[k]))
-                .fast_max(zero)
-                .fast_min(one);
+                .max(zero)
+                .min(one);
             let (rx, ry, rz) = (w[0] - u * ex, w[1] - u * ey, w[2] - u * ez);
-            edge = edge.fast_min(rx * rx + ry * ry + rz * rz);
+            edge = edge.min(rx * rx + ry * ry + rz * rz);
             w = [w[0] - ex, w[1] - ey, w[2] - ez];
         }
-        let d = inside.bitselect(plane * plane, edge);
-        mask & d.simd_le(self.t2v).to_bitmask() as u8
+        mask & ((inside & plane_mask) | (!inside & edge.le(self.t2v)))
     }
 
     /// Lane `i`'s best squared distance is now `e2`. The `f32` distance of
@@ -213,10 +215,10 @@ impl Lanes {
         let d = e2.sqrt();
         let r = (d + self.slack[i]) * (1.0 + 1e-5);
         self.b2[i] = (r * r) as f32;
-        self.b2v = f32x8::from(self.b2);
+        self.b2v = V::from_array(self.b2);
         let r = (d + 64.0 * self.slack[i]) * (1.0 + 1e-5);
         self.t2[i] = (r * r) as f32;
-        self.t2v = f32x8::from(self.t2);
+        self.t2v = V::from_array(self.t2);
     }
 }
 
@@ -231,15 +233,54 @@ impl MeshSdf {
         seeds: &[Option<usize>; LANES],
         stack: &mut Vec<(u32, u32, u8)>,
     ) -> [Option<Hit>; LANES] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return self.closest_packet_avx2(p, active, seeds, stack);
+        }
+        self.closest_packet_in::<f32x8>(p, active, seeds, stack)
+    }
+
+    /// [`MeshSdf::closest_packet`] in 256-bit lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[allow(unsafe_code)]
+    fn closest_packet_avx2(
+        &self,
+        p: &[DVec3; LANES],
+        active: u8,
+        seeds: &[Option<usize>; LANES],
+        stack: &mut Vec<(u32, u32, u8)>,
+    ) -> [Option<Hit>; LANES] {
+        #[target_feature(enable = "avx2")]
+        fn run(
+            sdf: &MeshSdf,
+            p: &[DVec3; LANES],
+            active: u8,
+            seeds: &[Option<usize>; LANES],
+            stack: &mut Vec<(u32, u32, u8)>,
+        ) -> [Option<Hit>; LANES] {
+            sdf.closest_packet_in::<super::lanes::Avx>(p, active, seeds, stack)
+        }
+        // SAFETY: only called when the CPU has AVX2 (checked by the caller).
+        unsafe { run(self, p, active, seeds, stack) }
+    }
+
+    #[inline(always)]
+    fn closest_packet_in<V: Lane8>(
+        &self,
+        p: &[DVec3; LANES],
+        active: u8,
+        seeds: &[Option<usize>; LANES],
+        stack: &mut Vec<(u32, u32, u8)>,
+    ) -> [Option<Hit>; LANES] {
         let mut best: [Option<Hit>; LANES] = [None; LANES];
-        let mut lanes = Lanes {
-            x: f32x8::from(p.map(|q| q.x as f32)),
-            y: f32x8::from(p.map(|q| q.y as f32)),
-            z: f32x8::from(p.map(|q| q.z as f32)),
+        let mut lanes = Lanes::<V> {
+            x: V::from_array(p.map(|q| q.x as f32)),
+            y: V::from_array(p.map(|q| q.y as f32)),
+            z: V::from_array(p.map(|q| q.z as f32)),
             b2: [-1.0; LANES],
-            b2v: f32x8::ZERO,
+            b2v: V::splat(0.0),
             t2: [-1.0; LANES],
-            t2v: f32x8::ZERO,
+            t2v: V::splat(0.0),
             slack: [0.0; LANES],
         };
         for i in 0..LANES {
@@ -259,8 +300,8 @@ impl MeshSdf {
                 lanes.set_best(i, e2);
             }
         }
-        lanes.b2v = f32x8::from(lanes.b2);
-        lanes.t2v = f32x8::from(lanes.t2);
+        lanes.b2v = V::from_array(lanes.b2);
+        lanes.t2v = V::from_array(lanes.t2);
         stack.clear();
         let (m, _) = lanes.within(&self.boxes32[0]);
         if m != 0 {
@@ -305,7 +346,7 @@ impl MeshSdf {
                 let l = (node.child[0], node.count[0], ml);
                 let r = (node.child[1], node.count[1], mr);
                 // Nearer on average first.
-                let (near, far) = if (dl - dr).reduce_add() <= 0.0 {
+                let (near, far) = if (dl - dr).sum() <= 0.0 {
                     (l, r)
                 } else {
                     (r, l)
@@ -470,6 +511,52 @@ impl MeshSdf {
                 };
                 *o = v;
                 last = Some((p[i], v));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both lane representations find, for every lane, the closest point
+    /// a point query finds alone (same triangle, same squared distance),
+    /// from any seeds; on this machine the dispatched one is usually AVX,
+    /// so the portable one is checked here explicitly.
+    #[test]
+    fn both_lane_types_match_point_queries() {
+        let mesh = crate::shapes::torus(1.0, 0.3, 48, 24);
+        let sdf = MeshSdf::new(&mesh).unwrap();
+        let mut rng = crate::testing::Rng::new(7);
+        let mut stack = Vec::new();
+        for round in 0..300 {
+            let centre = rng.point_in(&crate::Aabb::new(DVec3::splat(-1.6), DVec3::splat(1.6)));
+            let step = [1e-3, 0.05, 0.4][round % 3];
+            let p: [DVec3; LANES] = std::array::from_fn(|_| {
+                centre + step * rng.point_in(&crate::Aabb::new(DVec3::splat(-1.0), DVec3::ONE))
+            });
+            let active = (round * 37 % 255 + 1) as u8;
+            let seeds: [Option<usize>; LANES] = std::array::from_fn(|i| {
+                (round % 2 == 0).then_some((round * 13 + i * 101) % sdf.tris.len())
+            });
+            let portable = sdf.closest_packet_in::<f32x8>(&p, active, &seeds, &mut stack);
+            let dispatched = sdf.closest_packet(&p, active, &seeds, &mut stack);
+            for i in 0..LANES {
+                if active & (1 << i) == 0 {
+                    assert!(portable[i].is_none() && dispatched[i].is_none());
+                    continue;
+                }
+                let alone = sdf.closest(p[i]);
+                for hit in [portable[i], dispatched[i]] {
+                    let (e2, s, _, _) = hit.expect("active lanes get a hit");
+                    assert_eq!(sdf.ids[s], alone.triangle, "round {round} lane {i}");
+                    assert_eq!(
+                        e2,
+                        p[i].distance_squared(alone.point),
+                        "round {round} lane {i}"
+                    );
+                }
             }
         }
     }

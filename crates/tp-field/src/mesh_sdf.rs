@@ -231,15 +231,112 @@ pub struct MeshSdf {
     ids: Vec<u32>,
     nodes: Vec<Node>,
     dipoles: Vec<Dipole>,
+    /// Unit normals by input triangle (zero for skipped triangles).
     face_n: Vec<DVec3>,
+    /// With pseudonormal signs: edge pseudonormals by input triangle and
+    /// edge, vertex pseudonormals by vertex, the input triangles' vertices.
     edge_n: Vec<[DVec3; 3]>,
-    vert_n: Vec<[DVec3; 3]>,
+    vert_n: Vec<DVec3>,
+    corners: Vec<[u32; 3]>,
     method: SignMethod,
     beta: f64,
     bounds: Aabb,
     warning: Option<String>,
     skipped: usize,
     margin: f64,
+}
+
+/// Normals of a mesh's kept triangles (zero for the others), by input
+/// triangle and vertex id.
+struct Normals {
+    face: Vec<DVec3>,
+    /// Edge `k` (from corner `k` to `k + 1`) of each triangle: the sum of
+    /// the unit normals of the kept triangles on that edge.
+    edge: Vec<[DVec3; 3]>,
+    /// Angle-weighted sums of the unit normals around each vertex.
+    vert: Vec<DVec3>,
+    /// Whether the kept triangles form a cycle (every undirected edge
+    /// traversed as often from each end, as on any closed oriented surface,
+    /// manifold or not), so that the winding number is an integer off the
+    /// surface that changes by one across each triangle.
+    cycle: bool,
+}
+
+/// Face normals of the kept triangles and, with `pseudo`, the edge and
+/// vertex pseudonormals; with `pseudo` false or when `only_if_manifold`
+/// and some edge does not have exactly two oppositely directed triangles
+/// (the pseudonormals would not be the sign), edges and vertices get none.
+/// Every sum runs in triangle order, so the result is the same for any
+/// thread count.
+fn normals(mesh: &Mesh, keep: &[u32], pseudo: bool, only_if_manifold: bool) -> Normals {
+    use rayon::prelude::*;
+    let tris = mesh.triangles();
+    // Zero exactly for the triangles not kept (zero area).
+    let face: Vec<DVec3> = (0..tris.len())
+        .into_par_iter()
+        .map(|t| {
+            let p = mesh.triangle(t);
+            (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
+        })
+        .collect();
+    // Half-edges sorted by undirected edge, then by triangle:
+    // `(edge, (3 t + k) << 1 | forward)`.
+    let mut half = vec![(0u64, 0u32); 3 * keep.len()];
+    half.par_chunks_mut(3)
+        .zip(keep.par_iter())
+        .for_each(|(h, &t)| {
+            let tri = tris[t as usize];
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+                h[k] = (key, ((3 * t + k as u32) << 1) | u32::from(a < b));
+            }
+        });
+    crate::topology::sort_by_vertex(&mut half, mesh.vertex_count(), |h| (h.0 >> 32) as u32);
+    let groups = || half.chunk_by(|x, y| x.0 == y.0);
+    let forward = |g: &[(u64, u32)]| g.iter().filter(|h| h.1 & 1 == 1).count();
+    let cycle = groups().all(|g| 2 * forward(g) == g.len());
+    let pseudo = pseudo && (!only_if_manifold || groups().all(|g| g.len() == 2 && forward(g) == 1));
+    let mut normals = Normals {
+        face,
+        edge: Vec::new(),
+        vert: Vec::new(),
+        cycle,
+    };
+    if !pseudo {
+        return normals;
+    }
+    let face = &normals.face;
+    let angles: Vec<[f64; 3]> = (0..tris.len())
+        .into_par_iter()
+        .map(|t| {
+            let p = mesh.triangle(t);
+            std::array::from_fn(|k| (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k]))
+        })
+        .collect();
+    let mut vert = vec![DVec3::ZERO; mesh.vertex_count()];
+    for &t in keep {
+        let (tri, n) = (tris[t as usize], face[t as usize]);
+        for k in 0..3 {
+            let a = angles[t as usize][k];
+            if a.is_finite() {
+                vert[tri[k] as usize] += a * n;
+            }
+        }
+    }
+    let mut edge = vec![[DVec3::ZERO; 3]; tris.len()];
+    for g in groups() {
+        let sum = g.iter().fold(DVec3::ZERO, |acc, &(_, h)| {
+            acc + face[(h >> 1) as usize / 3]
+        });
+        for &(_, h) in g {
+            let c = (h >> 1) as usize;
+            edge[c / 3][c % 3] = sum;
+        }
+    }
+    normals.edge = edge;
+    normals.vert = vert;
+    normals
 }
 
 impl MeshSdf {
@@ -270,18 +367,25 @@ impl MeshSdf {
             return Err(SdfError::Empty);
         }
         let skipped = mesh.triangle_count() - keep.len();
-        let (report, bvh) = rayon::join(
+        let pseudo = options.sign != SignMode::WindingNumber;
+        let only_if_manifold = options.sign == SignMode::Auto;
+        let (report, (bvh, normals)) = rayon::join(
             || mesh.report(),
             || {
-                let boxes: Vec<obvhs::aabb::Aabb> = keep
-                    .par_iter()
-                    .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
-                    .collect();
-                let params = obvhs::BvhBuildParams {
-                    max_prims_per_leaf: 16,
-                    ..obvhs::BvhBuildParams::fast_build()
-                };
-                obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default())
+                rayon::join(
+                    || {
+                        let boxes: Vec<obvhs::aabb::Aabb> = keep
+                            .par_iter()
+                            .map(|&t| to32(&Aabb::from_points(&mesh.triangle(t as usize))))
+                            .collect();
+                        let params = obvhs::BvhBuildParams {
+                            max_prims_per_leaf: 16,
+                            ..obvhs::BvhBuildParams::fast_build()
+                        };
+                        obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Default::default())
+                    },
+                    || normals(mesh, &keep, pseudo, only_if_manifold),
+                )
             },
         );
         let solid = report.is_closed_manifold();
@@ -319,6 +423,7 @@ impl MeshSdf {
             face_n: Vec::new(),
             edge_n: Vec::new(),
             vert_n: Vec::new(),
+            corners: Vec::new(),
             method,
             beta: options.winding_beta.max(1.0),
             bounds: mesh.bounds(),
@@ -326,19 +431,7 @@ impl MeshSdf {
             skipped,
             margin: 0.0,
         };
-        sdf.nodes.push(Node {
-            min: DVec3::ZERO,
-            max: DVec3::ZERO,
-            a: 0,
-            count: 0,
-            b: 0,
-        });
-        sdf.flatten(&bvh, 0, 0, mesh, &keep);
-        sdf.tri_boxes = sdf
-            .tris
-            .par_iter()
-            .map(|&[a, b, c]| [a.min(b).min(c), a.max(b).max(c)])
-            .collect();
+        sdf.flatten(&bvh, mesh, &keep);
         sdf.tri_boxes32 = sdf
             .tri_boxes
             .par_iter()
@@ -357,7 +450,13 @@ impl MeshSdf {
             .collect();
         sdf.scale = sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element();
         sdf.margin = 1e-13 * (1.0 + sdf.bounds.min.abs().max(sdf.bounds.max.abs()).max_element());
-        sdf.closed = sdf.normals(mesh, &keep, method == SignMethod::Pseudonormal);
+        sdf.closed = normals.cycle;
+        sdf.face_n = normals.face;
+        if method == SignMethod::Pseudonormal {
+            sdf.edge_n = normals.edge;
+            sdf.vert_n = normals.vert;
+            sdf.corners = mesh.triangles().to_vec();
+        }
         sdf.dipoles = vec![Dipole::default(); sdf.nodes.len()];
         sdf.fit_dipoles(0);
         if options.sign == SignMode::Auto && method == SignMethod::Pseudonormal {
@@ -439,132 +538,72 @@ impl MeshSdf {
         pairs
     }
 
-    /// Copies the obvhs hierarchy into our layout, leaves' triangles in
-    /// traversal order, with exact f64 boxes.
     /// Copies the obvhs hierarchy into our layout — the two children of a
-    /// node side by side, leaves' triangles in traversal order — with exact
-    /// f64 boxes. Node `me` must already be allocated.
-    fn flatten(&mut self, bvh: &obvhs::bvh2::Bvh2, n: usize, me: u32, mesh: &Mesh, keep: &[u32]) {
-        let node = &bvh.nodes[n];
-        let (min, max) = if node.is_leaf() {
-            let first = self.tris.len() as u32;
-            let mut b = Aabb::EMPTY;
-            for k in node.first_index..node.first_index + node.prim_count {
-                let t = keep[bvh.primitive_indices[k as usize] as usize];
-                let tri = mesh.triangle(t as usize);
-                b = tri.iter().fold(b, |b, &p| b.include(p));
-                self.tris.push(tri);
-                self.ids.push(t);
-            }
-            self.nodes[me as usize].a = first;
-            self.nodes[me as usize].count = node.prim_count;
-            (b.min, b.max)
-        } else {
-            let l = self.nodes.len() as u32;
-            let empty = Node {
-                min: DVec3::ZERO,
-                max: DVec3::ZERO,
-                a: 0,
-                count: 0,
-                b: 0,
-            };
-            self.nodes.push(empty);
-            self.nodes.push(empty);
-            self.flatten(bvh, node.first_index as usize, l, mesh, keep);
-            self.flatten(bvh, node.first_index as usize + 1, l + 1, mesh, keep);
-            let (nl, nr) = (self.nodes[l as usize], self.nodes[l as usize + 1]);
-            self.nodes[me as usize].a = l;
-            self.nodes[me as usize].b = l + 1;
-            (nl.min.min(nr.min), nl.max.max(nr.max))
-        };
-        self.nodes[me as usize].min = min;
-        self.nodes[me as usize].max = max;
-    }
-
-    /// Face normals of the kept triangles, and with `pseudo` the edge and
-    /// vertex pseudonormals; returns whether the triangles form a cycle
-    /// (every undirected edge traversed as often from each end, as on any
-    /// closed oriented surface, manifold or not), so that the winding
-    /// number is an integer off the surface that changes by one across
-    /// each triangle.
-    fn normals(&mut self, mesh: &Mesh, keep: &[u32], pseudo: bool) -> bool {
+    /// node side by side after their parent, leaves' triangles in traversal
+    /// order — with exact `f64` boxes: the node structure in one sequential
+    /// pass, the triangles and boxes in parallel.
+    fn flatten(&mut self, bvh: &obvhs::bvh2::Bvh2, mesh: &Mesh, keep: &[u32]) {
         use rayon::prelude::*;
-        // Per kept triangle: unit normal and corner angles (in parallel);
-        // every sum below runs in `keep` order, so the result is the same
-        // for any thread count.
-        let per: Vec<(DVec3, [f64; 3])> = keep
-            .par_iter()
-            .map(|&t| {
-                let p = mesh.triangle(t as usize);
-                let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-                let angles = if pseudo {
-                    std::array::from_fn(|k| {
-                        (p[(k + 1) % 3] - p[k]).angle_between(p[(k + 2) % 3] - p[k])
-                    })
-                } else {
-                    [0.0; 3]
-                };
-                (n, angles)
-            })
-            .collect();
-        // Half-edges sorted by undirected edge, then by position in `keep`:
-        // `(edge, (3 i + k) << 1 | forward)`.
-        let mut half: Vec<(u64, u32)> = keep
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(i, &t)| {
-                let tri = mesh.triangles()[t as usize];
-                (0..3).map(move |k| {
-                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                    let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                    (key, (((3 * i + k) as u32) << 1) | u32::from(a < b))
-                })
-            })
-            .collect();
-        crate::topology::sort_by_vertex(&mut half, mesh.vertex_count(), |h| (h.0 >> 32) as u32);
-        let groups = || half.chunk_by(|x, y| x.0 == y.0);
-        let cycle = groups().all(|g| 2 * g.iter().filter(|h| h.1 & 1 == 1).count() == g.len());
-        let mut index = vec![u32::MAX; mesh.triangle_count()];
-        for (i, &t) in keep.iter().enumerate() {
-            index[t as usize] = i as u32;
-        }
-        let slot_of = |t: u32| index[t as usize] as usize;
-        self.face_n = self.ids.iter().map(|&t| per[slot_of(t)].0).collect();
-        if !pseudo {
-            return cycle;
-        }
-        let mut vert = vec![DVec3::ZERO; mesh.vertex_count()];
-        for (&t, &(n, angles)) in keep.iter().zip(&per) {
-            let tri = mesh.triangles()[t as usize];
-            for k in 0..3 {
-                if angles[k].is_finite() {
-                    vert[tri[k] as usize] += angles[k] * n;
-                }
+        // Slot -> index into `keep`, in traversal order.
+        let mut order: Vec<u32> = Vec::with_capacity(keep.len());
+        let empty = Node {
+            min: DVec3::ZERO,
+            max: DVec3::ZERO,
+            a: 0,
+            count: 0,
+            b: 0,
+        };
+        self.nodes.clear();
+        self.nodes.push(empty);
+        // (obvhs node, our node)
+        let mut stack = vec![(0usize, 0u32)];
+        while let Some((n, me)) = stack.pop() {
+            let node = &bvh.nodes[n];
+            if node.is_leaf() {
+                let range =
+                    node.first_index as usize..(node.first_index + node.prim_count) as usize;
+                self.nodes[me as usize].a = order.len() as u32;
+                self.nodes[me as usize].count = node.prim_count;
+                order.extend_from_slice(&bvh.primitive_indices[range]);
+            } else {
+                let l = self.nodes.len() as u32;
+                self.nodes.push(empty);
+                self.nodes.push(empty);
+                self.nodes[me as usize].a = l;
+                self.nodes[me as usize].b = l + 1;
+                // Left subtree first.
+                stack.push((node.first_index as usize + 1, l + 1));
+                stack.push((node.first_index as usize, l));
             }
         }
-        // Each edge's normal: the sum of its triangles' normals.
-        let mut edge = vec![DVec3::ZERO; half.len()];
-        for g in groups() {
-            let sum = g.iter().fold(DVec3::ZERO, |acc, &(_, h)| {
-                acc + per[(h >> 1) as usize / 3].0
-            });
-            for &(_, h) in g {
-                edge[(h >> 1) as usize] = sum;
-            }
-        }
-        (self.vert_n, self.edge_n) = self
+        self.ids = order.par_iter().map(|&k| keep[k as usize]).collect();
+        self.tris = self
             .ids
             .par_iter()
-            .map(|&t| {
-                let i = slot_of(t);
-                let tri = mesh.triangles()[t as usize];
-                (
-                    tri.map(|v| vert[v as usize]),
-                    std::array::from_fn(|k| edge[3 * i + k]),
-                )
-            })
-            .unzip();
-        cycle
+            .map(|&t| mesh.triangle(t as usize))
+            .collect();
+        self.tri_boxes = self
+            .tris
+            .par_iter()
+            .map(|&[a, b, c]| [a.min(b).min(c), a.max(b).max(c)])
+            .collect();
+        let boxes = &self.tri_boxes;
+        self.nodes.par_iter_mut().for_each(|n| {
+            if n.count > 0 {
+                let slots = &boxes[n.a as usize..(n.a + n.count) as usize];
+                n.min = slots.iter().fold(DVec3::INFINITY, |m, b| m.min(b[0]));
+                n.max = slots.iter().fold(DVec3::NEG_INFINITY, |m, b| m.max(b[1]));
+            }
+        });
+        // Children come after their parent: inner boxes bottom-up.
+        for n in (0..self.nodes.len()).rev() {
+            let node = self.nodes[n];
+            if node.count == 0 {
+                let (l, r) = (self.nodes[node.a as usize], self.nodes[node.b as usize]);
+                self.nodes[n].min = l.min.min(r.min);
+                self.nodes[n].max = l.max.max(r.max);
+            }
+        }
     }
 
     fn fit_dipoles(&mut self, n: usize) -> Dipole {
@@ -821,9 +860,11 @@ impl MeshSdf {
         match self.method {
             SignMethod::Pseudonormal => {
                 let n = match f {
-                    Feature::Face => self.face_n[s],
-                    Feature::Edge(k) => self.edge_n[s][k as usize],
-                    Feature::Vertex(k) => self.vert_n[s][k as usize],
+                    Feature::Face => self.face_n[self.ids[s] as usize],
+                    Feature::Edge(k) => self.edge_n[self.ids[s] as usize][k as usize],
+                    Feature::Vertex(k) => {
+                        self.vert_n[self.corners[self.ids[s] as usize][k as usize] as usize]
+                    }
                 };
                 if (p - q).dot(n) < 0.0 {
                     -1.0
@@ -1229,7 +1270,7 @@ impl ScalarField for MeshSdf {
             .closest_within(p, f64::INFINITY)
             .expect("non-empty mesh");
         if d2 == 0.0 {
-            return self.face_n[s];
+            return self.face_n[self.ids[s] as usize];
         }
         let v = self.value(p);
         (p - q) / d2.sqrt() * v.signum()

@@ -29,8 +29,9 @@ pub struct CertifyArgs {
     #[arg(long, value_name = "E", conflicts_with = "eps_rel")]
     pub eps: Option<f64>,
     /// Hausdorff tolerance as a fraction of the diagonal of the solid's
-    /// bounds (default 1/64 when neither is given).
-    #[arg(long, value_name = "R")]
+    /// bounds, a number or a fraction such as `1/512` (default 1/64 when
+    /// neither is given).
+    #[arg(long, value_name = "R", value_parser = parse_fraction)]
     pub eps_rel: Option<f64>,
     /// Deepest subdivision level (default: the eps level plus 10, at most
     /// 18); cells still failing there are reported as uncertified.
@@ -109,6 +110,19 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     match args.uniform {
         Some(n) => run_uniform(args, n),
         None => run_certified(args),
+    }
+}
+
+/// A number (`0.002`) or a fraction of two numbers (`1/512`).
+fn parse_fraction(s: &str) -> std::result::Result<f64, String> {
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|e| format!("`{t}` is not a number ({e})"))
+    };
+    match s.split_once('/') {
+        Some((a, b)) => Ok(num(a)? / num(b)?),
+        None => num(s),
     }
 }
 

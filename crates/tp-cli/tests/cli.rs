@@ -247,7 +247,8 @@ fn extract_certified_reports_and_exit_codes() {
         a.extend_from_slice(extra);
         tp(&a)
     };
-    let run = extract(&["--eps-rel", "0.0625", "--json"]);
+    // A fraction is accepted as written in the help (1/16 = 0.0625).
+    let run = extract(&["--eps-rel", "1/16", "--json"]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(0), "{stderr}");
     let v: Value = serde_json::from_slice(&run.stdout).unwrap();
@@ -298,6 +299,7 @@ fn extract_certified_reports_and_exit_codes() {
         (vec!["--eps=-1"], "--eps"),
         (vec!["--eps-rel", "0"], "--eps-rel"),
         (vec!["--eps-rel", "nan"], "--eps-rel"),
+        (vec!["--eps-rel", "1/0"], "--eps-rel"),
         (vec!["--max-depth", "40"], "depth"),
         (vec!["--eps", "1e-12"], "depth"),
     ] {
@@ -309,6 +311,10 @@ fn extract_certified_reports_and_exit_codes() {
     // --eps and --eps-rel together is a usage error.
     let run = extract(&["--eps", "0.1", "--eps-rel", "0.1"]);
     assert_eq!(run.status.code(), Some(2));
+    // So is a fraction that is not one.
+    let run = extract(&["--eps-rel", "1/x"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("not a number"));
     // An unreadable input names the file; nothing is written.
     let missing = temp("no-such-mesh.obj");
     let out2 = temp("never-written.obj");

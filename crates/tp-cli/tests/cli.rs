@@ -270,7 +270,8 @@ fn extract_certified_reports_and_exit_codes() {
     assert_eq!(v["mesh"]["components"].as_u64(), Some(2));
     assert_eq!(v["mesh"]["closed"], true);
     let bound = v["hausdorff_bound"].as_f64().unwrap();
-    let diag = (2.0f64 * 2.0 + 4.02 * 4.02 + 4.0).sqrt();
+    // The bounds: x in [-2.01, 2.01], y in [-1.007, 1.013], z in [-1, 1].
+    let diag = (4.02f64 * 4.02 + 2.02 * 2.02 + 2.0 * 2.0).sqrt();
     assert!(bound > 0.0 && bound <= 0.0625 * diag * 3f64.sqrt() * (1.0 + 1e-9));
     // The written file is the mesh reported.
     let info = tp(&["info", "--json", out.to_str().unwrap()]);

@@ -158,6 +158,8 @@ pub struct Octree {
     width: f64,
     depth: u32,
     eps: f64,
+    /// The first level whose cells are at most `eps` on a side.
+    eps_level: u32,
     corners: FxHashMap<u64, f64>,
     leaves: Vec<Leaf>,
     /// Lattice edges ([`edge_key`]) of certified leaves that cross the
@@ -276,15 +278,24 @@ impl Octree {
         if !(eps.is_finite() && eps > 0.0) {
             return Err(OctreeError::InvalidEps(eps));
         }
-        let (origin, width) = if o.domain.is_some() {
-            (bounds.min, ext)
+        // The eps level: the first whose cells are at most eps on a side.
+        let level_for = |w: f64| (w / eps).log2().ceil().max(0.0);
+        let (origin, width, eps_level) = if o.domain.is_some() {
+            (bounds.min, ext, level_for(ext))
         } else {
+            // The solid's bounds padded by 1/16 of the extent and eps, then
+            // widened so that the eps level's cells are eps on a side (less
+            // 1e-12 of it, for rounding): criterion H allows cells of
+            // exactly eps, and a cell count that depends on where eps
+            // falls between powers of two (up to 4x more surface cells)
+            // buys nothing.
             const SHIFT: [f64; 3] = [0.007_31, 0.004_19, 0.005_87];
-            let w = ext * (1.0 + 2.0 / 16.0 + 2.0 * 0.007_31) + 2.0 * eps;
+            let padded = ext * (1.0 + 2.0 / 16.0 + 2.0 * 0.007_31) + 2.0 * eps;
+            let level = level_for(padded);
+            let w = (eps * level.exp2() * (1.0 - 1e-12)).max(padded);
             let c = bounds.center() + DVec3::from_array(SHIFT) * ext;
-            (c - DVec3::splat(0.5 * w), w)
+            (c - DVec3::splat(0.5 * w), w, level)
         };
-        let eps_level = (width / eps).log2().ceil().max(0.0);
         if eps_level > f64::from(MAX_DEPTH) {
             return Err(OctreeError::EpsTooSmall {
                 eps,
@@ -309,6 +320,7 @@ impl Octree {
             width,
             depth,
             eps,
+            eps_level,
             corners: FxHashMap::default(),
             leaves: Vec::new(),
             doubles: FxHashSet::default(),
@@ -327,7 +339,7 @@ impl Octree {
             // only the corners of the others, and classify them with the
             // pieces already fetched (in chunks, to bound the memory the
             // piece lists take).
-            let small = tree.cell_box([0; 3], s).size().max_element() <= eps;
+            let small = level >= tree.eps_level;
             let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
             if small {
                 const CHUNK: usize = 1 << 15;
@@ -530,7 +542,7 @@ impl Octree {
                 return Outcome::Leaf(LeafKind::Empty);
             }
         }
-        let small = b.size().max_element() <= self.eps;
+        let small = level >= self.eps_level;
         // At the eps level the pieces query comes first (or was made by
         // the caller, `fetched`): a field that can enumerate its surface
         // answers "none here" for sign-definite boxes itself, which saves
@@ -591,6 +603,7 @@ impl Octree {
             width: f64::from(1u32 << depth),
             depth,
             eps: 1.0,
+            eps_level: depth,
             corners: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
             leaves,
             doubles: FxHashSet::default(),

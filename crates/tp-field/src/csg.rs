@@ -420,6 +420,24 @@ impl ScalarField for Union {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         self.pieces_and_sign(b, out, false).0
     }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        let c = &self.children;
+        any_meets(c.meeting(b).into_iter().map(|i| &c.fields[i]), b)
+    }
+}
+
+/// [`ScalarField::meets_surface`] of a combination whose pieces are (a
+/// subset of) its children's: none where no child's surface is.
+fn any_meets<'a>(fields: impl Iterator<Item = &'a Field>, b: &Aabb) -> Option<bool> {
+    let mut unknown = false;
+    for f in fields {
+        match f.meets_surface(b) {
+            Some(true) => return Some(true),
+            Some(false) => {}
+            None => unknown = true,
+        }
+    }
+    (!unknown).then_some(false)
 }
 
 impl Union {
@@ -561,6 +579,9 @@ impl ScalarField for Intersection {
         }
         true
     }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        any_meets(self.fields.iter(), b)
+    }
 }
 
 /// `max(first, -min(rest))`: `first` minus the union of the others.
@@ -616,6 +637,9 @@ impl ScalarField for Nothing {
     }
     fn pieces(&self, _: &Aabb, _: &mut Vec<Piece>) -> bool {
         true
+    }
+    fn meets_surface(&self, _: &Aabb) -> Option<bool> {
+        Some(false)
     }
 }
 
@@ -677,5 +701,11 @@ impl ScalarField for Difference {
             out.push(piece);
         }
         true
+    }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        match self.first.meets_surface(b)? {
+            true => Some(true),
+            false => self.minus.meets_surface(b),
+        }
     }
 }

@@ -71,6 +71,17 @@ pub trait ScalarField: Send + Sync {
         false
     }
 
+    /// Whether the surface may meet the box `b`, from surface access:
+    /// `Some(false)` only when no piece of it does (the field then has one
+    /// sign on `b`), `Some(true)` when a piece may, `None` when the field
+    /// cannot tell (no surface access). The default lists the
+    /// [`ScalarField::pieces`]; fields that can stop at the first piece
+    /// found (a mesh's hierarchy) do.
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        let mut out = Vec::new();
+        self.pieces(b, &mut out).then_some(!out.is_empty())
+    }
+
     /// Where the segment `a -> b` crosses the surface, for a field that can
     /// tell cheaply and exactly that it crosses exactly once (a mesh's
     /// distance field: one triangle crossed, counted with exact
@@ -173,6 +184,9 @@ macro_rules! forward {
             }
             fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
                 (**self).crossing_point(a, b)
+            }
+            fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+                (**self).meets_surface(b)
             }
         }
     )*};

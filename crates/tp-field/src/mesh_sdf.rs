@@ -1307,6 +1307,19 @@ impl ScalarField for MeshSdf {
         }));
         true
     }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        // The test of `slots_in`, stopping at the first triangle.
+        let bb = b.padded(self.margin);
+        let mut hit = false;
+        self.visit_leaves(&bb, |s| {
+            let [lo, hi] = self.tri_boxes[s];
+            hit = lo.cmple(bb.max).all()
+                && hi.cmpge(bb.min).all()
+                && triangle_box_overlap(&self.tris[s], &bb);
+            !hit
+        });
+        Some(hit)
+    }
 }
 
 pub(crate) fn triangle_piece_crossings(t: &[DVec3; 3], a: DVec3, b: DVec3) -> RootCount {

@@ -81,6 +81,9 @@ pub struct ConformanceReport {
     pub lipschitz_pairs: usize,
     /// Sign changes along segments checked against the surface pieces.
     pub piece_crossings: usize,
+    /// Boxes that [`ScalarField::meets_surface`] said no surface meets,
+    /// checked for one sign at sample points.
+    pub surfaceless_boxes: usize,
 }
 
 /// The first violation of the contract found.
@@ -160,6 +163,17 @@ pub enum ConformanceError {
         b: DVec3,
         /// Pieces offered for the box.
         pieces: usize,
+    },
+    /// `meets_surface` said no surface meets a box where the field changes
+    /// sign.
+    #[error("meets_surface says no surface meets {min}..{max}, but the sign changes at {point}")]
+    SurfaceDenied {
+        /// Box lower corner.
+        min: DVec3,
+        /// Box upper corner.
+        max: DVec3,
+        /// A point with the other sign than the box's centre.
+        point: DVec3,
     },
 }
 
@@ -369,6 +383,20 @@ pub fn check(
             rng.point_in(&c.domain),
             DVec3::splat(size * 10f64.powf(rng.range(-2.0, -0.5)) * (1.0 + (k % 3) as f64)),
         );
+        if field.meets_surface(&b) == Some(false) {
+            report.surfaceless_boxes += 1;
+            let inside = field.value(b.center()) < 0.0;
+            for _ in 0..20 {
+                let point = rng.point_in(&b);
+                if (field.value(point) < 0.0) != inside {
+                    return Err(ConformanceError::SurfaceDenied {
+                        min: b.min,
+                        max: b.max,
+                        point,
+                    });
+                }
+            }
+        }
         pieces.clear();
         if !field.pieces(&b, &mut pieces) {
             continue;

@@ -161,6 +161,9 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
         }
         ok
     }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        self.node.meets_surface(&map_box(&self.to_local, b))
+    }
 }
 
 /// `f - distance`: grows the solid by `distance` (shrinks it for a negative
@@ -199,6 +202,13 @@ impl<F: ScalarField> ScalarField for Offset<F> {
         // An offset surface is not the zero set of the child's pieces.
         self.distance == 0.0 && self.node.pieces(b, out)
     }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        if self.distance == 0.0 {
+            self.node.meets_surface(b)
+        } else {
+            None
+        }
+    }
 }
 
 /// `-f`: the closure of the outside becomes the solid.
@@ -228,5 +238,8 @@ impl<F: ScalarField> ScalarField for Complement<F> {
             piece.flipped = !piece.flipped;
         }
         ok
+    }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        self.node.meets_surface(b)
     }
 }

@@ -235,7 +235,10 @@ fn conformance_suite() {
     c.outside = vec![DVec3::ZERO, DVec3::new(0.0, 0.0, 0.5)];
     c.boxes = 1000;
     let r = check(&sdf, &c).unwrap_or_else(|e| panic!("{e}"));
-    assert!(r.piece_crossings > 0 && r.gradients > 100, "{r:?}");
+    assert!(
+        r.piece_crossings > 0 && r.gradients > 100 && r.surfaceless_boxes > 0,
+        "{r:?}"
+    );
 }
 
 /// Number of points where the segment's line enters or leaves a convex

@@ -556,6 +556,14 @@ impl Octree {
         };
         // An enclosure can only prove a cell empty when its corners agree
         // in sign (with a sign change it contains 0): skip it otherwise.
+        // A coarse cell that no surface piece meets has one sign: a leaf,
+        // without an enclosure (for a mesh, a distance query from its
+        // centre) where surface access tells cheaply (a mesh's hierarchy
+        // stops at the first triangle in the box). At the eps level the
+        // pieces were listed already.
+        if !small && (case == 0 || case == 255) && field.meets_surface(&b) == Some(false) {
+            return Outcome::Leaf(LeafKind::NoSurface);
+        }
         if !access && (case == 0 || case == 255) {
             let iv = field.interval(&b);
             if !iv.contains_zero() {

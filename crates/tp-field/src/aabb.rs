@@ -30,6 +30,7 @@ impl Aabb {
     /// The box with the given corners. The corners are sorted per axis, so
     /// `Aabb::new(a, b) == Aabb::new(b, a)`.
     #[must_use]
+    #[inline]
     pub fn new(a: DVec3, b: DVec3) -> Self {
         Aabb {
             min: a.min(b),
@@ -39,6 +40,7 @@ impl Aabb {
 
     /// The box centred at `center` with half extents `half`.
     #[must_use]
+    #[inline]
     pub fn from_center_half_extents(center: DVec3, half: DVec3) -> Self {
         Aabb::new(center - half, center + half)
     }
@@ -51,12 +53,14 @@ impl Aabb {
 
     /// Whether the box contains no point.
     #[must_use]
+    #[inline]
     pub fn is_empty(&self) -> bool {
         !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
     }
 
     /// The box grown to contain `p`.
     #[must_use]
+    #[inline]
     pub fn include(&self, p: DVec3) -> Self {
         Aabb {
             min: self.min.min(p),
@@ -66,6 +70,7 @@ impl Aabb {
 
     /// The smallest box containing both boxes.
     #[must_use]
+    #[inline]
     pub fn union(&self, other: &Aabb) -> Self {
         Aabb {
             min: self.min.min(other.min),
@@ -75,6 +80,7 @@ impl Aabb {
 
     /// The intersection of both boxes (possibly empty).
     #[must_use]
+    #[inline]
     pub fn intersection(&self, other: &Aabb) -> Self {
         Aabb {
             min: self.min.max(other.min),
@@ -84,24 +90,28 @@ impl Aabb {
 
     /// Whether the closed boxes share at least one point.
     #[must_use]
+    #[inline]
     pub fn intersects(&self, other: &Aabb) -> bool {
         !self.intersection(other).is_empty()
     }
 
     /// Whether `p` lies in the closed box.
     #[must_use]
+    #[inline]
     pub fn contains(&self, p: DVec3) -> bool {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }
 
     /// Centre of the box.
     #[must_use]
+    #[inline]
     pub fn center(&self) -> DVec3 {
         0.5 * (self.min + self.max)
     }
 
     /// Edge lengths `max - min` (zero for the empty box).
     #[must_use]
+    #[inline]
     pub fn size(&self) -> DVec3 {
         if self.is_empty() {
             DVec3::ZERO
@@ -112,18 +122,21 @@ impl Aabb {
 
     /// Length of the diagonal.
     #[must_use]
+    #[inline]
     pub fn diagonal(&self) -> f64 {
         self.size().length()
     }
 
     /// The longest edge length.
     #[must_use]
+    #[inline]
     pub fn max_extent(&self) -> f64 {
         self.size().max_element()
     }
 
     /// The box grown by `margin` on every side (shrunk for a negative margin).
     #[must_use]
+    #[inline]
     pub fn padded(&self, margin: f64) -> Self {
         Aabb {
             min: self.min - DVec3::splat(margin),
@@ -133,6 +146,7 @@ impl Aabb {
 
     /// The eight corners, indexed by bits `x | y << 1 | z << 2`.
     #[must_use]
+    #[inline]
     pub fn corners(&self) -> [DVec3; 8] {
         std::array::from_fn(|i| {
             DVec3::new(

@@ -1120,8 +1120,14 @@ fn orient(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
 #[must_use]
 pub fn segment_crosses_triangle(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> Option<bool> {
     let [v0, v1, v2] = *t;
-    let sa = orient(v0, v1, v2, a);
-    let sb = orient(v0, v1, v2, b);
+    // The endpoints' sides of the plane: in floating point where the
+    // static error bound makes them certain (most segments), else exactly.
+    let quick = crate::selfx::QuickPlane::new(t);
+    let (sa, sb) = match (quick.side(a), quick.side(b)) {
+        (Some(x), Some(y)) if x == y => return Some(false),
+        (Some(x), Some(y)) => (x, y),
+        _ => (orient(v0, v1, v2, a), orient(v0, v1, v2, b)),
+    };
     if sa == 0.0 || sb == 0.0 {
         // An endpoint in the plane: a crossing only if it is in the closed
         // triangle, which the caller must treat as unresolved.

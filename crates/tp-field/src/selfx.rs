@@ -86,7 +86,7 @@ fn segment_meets(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
 /// The sides of points with respect to a triangle's plane in plain floating
 /// point, with Shewchuk's static error bound for the same expression: the
 /// sign of `(q - a) . ((b - a) x (c - a))` where it is certain.
-struct QuickPlane {
+pub(crate) struct QuickPlane {
     a: DVec3,
     n: DVec3,
     /// Componentwise sums of the absolute cross-product terms.
@@ -94,7 +94,8 @@ struct QuickPlane {
 }
 
 impl QuickPlane {
-    fn new(t: &[DVec3; 3]) -> Self {
+    #[inline]
+    pub(crate) fn new(t: &[DVec3; 3]) -> Self {
         let (u, v) = (t[1] - t[0], t[2] - t[0]);
         QuickPlane {
             a: t[0],
@@ -108,7 +109,8 @@ impl QuickPlane {
     }
 
     /// `Some(+-1)` when the side of `q` is certain (nonzero), else `None`.
-    fn side(&self, q: DVec3) -> Option<f64> {
+    #[inline]
+    pub(crate) fn side(&self, q: DVec3) -> Option<f64> {
         let d = q - self.a;
         let x = d.dot(self.n);
         // o3derrboundA is (7 + 56 eps) eps < 7.8e-16 of the permanent.

@@ -546,13 +546,42 @@ fn write_io(source: std::io::Error) -> WriteError {
 
 /// Shortest text for `x` that parses back to exactly `x`.
 fn fmt_f64(x: f64) -> String {
-    let plain = format!("{x}");
-    let sci = format!("{x:e}");
-    if sci.len() < plain.len() {
-        sci
-    } else {
-        plain
+    let mut s = String::new();
+    push_f64(&mut s, x, &mut String::new());
+    s
+}
+
+/// Appends `x` to `out` in its shortest round-tripping form, plain or
+/// scientific (the shorter; `scratch` holds the other).
+fn push_f64(out: &mut String, x: f64, scratch: &mut String) {
+    use std::fmt::Write as _;
+    let start = out.len();
+    let _ = write!(out, "{x}");
+    scratch.clear();
+    let _ = write!(scratch, "{x:e}");
+    if scratch.len() < out.len() - start {
+        out.truncate(start);
+        out.push_str(scratch);
     }
+}
+
+/// The text of `items` in order, each appended by `line`, formatted in
+/// parallel chunks: the same bytes as one sequential pass.
+fn par_lines<T: Sync>(
+    items: &[T],
+    line: impl Fn(&mut String, &mut String, &T) + Sync,
+) -> Vec<String> {
+    use rayon::prelude::*;
+    items
+        .par_chunks(8192)
+        .map(|chunk| {
+            let (mut s, mut scratch) = (String::with_capacity(40 * chunk.len()), String::new());
+            for item in chunk {
+                line(&mut s, &mut scratch, item);
+            }
+            s
+        })
+        .collect()
 }
 
 /// Builds a mesh with [`Mesh::new`], mapping its errors to

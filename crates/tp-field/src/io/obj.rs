@@ -6,8 +6,8 @@ use std::io::Write;
 use glam::DVec3;
 
 use super::{
-    finish, fmt_f64, syntax, unsupported, write_io, Format, Location, ReadError, ReadErrorKind,
-    WriteError,
+    finish, par_lines, push_f64, syntax, unsupported, write_io, Format, Location, ReadError,
+    ReadErrorKind, WriteError,
 };
 use crate::Mesh;
 
@@ -364,13 +364,22 @@ fn rewrite(text: &str) -> String {
 
 pub(super) fn write(w: &mut dyn Write, mesh: &Mesh) -> Result<(), WriteError> {
     (|| {
+        use std::fmt::Write as _;
         writeln!(w, "# written by tp")?;
-        for p in mesh.positions() {
-            writeln!(w, "v {} {} {}", fmt_f64(p.x), fmt_f64(p.y), fmt_f64(p.z))?;
-        }
-        for [a, b, c] in mesh.triangles() {
-            let one = |i: u32| u64::from(i) + 1;
-            writeln!(w, "f {} {} {}", one(*a), one(*b), one(*c))?;
+        let vertices = par_lines(mesh.positions(), |s, scratch, p| {
+            s.push('v');
+            for x in p.to_array() {
+                s.push(' ');
+                push_f64(s, x, scratch);
+            }
+            s.push('\n');
+        });
+        let faces = par_lines(mesh.triangles(), |s, _, t| {
+            let [a, b, c] = t.map(|i| u64::from(i) + 1);
+            let _ = writeln!(s, "f {a} {b} {c}");
+        });
+        for chunk in vertices.iter().chain(&faces) {
+            w.write_all(chunk.as_bytes())?;
         }
         Ok(())
     })()

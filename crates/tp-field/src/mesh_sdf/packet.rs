@@ -235,14 +235,16 @@ impl MeshSdf {
     ) -> [Option<Hit>; LANES] {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
-            return self.closest_packet_avx2(p, active, seeds, stack);
+            // SAFETY: the CPU has AVX2, checked just above.
+            #[allow(unsafe_code)]
+            return unsafe { self.closest_packet_avx2(p, active, seeds, stack) };
         }
         self.closest_packet_in::<f32x8>(p, active, seeds, stack)
     }
 
     /// [`MeshSdf::closest_packet`] in 256-bit lanes.
     #[cfg(target_arch = "x86_64")]
-    #[allow(unsafe_code)]
+    #[target_feature(enable = "avx2")]
     fn closest_packet_avx2(
         &self,
         p: &[DVec3; LANES],
@@ -250,18 +252,7 @@ impl MeshSdf {
         seeds: &[Option<usize>; LANES],
         stack: &mut Vec<(u32, u32, u8)>,
     ) -> [Option<Hit>; LANES] {
-        #[target_feature(enable = "avx2")]
-        fn run(
-            sdf: &MeshSdf,
-            p: &[DVec3; LANES],
-            active: u8,
-            seeds: &[Option<usize>; LANES],
-            stack: &mut Vec<(u32, u32, u8)>,
-        ) -> [Option<Hit>; LANES] {
-            sdf.closest_packet_in::<super::lanes::Avx>(p, active, seeds, stack)
-        }
-        // SAFETY: only called when the CPU has AVX2 (checked by the caller).
-        unsafe { run(self, p, active, seeds, stack) }
+        self.closest_packet_in::<super::lanes::Avx>(p, active, seeds, stack)
     }
 
     #[inline(always)]

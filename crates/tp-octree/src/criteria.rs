@@ -411,8 +411,44 @@ fn star_ok(
     required: Option<bool>,
     tau: f64,
 ) -> Option<bool> {
+    // The constraint lists of every cell and face reuse one set of buffers
+    // per thread (star_ok does not recurse): most cells have a handful of
+    // pieces, and allocating them was a noticeable part of the criteria.
+    thread_local! {
+        static SCRATCH: std::cell::RefCell<StarScratch> = std::cell::RefCell::default();
+    }
+    SCRATCH.with(|s| star_ok_in(preps, b, face_axis, required, tau, &mut s.borrow_mut()))
+}
+
+/// Reusable constraint lists for [`star_ok`].
+#[derive(Default)]
+struct StarScratch {
+    /// Tangent planes `n . x <= d` of the pieces that have one, and whether
+    /// the piece is a triangle.
+    planes: Vec<(DVec3, f64, bool)>,
+    lines: Vec<HalfPlane>,
+    spaces: Vec<HalfSpace>,
+}
+
+fn star_ok_in(
+    preps: &[&Prep<'_>],
+    b: &Aabb,
+    face_axis: Option<usize>,
+    required: Option<bool>,
+    tau: f64,
+    scratch: &mut StarScratch,
+) -> Option<bool> {
     let c = b.center();
-    let planes: Vec<(DVec3, f64)> = preps.iter().filter_map(|p| p.tangent(c)).collect();
+    let StarScratch {
+        planes,
+        lines,
+        spaces,
+    } = scratch;
+    planes.clear();
+    planes.extend(preps.iter().filter_map(|p| {
+        p.tangent(c)
+            .map(|(n, d)| (n, d, matches!(p, Prep::Tri { .. })))
+    }));
     for inside in [true, false] {
         if required.is_some_and(|r| r != inside) {
             continue;
@@ -421,14 +457,17 @@ fn star_ok(
         let point = match face_axis {
             Some(axis) => {
                 let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-                let mut lines = Vec::with_capacity(planes.len());
+                lines.clear();
                 let mut degenerate = false;
-                for (k, &(n, d)) in planes.iter().enumerate() {
+                for &(n, d, triangle) in planes.iter() {
                     let n2 = DVec2::new(n[u], n[v]);
                     if n2.length() <= 1e-9 * n.length() {
                         // A triangle (or tangent plane) parallel to the
-                        // face: the section is not a curve.
-                        if matches!(preps[k], Prep::Tri { .. }) {
+                        // face: the section is not a curve. (The flag
+                        // travels with the plane: pieces without a tangent
+                        // plane are not in the list, so list positions are
+                        // not piece positions.)
+                        if triangle {
                             degenerate = true;
                         }
                         continue;
@@ -453,7 +492,7 @@ fn star_ok(
                 }
                 let lo = DVec2::new(b.min[u], b.min[v]);
                 let hi = DVec2::new(b.max[u], b.max[v]);
-                let Ok(m) = max_margin_2d(&lines, lo, hi) else {
+                let Ok(m) = max_margin_2d(lines, lo, hi) else {
                     return None;
                 };
                 if !m.accepts(tau) {
@@ -465,10 +504,8 @@ fn star_ok(
                 p
             }
             None => {
-                let spaces: Vec<HalfSpace> = planes
-                    .iter()
-                    .map(|&(n, d)| HalfSpace::new(n * s, d * s))
-                    .collect();
+                spaces.clear();
+                spaces.extend(planes.iter().map(|&(n, d, _)| HalfSpace::new(n * s, d * s)));
                 let slack = |p: DVec3| {
                     spaces
                         .iter()
@@ -480,7 +517,7 @@ fn star_ok(
                         return Some(inside);
                     }
                 }
-                let Ok(m) = max_margin_3d(&spaces, b.min, b.max) else {
+                let Ok(m) = max_margin_3d(spaces, b.min, b.max) else {
                     return None;
                 };
                 if !m.accepts(tau) {
@@ -791,6 +828,41 @@ mod tests {
 
     fn cube(min: DVec3, size: f64) -> Aabb {
         Aabb::new(min, min + DVec3::splat(size))
+    }
+
+    /// A triangle lying flat in a face makes the face test fail even when
+    /// it comes after a piece without a tangent plane at the face's centre
+    /// (a quadric centred there), which drops out of the constraint list.
+    #[test]
+    fn face_test_sees_a_flat_triangle_after_a_piece_without_tangent() {
+        use tp_field::{DAffine3, Piece, PieceSurface, Poly3};
+        let face = Aabb::new(DVec3::ZERO, DVec3::new(1.0, 1.0, 0.0));
+        let quadric = Poly3::quadric(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            DVec3::new(-1.0, -1.0, 0.0),
+            0.5 - 0.01,
+        );
+        let c = face.center();
+        assert!(quadric.gradient(c).length() < 1e-12);
+        let piece = |surface| Piece {
+            surface,
+            to_local: DAffine3::IDENTITY,
+            flipped: false,
+        };
+        let flat = [
+            DVec3::new(0.2, 0.2, 0.0),
+            DVec3::new(0.8, 0.2, 0.0),
+            DVec3::new(0.2, 0.8, 0.0),
+        ];
+        let pieces = [
+            piece(PieceSurface::Algebraic(quadric)),
+            piece(PieceSurface::Triangle(flat)),
+        ];
+        let preps = prepare(&pieces);
+        let refs: Vec<_> = preps.iter().collect();
+        assert_eq!(super::star_ok(&refs, &face, Some(2), None, 1e-9), None);
+        // The triangle alone fails too.
+        assert_eq!(super::star_ok(&refs[1..], &face, Some(2), None, 1e-9), None);
     }
 
     #[test]

@@ -12,6 +12,29 @@ use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, Poly3, RootCount, Sca
 use crate::lp::{max_margin_2d, max_margin_3d, HalfPlane, HalfSpace};
 use crate::{Criterion, DVec2};
 
+/// A box for [`Prep::meets`], with what every piece's test needs computed
+/// once: the padding (1e-9 of the diagonal) for rounding, the padded box,
+/// and the axis along which it is flat, if any.
+#[derive(Clone, Copy)]
+struct FaceBox {
+    b: Aabb,
+    padded: Aabb,
+    pad: f64,
+    flat: Option<usize>,
+}
+
+impl FaceBox {
+    fn new(b: Aabb) -> Self {
+        let pad = 1e-9 * b.diagonal().max(f64::MIN_POSITIVE);
+        FaceBox {
+            b,
+            padded: b.padded(pad),
+            pad,
+            flat: (0..3).find(|&a| b.min[a] == b.max[a]),
+        }
+    }
+}
+
 /// A piece with its world-frame data computed once per cell.
 // Triangles are the common case and live in a per-cell Vec; boxing them to
 // shrink the rare variants would cost an allocation each.
@@ -94,24 +117,29 @@ impl Prep<'_> {
         }
     }
 
-    /// Whether the piece may meet the (possibly flat) world box `b`.
-    fn meets(&self, b: &Aabb) -> bool {
+    /// Whether the piece may meet the (possibly flat) world box `b`, with
+    /// `b`'s padding for rounding: see [`FaceBox`].
+    fn meets(&self, b: &FaceBox) -> bool {
+        let FaceBox {
+            b,
+            padded: bp,
+            pad,
+            flat,
+        } = *b;
         match self {
             Prep::Tri { world, bbox, .. } => {
-                let pad = 1e-9 * b.diagonal().max(f64::MIN_POSITIVE);
-                let bp = b.padded(pad);
                 if !bbox.intersects(&bp) {
                     return false;
                 }
-                match (0..3).find(|&a| b.min[a] == b.max[a]) {
-                    Some(axis) => triangle_meets_rect(world, axis, b, pad),
+                match flat {
+                    Some(axis) => triangle_meets_rect(world, axis, &b, pad),
                     None => triangle_box_overlap(world, &bp),
                 }
             }
             Prep::Alg { piece, poly } => {
                 poly.terms().is_empty()
                     || poly
-                        .interval(&local_box(&piece.to_local, b))
+                        .interval(&local_box(&piece.to_local, &b))
                         .contains_zero()
             }
             Prep::Unknown { .. } => true,
@@ -631,7 +659,8 @@ pub(crate) fn check_cell(
             continue;
         }
         touching.clear();
-        touching.extend(preps.iter().filter(|p| p.meets(&fb)));
+        let face = FaceBox::new(fb);
+        touching.extend(preps.iter().filter(|p| p.meets(&face)));
         if touching.is_empty() {
             if crossings == 0 {
                 continue;

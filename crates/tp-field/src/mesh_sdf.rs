@@ -1024,17 +1024,20 @@ impl MeshSdf {
         let bb = b.padded(self.margin);
         let mut out = Vec::new();
         self.visit_leaves(&bb, |s| {
-            let [lo, hi] = self.tri_boxes[s];
-            if lo.cmple(bb.max).all()
-                && hi.cmpge(bb.min).all()
-                && triangle_box_overlap(&self.tris[s], &bb)
-            {
+            if self.slot_meets(s, &bb) {
                 out.push(s);
             }
             true
         });
         out.sort_unstable_by_key(|&s| self.ids[s]);
         out
+    }
+
+    /// Whether the triangle in slot `s` meets the (padded) box `bb`: its
+    /// box first, then the exact overlap test.
+    fn slot_meets(&self, s: usize, bb: &Aabb) -> bool {
+        let [lo, hi] = self.tri_boxes[s];
+        lo.cmple(bb.max).all() && hi.cmpge(bb.min).all() && triangle_box_overlap(&self.tris[s], bb)
     }
 
     /// Triangles (input ids, ascending) whose closed triangle may meet the
@@ -1318,10 +1321,7 @@ impl ScalarField for MeshSdf {
         let bb = b.padded(self.margin);
         let mut hit = false;
         self.visit_leaves(&bb, |s| {
-            let [lo, hi] = self.tri_boxes[s];
-            hit = lo.cmple(bb.max).all()
-                && hi.cmpge(bb.min).all()
-                && triangle_box_overlap(&self.tris[s], &bb);
+            hit = self.slot_meets(s, &bb);
             !hit
         });
         Some(hit)

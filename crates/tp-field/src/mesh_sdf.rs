@@ -409,7 +409,7 @@ impl MeshSdf {
         });
 
         let mut sdf = MeshSdf {
-            tris: Vec::with_capacity(keep.len()),
+            tris: Vec::new(),
             tri_boxes: Vec::new(),
             tri_boxes32: Vec::new(),
             boxes32: Vec::new(),
@@ -417,7 +417,7 @@ impl MeshSdf {
             tris32: Vec::new(),
             scale: 0.0,
             closed: false,
-            ids: Vec::with_capacity(keep.len()),
+            ids: Vec::new(),
             nodes: Vec::with_capacity(bvh.nodes.len()),
             dipoles: Vec::new(),
             face_n: Vec::new(),

@@ -71,6 +71,26 @@ pub trait ScalarField: Send + Sync {
         false
     }
 
+    /// [`ScalarField::pieces`] for each of the eight `octants` of the box
+    /// `parent` (they lie in it): appends to `out[i]` the pieces that may
+    /// meet `octants[i]` and returns whether each list is complete. The
+    /// default asks for each octant; a field whose hierarchy answers one
+    /// query for the parent faster and then sorts its answer among the
+    /// octants (a mesh) does that.
+    fn pieces_of_octants(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut [Vec<Piece>; 8],
+    ) -> [bool; 8] {
+        let _ = parent;
+        let mut ok = [false; 8];
+        for ((b, o), k) in octants.iter().zip(out.iter_mut()).zip(&mut ok) {
+            *k = self.pieces(b, o);
+        }
+        ok
+    }
+
     /// Whether the surface may meet the box `b`, from surface access:
     /// `Some(false)` only when no piece of it does (the field then has one
     /// sign on `b`), `Some(true)` when a piece may, `None` when the field
@@ -187,6 +207,14 @@ macro_rules! forward {
             }
             fn meets_surface(&self, b: &Aabb) -> Option<bool> {
                 (**self).meets_surface(b)
+            }
+            fn pieces_of_octants(
+                &self,
+                parent: &Aabb,
+                octants: &[Aabb; 8],
+                out: &mut [Vec<Piece>; 8],
+            ) -> [bool; 8] {
+                (**self).pieces_of_octants(parent, octants, out)
             }
         }
     )*};

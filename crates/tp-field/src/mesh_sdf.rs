@@ -1122,50 +1122,108 @@ fn orient(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
 /// an endpoint in the triangle's plane, or the segment in that plane.
 #[must_use]
 pub fn segment_crosses_triangle(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> Option<bool> {
-    let [v0, v1, v2] = *t;
+    let tri = CrossingTriangle::new(t);
     // The endpoints' sides of the plane: in floating point where the
     // static error bound makes them certain (most segments), else exactly.
-    let quick = crate::selfx::QuickPlane::new(t);
-    let (sa, sb) = match (quick.side(a), quick.side(b)) {
-        (Some(x), Some(y)) if x == y => return Some(false),
-        (Some(x), Some(y)) => (x, y),
-        _ => (orient(v0, v1, v2, a), orient(v0, v1, v2, b)),
-    };
-    if sa == 0.0 || sb == 0.0 {
-        // An endpoint in the plane: a crossing only if it is in the closed
-        // triangle, which the caller must treat as unresolved.
-        if sa == 0.0 && sb == 0.0 {
-            return None;
+    match (tri.quick.side(a), tri.quick.side(b)) {
+        (Some(x), Some(y)) if x == y => Some(false),
+        (Some(x), Some(y)) => tri.crosses_with_sides(a, b, x, y),
+        _ => tri.crosses_with_sides(a, b, tri.exact_side(a), tri.exact_side(b)),
+    }
+}
+
+/// A triangle prepared for many [`segment_crosses_triangle`] tests: its
+/// plane's floating-point filter is computed once, and the sides of the
+/// segments' endpoints can be computed once per point
+/// ([`CrossingTriangle::side`]) and shared by the segments that meet there.
+#[derive(Clone, Copy)]
+pub struct CrossingTriangle {
+    t: [DVec3; 3],
+    quick: crate::selfx::QuickPlane,
+}
+
+impl std::fmt::Debug for CrossingTriangle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CrossingTriangle")
+            .field("t", &self.t)
+            .finish_non_exhaustive()
+    }
+}
+
+impl CrossingTriangle {
+    /// Prepares `t`.
+    #[must_use]
+    #[inline]
+    pub fn new(t: &[DVec3; 3]) -> Self {
+        CrossingTriangle {
+            t: *t,
+            quick: crate::selfx::QuickPlane::new(t),
         }
-        let p = if sa == 0.0 { a } else { b };
-        return if point_in_triangle_coplanar(p, t) {
-            None
-        } else {
-            Some(false)
-        };
     }
-    if (sa > 0.0) == (sb > 0.0) {
-        return Some(false);
+
+    /// The exact side of `p`: the sign (`1.0`, `-1.0` or `0.0` in the
+    /// plane) of `(p - t0) . ((t1 - t0) x (t2 - t0))`.
+    #[must_use]
+    #[inline]
+    pub fn side(&self, p: DVec3) -> f64 {
+        self.quick.side(p).unwrap_or_else(|| self.exact_side(p))
     }
-    let d = b - a;
-    let mut sign = 0i8;
-    for k in 0..3 {
-        let (vi, vj) = (t[k], t[(k + 1) % 3]);
-        let o = orient(a, b, vi, vj);
-        let s = if o > 0.0 {
-            1
+
+    fn exact_side(&self, p: DVec3) -> f64 {
+        // orient3d is positive below the plane (where the triangle appears
+        // clockwise), the opposite of the normal's side.
+        let [v0, v1, v2] = self.t;
+        let o = orient(v0, v1, v2, p);
+        if o > 0.0 {
+            -1.0
         } else if o < 0.0 {
-            -1
+            1.0
         } else {
-            perturbed_sign(a, b, vi, vj, d)?
-        };
-        if sign == 0 {
-            sign = s;
-        } else if s != sign {
+            0.0
+        }
+    }
+
+    /// [`segment_crosses_triangle`] for the segment `a -> b` whose ends
+    /// have the sides `sa` and `sb` ([`CrossingTriangle::side`]).
+    #[must_use]
+    pub fn crosses_with_sides(&self, a: DVec3, b: DVec3, sa: f64, sb: f64) -> Option<bool> {
+        let t = &self.t;
+        if sa == 0.0 || sb == 0.0 {
+            // An endpoint in the plane: a crossing only if it is in the
+            // closed triangle, which the caller must treat as unresolved.
+            if sa == 0.0 && sb == 0.0 {
+                return None;
+            }
+            let p = if sa == 0.0 { a } else { b };
+            return if point_in_triangle_coplanar(p, t) {
+                None
+            } else {
+                Some(false)
+            };
+        }
+        if (sa > 0.0) == (sb > 0.0) {
             return Some(false);
         }
+        let d = b - a;
+        let mut sign = 0i8;
+        for k in 0..3 {
+            let (vi, vj) = (t[k], t[(k + 1) % 3]);
+            let o = orient(a, b, vi, vj);
+            let s = if o > 0.0 {
+                1
+            } else if o < 0.0 {
+                -1
+            } else {
+                perturbed_sign(a, b, vi, vj, d)?
+            };
+            if sign == 0 {
+                sign = s;
+            } else if s != sign {
+                return Some(false);
+            }
+        }
+        Some(true)
     }
-    Some(true)
 }
 
 /// Sign of the first non-zero component of `(b - a) x (vi - vj)`, exactly.
@@ -1316,6 +1374,32 @@ impl ScalarField for MeshSdf {
         }));
         true
     }
+    fn pieces_of_octants(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut [Vec<Piece>; 8],
+    ) -> [bool; 8] {
+        // One traversal for the parent; its triangles (in input order)
+        // sorted among the octants with the test of `slots_in`. Every
+        // triangle that meets an octant meets the parent (the tests never
+        // miss one), so each list holds all that `pieces` would.
+        let slots = self.slots_in(parent);
+        for (b, o) in octants.iter().zip(out.iter_mut()) {
+            let bb = b.padded(self.margin);
+            o.extend(
+                slots
+                    .iter()
+                    .filter(|&&s| self.slot_meets(s, &bb))
+                    .map(|&s| Piece {
+                        surface: PieceSurface::Triangle(self.tris[s]),
+                        to_local: glam::DAffine3::IDENTITY,
+                        flipped: false,
+                    }),
+            );
+        }
+        [true; 8]
+    }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
         // The test of `slots_in`, stopping at the first triangle.
         let bb = b.padded(self.margin);
@@ -1366,5 +1450,56 @@ mod tests {
         for threads in [2, 3, 4] {
             assert!(one == key(&build(threads)), "{threads} threads");
         }
+    }
+
+    /// The prepared triangle's sides are the exact orientation's (the
+    /// float filter never decides a point the exact predicate puts on the
+    /// other side or in the plane), and tests from shared sides give
+    /// `segment_crosses_triangle`'s answers, on small integer coordinates
+    /// where points in the plane and segments through edges and vertices
+    /// are common.
+    #[test]
+    fn prepared_triangle_sides_and_crossings_are_exact() {
+        let mut rng = crate::testing::Rng::new(7);
+        let grid = |rng: &mut crate::testing::Rng| {
+            DVec3::new(
+                (rng.f64() * 5.0).floor(),
+                (rng.f64() * 5.0).floor(),
+                (rng.f64() * 5.0).floor(),
+            )
+        };
+        let (mut zero, mut crossed) = (0, 0);
+        for i in 0..20_000 {
+            let t = [grid(&mut rng), grid(&mut rng), grid(&mut rng)];
+            let n = (t[1] - t[0]).cross(t[2] - t[0]);
+            if n == DVec3::ZERO {
+                continue;
+            }
+            let tri = CrossingTriangle::new(&t);
+            let (a, b) = if i % 2 == 0 {
+                (grid(&mut rng), grid(&mut rng))
+            } else {
+                // Slightly off the grid: the float filter decides these.
+                let jit = DVec3::new(1e-3, -2e-3, 3e-3);
+                (grid(&mut rng) + jit * rng.f64(), grid(&mut rng) - jit)
+            };
+            for p in [a, b] {
+                // Exact in floating point on the grid; off it, robust's.
+                let exact = if i % 2 == 0 {
+                    (p - t[0]).dot(n)
+                } else {
+                    -orient(t[0], t[1], t[2], p)
+                };
+                assert_eq!(
+                    tri.side(p),
+                    exact.signum() * f64::from(u8::from(exact != 0.0))
+                );
+                zero += usize::from(exact == 0.0);
+            }
+            let got = tri.crosses_with_sides(a, b, tri.side(a), tri.side(b));
+            assert_eq!(got, segment_crosses_triangle(a, b, &t), "{t:?} {a} {b}");
+            crossed += usize::from(got == Some(true));
+        }
+        assert!(zero > 1000 && crossed > 1000, "{zero} {crossed}");
     }
 }

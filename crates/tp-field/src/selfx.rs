@@ -86,6 +86,7 @@ fn segment_meets(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
 /// The sides of points with respect to a triangle's plane in plain floating
 /// point, with Shewchuk's static error bound for the same expression: the
 /// sign of `(q - a) . ((b - a) x (c - a))` where it is certain.
+#[derive(Clone, Copy)]
 pub(crate) struct QuickPlane {
     a: DVec3,
     n: DVec3,

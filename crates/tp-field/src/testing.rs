@@ -81,6 +81,9 @@ pub struct ConformanceReport {
     pub lipschitz_pairs: usize,
     /// Sign changes along segments checked against the surface pieces.
     pub piece_crossings: usize,
+    /// Sign changes along segments in one octant of a box checked against
+    /// that octant's pieces from [`ScalarField::pieces_of_octants`].
+    pub octant_crossings: usize,
     /// Boxes that [`ScalarField::meets_surface`] said no surface meets,
     /// checked for one sign at sample points.
     pub surfaceless_boxes: usize,
@@ -417,6 +420,33 @@ pub fn check(
                     b: e,
                     pieces: pieces.len(),
                 });
+            }
+        }
+        // The same for each octant's list from one query for the box.
+        let c = b.center();
+        let octants: [Aabb; 8] = std::array::from_fn(|i| Aabb::new(c, b.corners()[i]));
+        let mut lists: [Vec<Piece>; 8] = Default::default();
+        let ok = field.pieces_of_octants(&b, &octants, &mut lists);
+        for ((o, list), ok) in octants.iter().zip(&lists).zip(ok) {
+            if !ok {
+                continue;
+            }
+            for _ in 0..5 {
+                let (a, e) = (rng.point_in(o), rng.point_in(o));
+                if (field.value(a) < 0.0) == (field.value(e) < 0.0) {
+                    continue;
+                }
+                report.octant_crossings += 1;
+                if !list
+                    .iter()
+                    .any(|p| p.count_crossings(a, e) != RootCount::Exact(0))
+                {
+                    return Err(ConformanceError::MissingPiece {
+                        a,
+                        b: e,
+                        pieces: list.len(),
+                    });
+                }
             }
         }
     }

@@ -236,7 +236,10 @@ fn conformance_suite() {
     c.boxes = 1000;
     let r = check(&sdf, &c).unwrap_or_else(|e| panic!("{e}"));
     assert!(
-        r.piece_crossings > 0 && r.gradients > 100 && r.surfaceless_boxes > 0,
+        r.piece_crossings > 0
+            && r.octant_crossings > 0
+            && r.gradients > 100
+            && r.surfaceless_boxes > 0,
         "{r:?}"
     );
 }

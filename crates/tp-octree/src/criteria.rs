@@ -6,7 +6,7 @@
 //! it accepts only when the property holds, up to the floating-point margin
 //! `tau` of the star-shape tests (see `docs/adr/0005-octree.md`).
 
-use tp_field::mesh_sdf::triangle_box_overlap;
+use tp_field::mesh_sdf::{triangle_box_overlap, CrossingTriangle};
 use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, Poly3, RootCount, ScalarField};
 
 use crate::lp::{max_margin_2d, max_margin_3d, HalfPlane, HalfSpace};
@@ -51,6 +51,11 @@ pub(crate) enum Prep<'a> {
         d: f64,
         /// Local plane for crossing parameters.
         local: [DVec3; 3],
+        /// For a piece in world coordinates (identity frame) prepared for
+        /// a cell: the triangle for exact crossing tests, and the exact
+        /// sides of its plane (-1, 0, 1) of the cell's eight corners (cube
+        /// numbering), shared by the twelve edges.
+        corners: Option<(CrossingTriangle, [i8; 8])>,
     },
     Alg {
         piece: &'a Piece,
@@ -74,7 +79,9 @@ fn local_box(m: &DAffine3, b: &Aabb) -> Aabb {
     bb.padded(mag * 4.0 * f64::EPSILON)
 }
 
-pub(crate) fn prepare(pieces: &[Piece]) -> Vec<Prep<'_>> {
+/// The pieces with their world-frame data; with `cell`, the triangles in
+/// world coordinates also get their planes' sides of its corners.
+pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<'a>> {
     pieces
         .iter()
         .map(|piece| match &piece.surface {
@@ -93,6 +100,11 @@ pub(crate) fn prepare(pieces: &[Piece]) -> Vec<Prep<'_>> {
                     let inv = m.inverse();
                     t.map(|p| inv.transform_point3(p))
                 };
+                let corners = cell.filter(|_| *m == DAffine3::IDENTITY).map(|b| {
+                    let tri = CrossingTriangle::new(t);
+                    let corners = b.corners();
+                    (tri, std::array::from_fn(|c| tri.side(corners[c]) as i8))
+                });
                 Prep::Tri {
                     piece,
                     bbox: Aabb::from_points(&world),
@@ -100,6 +112,7 @@ pub(crate) fn prepare(pieces: &[Piece]) -> Vec<Prep<'_>> {
                     n,
                     d,
                     local: *t,
+                    corners,
                 }
             }
             PieceSurface::Algebraic(poly) => Prep::Alg { piece, poly },
@@ -144,6 +157,26 @@ impl Prep<'_> {
             }
             Prep::Unknown { .. } => true,
         }
+    }
+
+    /// The parameter along the world segment `a -> b` where it meets the
+    /// plane of this triangle piece (computed in the piece's frame, as the
+    /// mesh distance field's `crossing_point` does), if it is finite and
+    /// in `[0, 1]`; `None` for other pieces.
+    fn crossing_parameter(&self, a: DVec3, b: DVec3) -> Option<f64> {
+        let Prep::Tri { piece, local, .. } = self else {
+            return None;
+        };
+        let m = &piece.to_local;
+        let (la, lb) = if *m == DAffine3::IDENTITY {
+            (a, b)
+        } else {
+            (m.transform_point3(a), m.transform_point3(b))
+        };
+        let n = (local[1] - local[0]).cross(local[2] - local[0]);
+        let (sa, sb) = (n.dot(la - local[0]), n.dot(lb - local[0]));
+        let s = sa / (sa - sb);
+        (s.is_finite() && (0.0..=1.0).contains(&s)).then_some(s)
     }
 
     /// Certified brackets `[t0, t1]` (parameters along the world segment
@@ -329,6 +362,10 @@ pub(crate) struct EdgeCrossings {
     /// them where the field has the other sign than the ends (a witness
     /// used to refine both roots).
     pub split: f64,
+    /// For one crossing of a single triangle piece: its parameter along
+    /// `a -> b`, the exact intersection of the segment with the triangle's
+    /// plane (rounded once).
+    pub at: Option<f64>,
 }
 
 /// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
@@ -350,6 +387,7 @@ pub(crate) fn edge_crossings(
     b: DVec3,
     neg_a: bool,
     neg_b: bool,
+    ends: Option<[usize; 2]>,
 ) -> Option<EdgeCrossings> {
     let seg = Aabb::new(a, b);
     let pad = 1e-9 * seg.diagonal();
@@ -358,11 +396,44 @@ pub(crate) fn edge_crossings(
         Prep::Alg { .. } | Prep::Unknown { .. } => true,
     };
     let mut raw = 0usize;
-    for p in preps.iter().filter(near) {
+    let mut last = None;
+    for p in preps {
+        if let (
+            Prep::Tri {
+                corners: Some((tri, sides)),
+                ..
+            },
+            Some([i, j]),
+        ) = (p, ends)
+        {
+            // The plane's sides of the segment's ends, computed once per
+            // cell corner (the common answer: no crossing).
+            let (si, sj) = (sides[i], sides[j]);
+            if si * sj > 0 || !near(&p) {
+                continue;
+            }
+            match tri.crosses_with_sides(a, b, f64::from(si), f64::from(sj)) {
+                Some(true) => {
+                    last = Some(p);
+                    raw += 1;
+                }
+                Some(false) => {}
+                None => return None,
+            }
+            continue;
+        }
+        if !near(&p) {
+            continue;
+        }
         match p {
             Prep::Unknown { .. } => return None,
             _ => match p.piece().count_crossings(a, b) {
-                RootCount::Exact(n) => raw += n,
+                RootCount::Exact(n) => {
+                    if n > 0 {
+                        last = Some(p);
+                    }
+                    raw += n;
+                }
                 _ => return None,
             },
         }
@@ -371,9 +442,14 @@ pub(crate) fn edge_crossings(
     let single = EdgeCrossings {
         count: differ,
         split: 0.5,
+        at: None,
     };
     if raw == usize::from(differ) {
-        return Some(single);
+        let at = match last {
+            Some(p) if raw == 1 => p.crossing_parameter(a, b),
+            _ => None,
+        };
+        return Some(EdgeCrossings { at, ..single });
     }
     if raw == 0 {
         // A sign change without any crossing: the corner signs and the
@@ -409,7 +485,11 @@ pub(crate) fn edge_crossings(
     }
     let split = 0.5 * (kept[0][1] + kept[1][0]);
     let w = field.value(a.lerp(b, split));
-    (w.is_finite() && w != 0.0 && (w < 0.0) != neg_a).then_some(EdgeCrossings { count: 2, split })
+    (w.is_finite() && w != 0.0 && (w < 0.0) != neg_a).then_some(EdgeCrossings {
+        count: 2,
+        split,
+        at: None,
+    })
 }
 
 /// [`edge_crossings`] for a segment on its own: fetches the pieces that
@@ -425,7 +505,7 @@ pub(crate) fn segment_crossings(
     if !field.pieces(&Aabb::new(a, b), &mut pieces) {
         return None;
     }
-    edge_crossings(field, &prepare(&pieces), a, b, neg_a, neg_b)
+    edge_crossings(field, &prepare(&pieces, None), a, b, neg_a, neg_b, None)
 }
 
 /// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
@@ -446,6 +526,74 @@ fn star_ok(
         static SCRATCH: std::cell::RefCell<StarScratch> = std::cell::RefCell::default();
     }
     SCRATCH.with(|s| star_ok_in(preps, b, face_axis, required, tau, &mut s.borrow_mut()))
+}
+
+/// The first step of [`star_ok`] for triangles alone, without its
+/// buffers: whether a corner or the centre of `b` has slack above `tau`
+/// from every triangle's plane on the first side allowed (inside unless
+/// `required` says outside), with `star_ok`'s arithmetic. `Some(side)`
+/// is then `star_ok`'s answer; `None` leaves the question to it.
+fn star_fast(
+    preps: &[&Prep<'_>],
+    b: &Aabb,
+    face_axis: Option<usize>,
+    required: Option<bool>,
+    tau: f64,
+) -> Option<bool> {
+    const MAX: usize = 8;
+    if preps.len() > MAX {
+        return None;
+    }
+    let inside = required.unwrap_or(true);
+    let s = if inside { 1.0 } else { -1.0 };
+    let c = b.center();
+    let mut planes = [(DVec3::ZERO, 0.0); MAX];
+    for (slot, p) in planes.iter_mut().zip(preps) {
+        let Prep::Tri { n, d, .. } = p else {
+            return None;
+        };
+        *slot = (*n, *d);
+    }
+    let planes = &planes[..preps.len()];
+    let ok = match face_axis {
+        Some(axis) => {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let mut lines = [HalfPlane::new(DVec2::ZERO, 0.0); MAX];
+            for (l, &(n, d)) in lines.iter_mut().zip(planes) {
+                let n2 = DVec2::new(n[u], n[v]);
+                if n2.length() <= 1e-9 * n.length() {
+                    return None;
+                }
+                *l = HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s);
+            }
+            let lines = &lines[..planes.len()];
+            let ok = |p: &DVec3| {
+                let q = DVec2::new(p[u], p[v]);
+                lines
+                    .iter()
+                    .map(|l| l.slack(q))
+                    .fold(f64::INFINITY, f64::min)
+                    > tau
+            };
+            b.corners().iter().any(ok) || ok(&c)
+        }
+        None => {
+            let mut spaces = [HalfSpace::new(DVec3::ZERO, 0.0); MAX];
+            for (h, &(n, d)) in spaces.iter_mut().zip(planes) {
+                *h = HalfSpace::new(n * s, d * s);
+            }
+            let spaces = &spaces[..planes.len()];
+            let ok = |p: &DVec3| {
+                spaces
+                    .iter()
+                    .map(|h| h.slack(*p))
+                    .fold(f64::INFINITY, f64::min)
+                    > tau
+            };
+            b.corners().iter().any(ok) || ok(&c)
+        }
+    };
+    ok.then_some(inside)
 }
 
 /// Reusable constraint lists for [`star_ok`].
@@ -577,7 +725,7 @@ fn best_candidate(b: &Aabb, slack: impl Fn(DVec3) -> f64, tau: f64) -> Option<DV
 
 /// What the criteria proved about a certified cell that the extraction
 /// needs beyond the corner signs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct CellInfo {
     /// Bit `e`: edge `e` (cube numbering) crosses the surface twice (its
     /// ends have equal signs).
@@ -590,6 +738,12 @@ pub(crate) struct CellInfo {
     pub face_neg: u8,
     /// Whether the surface meets the cell (some edge has a crossing).
     pub surface: bool,
+    /// For the edges from the lowest corner along x, y and z (edges 0, 4
+    /// and 8): the parameter of their crossing where it is one triangle's
+    /// ([`EdgeCrossings::at`]). Each lattice edge is the lowest-corner
+    /// edge of one cell of its size, so every such crossing is computed
+    /// once, and the extraction places its vertex there.
+    pub at: [Option<f64>; 3],
 }
 
 /// Runs E, F and C on the cell `b` with corner values `vals` (cube
@@ -618,9 +772,20 @@ pub(crate) fn check_cell(
     let mut info = CellInfo::default();
     for e in 0..12 {
         let [lo, hi] = EDGES[e].map(usize::from);
-        let x = edge_crossings(field, preps, corner(lo), corner(hi), neg[lo], neg[hi])
-            .ok_or(Criterion::Edge)?;
+        let x = edge_crossings(
+            field,
+            preps,
+            corner(lo),
+            corner(hi),
+            neg[lo],
+            neg[hi],
+            Some([lo, hi]),
+        )
+        .ok_or(Criterion::Edge)?;
         counts[e] = x.count;
+        if e % 4 == 0 {
+            info.at[e / 4] = x.at;
+        }
         if x.count == 2 {
             info.doubles |= 1 << e;
         }
@@ -660,7 +825,21 @@ pub(crate) fn check_cell(
         }
         touching.clear();
         let face = FaceBox::new(fb);
-        touching.extend(preps.iter().filter(|p| p.meets(&face)));
+        touching.extend(preps.iter().filter(|p| {
+            // A triangle whose plane has all four corners of the face
+            // strictly on one side cannot meet it.
+            if let Prep::Tri {
+                corners: Some((_, sides)),
+                ..
+            } = p
+            {
+                let s0 = sides[cs[0]];
+                if s0 != 0 && cs[1..].iter().all(|&c| sides[c] == s0) {
+                    return false;
+                }
+            }
+            p.meets(&face)
+        }));
         if touching.is_empty() {
             if crossings == 0 {
                 continue;
@@ -675,7 +854,9 @@ pub(crate) fn check_cell(
         // the parts of the boundary of the other sign are cut off one by
         // one, the part of its own sign is connected.
         let required = (crossings == 0).then_some(neg[cs[0]]);
-        match star_ok(&touching, &fb, Some(axis), required, tau) {
+        match star_fast(&touching, &fb, Some(axis), required, tau)
+            .or_else(|| star_ok(&touching, &fb, Some(axis), required, tau))
+        {
             Some(inside) => face_neg[f] = inside,
             None => {
                 // Last resort for a face without crossings: the field's
@@ -695,17 +876,18 @@ pub(crate) fn check_cell(
     // C: a star point on a side whose opposite part of the cell boundary is
     // a union of disks, one per boundary loop (the surface in the cell is
     // then homeomorphic to that part: one disk per loop).
-    let sides: Vec<bool> = [true, false]
-        .into_iter()
-        .filter(|&inside| boundary_is_disks(&neg, &counts, &face_neg, inside))
-        .collect();
-    let required = match sides.as_slice() {
-        [] => return Err(Criterion::Cell),
-        [one] => Some(*one),
-        _ => None,
+    let disks =
+        [true, false].map(|inside| boundary_is_disks_memo(&neg, &counts, &face_neg, inside));
+    let required = match disks {
+        [false, false] => return Err(Criterion::Cell),
+        [true, true] => None,
+        [inside, _] => Some(inside),
     };
     let all: Vec<&Prep<'_>> = preps.iter().collect();
-    if star_ok(&all, b, None, required, tau).is_none() {
+    if star_fast(&all, b, None, required, tau)
+        .or_else(|| star_ok(&all, b, None, required, tau))
+        .is_none()
+    {
         return Err(Criterion::Cell);
     }
     Ok(info)
@@ -752,6 +934,39 @@ pub(crate) fn face_chords(
 /// other). This subsumes Marching Cubes' sign rule: without crossings the
 /// star point must have the corners' sign (no hidden bubble), and in the
 /// body-diagonal case the majority sign.
+/// [`boundary_is_disks`], remembered for the common cells whose edges
+/// cross at most once: the answer then depends only on the corner signs,
+/// the star sides of the faces with four crossings and `inside` (2^15
+/// cases, filled in as they occur).
+fn boundary_is_disks_memo(
+    neg: &[bool; 8],
+    counts: &[u8; 12],
+    face_neg: &[bool; 6],
+    inside: bool,
+) -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    use tp_mc::cube::FACE_EDGES;
+    // 0: not known yet, 1: false, 2: true.
+    static MEMO: [AtomicU8; 1 << 15] = [const { AtomicU8::new(0) }; 1 << 15];
+    if counts.iter().any(|&c| c > 1) {
+        return boundary_is_disks(neg, counts, face_neg, inside);
+    }
+    let case = (0..8).fold(0usize, |acc, c| acc | usize::from(neg[c]) << c);
+    let multi = (0..6).fold(0usize, |acc, f| {
+        let k: u8 = FACE_EDGES[f].iter().map(|&e| counts[usize::from(e)]).sum();
+        acc | usize::from(k >= 4 && face_neg[f]) << f
+    });
+    let key = case | multi << 8 | usize::from(inside) << 14;
+    match MEMO[key].load(Ordering::Relaxed) {
+        0 => {
+            let r = boundary_is_disks(neg, counts, face_neg, inside);
+            MEMO[key].store(1 + u8::from(r), Ordering::Relaxed);
+            r
+        }
+        m => m == 2,
+    }
+}
+
 pub(crate) fn boundary_is_disks(
     neg: &[bool; 8],
     counts: &[u8; 12],
@@ -776,19 +991,18 @@ pub(crate) fn boundary_is_disks(
             .count();
     }
     let mut faces = 0usize;
-    let mut parent: Vec<usize> = (0..crossings).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
+    let mut parent: [u8; 24] = std::array::from_fn(|i| i as u8);
+    fn find(p: &mut [u8], mut x: u8) -> u8 {
+        while p[usize::from(x)] != x {
+            p[usize::from(x)] = p[usize::from(p[usize::from(x)])];
+            x = p[usize::from(x)];
         }
         x
     }
-    let mut ids: Vec<usize> = Vec::with_capacity(8);
-    let mut after: Vec<bool> = Vec::with_capacity(8);
+    // At most two crossings per edge: 24 on the cell, 8 on a face.
+    let (mut ids, mut after) = ([0u8; 8], [false; 8]);
     for f in 0..6 {
-        ids.clear();
-        after.clear();
+        let mut n = 0;
         for i in 0..4 {
             let c = usize::from(FACES[f][i]);
             let e = usize::from(FACE_EDGES[f][i]);
@@ -796,11 +1010,12 @@ pub(crate) fn boundary_is_disks(
             let forward = usize::from(EDGES[e][0]) == c;
             for j in 0..k {
                 let idx = if forward { j } else { k - 1 - j };
-                ids.push(base[e] + idx);
-                after.push(neg[c] != (j % 2 == 0));
+                ids[n] = (base[e] + idx) as u8;
+                after[n] = neg[c] != (j % 2 == 0);
+                n += 1;
             }
         }
-        let k = ids.len() / 2;
+        let k = n / 2;
         edges += k;
         faces += if k == 0 {
             usize::from(neg[usize::from(FACES[f][0])] == part_neg)
@@ -810,16 +1025,16 @@ pub(crate) fn boundary_is_disks(
             k
         };
         face_chords(
-            ids.len(),
+            n,
             |i| after[i],
             face_neg[f],
             |i, j| {
                 let (a, b) = (find(&mut parent, ids[i]), find(&mut parent, ids[j]));
-                parent[a] = b;
+                parent[usize::from(a)] = b;
             },
         );
     }
-    let loops = (0..crossings)
+    let loops = (0..crossings as u8)
         .filter(|&x| find(&mut parent, x) == x)
         .count();
     v += faces;
@@ -844,7 +1059,7 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces), b, &vals).map(|_| ())
+        check_cell(field, &prepare(&pieces, None), b, &vals).map(|_| ())
     }
 
     /// The extraction data of a certified cell.
@@ -852,7 +1067,7 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces), b, &vals)
+        check_cell(field, &prepare(&pieces, None), b, &vals)
     }
 
     fn cube(min: DVec3, size: f64) -> Aabb {
@@ -887,7 +1102,7 @@ mod tests {
             piece(PieceSurface::Algebraic(quadric)),
             piece(PieceSurface::Triangle(flat)),
         ];
-        let preps = prepare(&pieces);
+        let preps = prepare(&pieces, None);
         let refs: Vec<_> = preps.iter().collect();
         assert_eq!(super::star_ok(&refs, &face, Some(2), None, 1e-9), None);
         // The triangle alone fails too.
@@ -945,8 +1160,8 @@ mod tests {
         let (p, q) = (DVec3::new(0.5, 0.79, 0.0), DVec3::new(0.7, 0.79, 0.0));
         let mut pieces = Vec::new();
         assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
-        let preps = prepare(&pieces);
-        let x = super::edge_crossings(&u, &preps, p, q, true, true);
+        let preps = prepare(&pieces, None);
+        let x = super::edge_crossings(&u, &preps, p, q, true, true, None);
         assert!(
             matches!(x, None | Some(super::EdgeCrossings { count: 0, .. })),
             "{x:?}"
@@ -963,7 +1178,8 @@ mod tests {
         assert!(i.value(p) > 0.0 && i.value(q) > 0.0 && i.value(DVec3::new(0.6, 0.79, 0.0)) < 0.0);
         let mut pieces = Vec::new();
         assert!(i.pieces(&Aabb::new(p, q), &mut pieces));
-        let x = super::edge_crossings(&i, &prepare(&pieces), p, q, false, false).unwrap();
+        let x =
+            super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None).unwrap();
         assert_eq!(x.count, 2);
         let w = p.lerp(q, x.split);
         assert!(i.value(w) < 0.0);
@@ -986,7 +1202,7 @@ mod tests {
         assert!(u.value(p) < 0.0 && u.value(q) < 0.0);
         let mut pieces = Vec::new();
         assert!(u.pieces(&b, &mut pieces));
-        let preps = prepare(&pieces);
+        let preps = prepare(&pieces, None);
         let raw: usize = preps
             .iter()
             .map(|pr| match pr.piece().count_crossings(p, q) {
@@ -996,7 +1212,7 @@ mod tests {
             .sum();
         assert_eq!(raw, 2, "both spheres cross the edge");
         assert_eq!(
-            super::edge_crossings(&u, &preps, p, q, true, true).map(|x| x.count),
+            super::edge_crossings(&u, &preps, p, q, true, true, None).map(|x| x.count),
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));

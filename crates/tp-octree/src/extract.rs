@@ -57,11 +57,24 @@ struct Square {
 /// of its square.
 type Chord = (Key, Key, Option<Key>);
 
-/// One polygon: its vertices in order and the vertex to fan it from, or
-/// `None` to fan it from a new vertex at its centroid.
-struct Loop {
+/// The polygons of a run of cells: their vertices, one polygon after the
+/// other, and per polygon its length and the position in it of the vertex
+/// to fan it from, or `None` to fan it from a new vertex at its centroid.
+#[derive(Default)]
+struct Loops {
     keys: Vec<Key>,
-    apex: Option<usize>,
+    loops: Vec<(u32, Option<u32>)>,
+}
+
+impl Loops {
+    /// The polygons with their first vertex's position in `keys`.
+    fn iter(&self) -> impl Iterator<Item = (&[Key], Option<usize>)> {
+        self.loops.iter().scan(0usize, |at, &(n, apex)| {
+            let start = *at;
+            *at += n as usize;
+            Some((&self.keys[start..*at], apex.map(|a| a as usize)))
+        })
+    }
 }
 
 /// The faces (bit `2 * axis + side`) of the cell at `min` of size `s` that
@@ -88,8 +101,22 @@ fn apex_of(keys: &[Key], min: [u32; 3], s: u32) -> Option<usize> {
     if n == 3 {
         return Some(0);
     }
-    let faces: Vec<u8> = keys.iter().map(|&k| faces_of(k, min, s)).collect();
-    (0..n).find(|&a| (2..n - 1).all(|d| faces[a] & faces[(a + d) % n] == 0))
+    let find =
+        |faces: &[u8]| (0..n).find(|&a| (2..n - 1).all(|d| faces[a] & faces[(a + d) % n] == 0));
+    if n <= 16 {
+        let mut faces = [0u8; 16];
+        for (f, &k) in faces.iter_mut().zip(keys) {
+            *f = faces_of(k, min, s);
+        }
+        find(&faces[..n])
+    } else {
+        find(
+            &keys
+                .iter()
+                .map(|&k| faces_of(k, min, s))
+                .collect::<Vec<u8>>(),
+        )
+    }
 }
 
 /// Per-worker buffers.
@@ -177,13 +204,13 @@ impl Leaves<'_> {
             .collect();
         let blocks = cells.len().div_ceil(BLOCK);
         let done = AtomicUsize::new(0);
-        let parts: Vec<Option<Vec<Loop>>> = (0..blocks)
+        let parts: Vec<Option<Loops>> = (0..blocks)
             .into_par_iter()
             .map_init(Scratch::default, |sc, b| {
                 if settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                     return None;
                 }
-                let mut loops = Vec::new();
+                let mut loops = Loops::default();
                 for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
                     if !self.cell_loops(&self.tree.leaves()[i], sc, &mut loops) {
                         self.fail();
@@ -196,36 +223,59 @@ impl Leaves<'_> {
                 Some(loops)
             })
             .collect();
-        let mut loops = Vec::new();
-        for p in parts {
-            loops.extend(p.ok_or(OctreeError::Cancelled)?);
-        }
-        let mut keys: Vec<Key> = loops.iter().flat_map(|l| l.keys.iter().copied()).collect();
+        let parts: Vec<Loops> = parts
+            .into_iter()
+            .collect::<Option<_>>()
+            .ok_or(OctreeError::Cancelled)?;
+        let mut keys: Vec<Key> = parts
+            .par_iter()
+            .flat_map_iter(|p| p.keys.iter().copied())
+            .collect();
         keys.par_sort_unstable();
         keys.dedup();
         let mut positions: Vec<DVec3> = keys.par_iter().map(|&k| self.position(k)).collect();
+        // Centroid vertices follow the crossings, block after block: each
+        // block's first index comes from the counts of those before it.
+        let mut first = Vec::with_capacity(parts.len());
+        let mut next = positions.len() as u32;
+        for p in &parts {
+            first.push(next);
+            next += p.loops.iter().filter(|l| l.1.is_none()).count() as u32;
+        }
         let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
-        let mut triangles = Vec::new();
-        let mut ids = Vec::new();
-        for lp in &loops {
-            ids.clear();
-            ids.extend(lp.keys.iter().map(|&k| id(k)));
-            let n = ids.len();
-            match lp.apex {
-                Some(a) => {
-                    for d in 1..n - 1 {
-                        triangles.push([ids[a], ids[(a + d) % n], ids[(a + d + 1) % n]]);
+        let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>)> = parts
+            .par_iter()
+            .zip(first)
+            .map(|(part, mut c)| {
+                let (mut triangles, mut centroids) = (Vec::new(), Vec::new());
+                let mut ids = Vec::new();
+                for (lp, apex) in part.iter() {
+                    ids.clear();
+                    ids.extend(lp.iter().map(|&k| id(k)));
+                    let n = ids.len();
+                    match apex {
+                        Some(a) => {
+                            for d in 1..n - 1 {
+                                triangles.push([ids[a], ids[(a + d) % n], ids[(a + d + 1) % n]]);
+                            }
+                        }
+                        None => {
+                            let sum: DVec3 = ids.iter().map(|&i| positions[i as usize]).sum();
+                            centroids.push(sum / n as f64);
+                            for d in 0..n {
+                                triangles.push([c, ids[d], ids[(d + 1) % n]]);
+                            }
+                            c += 1;
+                        }
                     }
                 }
-                None => {
-                    let c = positions.len() as u32;
-                    let sum: DVec3 = ids.iter().map(|&i| positions[i as usize]).sum();
-                    positions.push(sum / n as f64);
-                    for d in 0..n {
-                        triangles.push([c, ids[d], ids[(d + 1) % n]]);
-                    }
-                }
-            }
+                (triangles, centroids)
+            })
+            .collect();
+        let mut triangles = Vec::with_capacity(built.iter().map(|b| b.0.len()).sum());
+        for (t, c) in built {
+            triangles.extend(t);
+            positions.extend(c);
         }
         Mesh::new(positions, triangles).map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))
     }
@@ -235,7 +285,7 @@ impl Leaves<'_> {
     /// from a vertex whose diagonals all cross the cell's interior, or else
     /// from its centroid, so no triangulation edge can coincide with one of
     /// a neighbour's.
-    fn cell_loops(&self, leaf: &Leaf, sc: &mut Scratch, out: &mut Vec<Loop>) -> bool {
+    fn cell_loops(&self, leaf: &Leaf, sc: &mut Scratch, out: &mut Loops) -> bool {
         let s = self.tree.lattice_size(leaf.level);
         sc.chords.clear();
         for f in 0..6 {
@@ -270,33 +320,35 @@ impl Leaves<'_> {
         }
         sc.used.clear();
         sc.used.resize(chords.len(), false);
-        let start = out.len();
+        let (keys_start, loops_start) = (out.keys.len(), out.loops.len());
+        let undo = |out: &mut Loops| {
+            out.keys.truncate(keys_start);
+            out.loops.truncate(loops_start);
+            false
+        };
         for first in 0..chords.len() {
             if sc.used[first] {
                 continue;
             }
-            let mut lp = Vec::new();
+            let start = out.keys.len();
             let mut i = first;
             loop {
                 sc.used[i] = true;
                 let (from, to, mid) = chords[i];
-                lp.push(from);
-                lp.extend(mid);
+                out.keys.push(from);
+                out.keys.extend(mid);
                 match chords.binary_search_by_key(&to, |c| c.0) {
                     Ok(j) if j == first => break,
                     Ok(j) if !sc.used[j] => i = j,
-                    _ => {
-                        out.truncate(start);
-                        return false;
-                    }
+                    _ => return undo(out),
                 }
             }
+            let lp = &out.keys[start..];
             if lp.len() < 3 {
-                out.truncate(start);
-                return false;
+                return undo(out);
             }
-            let apex = apex_of(&lp, leaf.min, s);
-            out.push(Loop { keys: lp, apex });
+            let apex = apex_of(lp, leaf.min, s).map(|a| a as u32);
+            out.loops.push((lp.len() as u32, apex));
         }
         true
     }
@@ -428,6 +480,11 @@ impl Leaves<'_> {
         let mut hi = lo;
         hi[axis] += 1 << log;
         let (pa, pb) = (self.tree.point(lo), self.tree.point(hi));
+        if kind == 0 {
+            if let Some(t) = self.tree.crossing_at(edge) {
+                return pa.lerp(pb, t);
+            }
+        }
         let (fa, fb) = (self.value(lo), self.value(hi));
         if (fa < 0.0) != (fb < 0.0) {
             if let Some(p) = self.field.crossing_point(pa, pb) {

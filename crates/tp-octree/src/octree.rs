@@ -169,6 +169,10 @@ pub struct Octree {
     /// certified leaves with four or more crossings, and whether their star
     /// point is inside (which decides how the crossings pair up).
     face_neg: FxHashMap<u64, bool>,
+    /// Crossing parameters of single-triangle crossings of certified
+    /// leaves' lowest-corner edges ([`criteria::CellInfo::at`]), sorted by
+    /// [`edge_key`].
+    crossings: Vec<(u64, f64)>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -325,6 +329,7 @@ impl Octree {
             leaves: Vec::new(),
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
+            crossings: Vec::new(),
         };
         let cancelled = || o.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
         let mut active: Vec<[u32; 3]> = vec![[0; 3]];
@@ -344,13 +349,11 @@ impl Octree {
             if small {
                 const CHUNK: usize = 1 << 15;
                 for chunk in active.chunks(CHUNK) {
+                    // Cells come in groups of eight siblings: one query for
+                    // their parent, sorted among them by the field.
                     let fetched: Vec<(bool, Vec<Piece>)> = chunk
-                        .par_iter()
-                        .map(|&m| {
-                            let mut pieces = Vec::new();
-                            let ok = field.pieces(&tree.cell_box(m, s), &mut pieces);
-                            (ok, pieces)
-                        })
+                        .par_chunks(8)
+                        .flat_map_iter(|group| tree.fetch_pieces(field, group, s))
                         .collect();
                     let needed: Vec<[u32; 3]> = chunk
                         .iter()
@@ -438,6 +441,7 @@ impl Octree {
                 break;
             }
         }
+        tree.crossings.par_sort_unstable_by_key(|c| c.0);
         Ok(tree)
     }
 
@@ -448,6 +452,11 @@ impl Octree {
     fn record(&mut self, m: [u32; 3], level: u32, info: &criteria::CellInfo) {
         let s = self.lattice_size(level);
         let log = self.depth - level;
+        for (axis, at) in info.at.iter().enumerate() {
+            if let Some(t) = *at {
+                self.crossings.push((edge_key(m, axis, log), t));
+            }
+        }
         for e in 0..12 {
             if info.doubles >> e & 1 == 1 {
                 let lo = corner(m, usize::from(tp_mc::cube::EDGES[e][0]), s);
@@ -472,10 +481,47 @@ impl Octree {
         self.doubles.contains(&key)
     }
 
+    /// The recorded crossing parameter of the lattice edge `key`, if a
+    /// certified leaf has it as its lowest-corner edge and one triangle
+    /// crosses it.
+    pub(crate) fn crossing_at(&self, key: u64) -> Option<f64> {
+        self.crossings
+            .binary_search_by_key(&key, |c| c.0)
+            .ok()
+            .map(|i| self.crossings[i].1)
+    }
+
     /// The recorded star side of the face `key`, if a certified leaf has
     /// that face with four or more crossings.
     pub(crate) fn face_star_neg(&self, key: u64) -> Option<bool> {
         self.face_neg.get(&key).copied()
+    }
+
+    /// The pieces of each cell of `group` (of size `s`), with one query
+    /// for their parent if they are the eight children of one cell.
+    fn fetch_pieces(
+        &self,
+        field: &dyn ScalarField,
+        group: &[[u32; 3]],
+        s: u32,
+    ) -> Vec<(bool, Vec<Piece>)> {
+        let siblings = group.len() == 8
+            && group[0].iter().all(|&x| x % (2 * s) == 0)
+            && (0..8).all(|c| group[c] == corner(group[0], c, s));
+        if !siblings {
+            return group
+                .iter()
+                .map(|&m| {
+                    let mut pieces = Vec::new();
+                    let ok = field.pieces(&self.cell_box(m, s), &mut pieces);
+                    (ok, pieces)
+                })
+                .collect();
+        }
+        let octants: [Aabb; 8] = std::array::from_fn(|c| self.cell_box(group[c], s));
+        let mut out: [Vec<Piece>; 8] = Default::default();
+        let ok = field.pieces_of_octants(&self.cell_box(group[0], 2 * s), &octants, &mut out);
+        ok.into_iter().zip(out).collect()
     }
 
     /// Evaluates the field once at every corner of `cells` not sampled
@@ -594,7 +640,7 @@ impl Octree {
                 fail(Criterion::Edge)
             };
         }
-        let preps = criteria::prepare(pieces);
+        let preps = criteria::prepare(pieces, Some(&b));
         match criteria::check_cell(field, &preps, &b, &vals) {
             Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
             Ok(info) => Outcome::Surface(info),
@@ -616,6 +662,7 @@ impl Octree {
             leaves,
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
+            crossings: Vec::new(),
         }
     }
 

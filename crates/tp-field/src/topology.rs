@@ -1,7 +1,7 @@
 //! The topology report: what a mesh is, computed from its combinatorics.
 
 use glam::DVec3;
-use rayon::slice::ParallelSliceMut as _;
+use rayon::prelude::*;
 
 use crate::{Aabb, Mesh, TriangleId};
 
@@ -205,7 +205,62 @@ pub(crate) fn sort_by_vertex<T: Ord + Copy + Default>(
 pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
     let tris = mesh.triangles();
     let nv = mesh.vertex_count();
+    // Three independent parts, run side by side: the edges and fans, the
+    // components, and the degenerate triangles.
+    let (
+        (edges, nonmanifold_vertices),
+        ((component_count, triangle_component, vertex_component), degenerate),
+    ) = rayon::join(
+        || edges_and_fans(tris, nv),
+        || {
+            rayon::join(
+                || components(tris, nv),
+                || {
+                    (0..tris.len() as u32)
+                        .into_par_iter()
+                        .filter(|&t| is_degenerate(mesh, tris[t as usize]))
+                        .collect::<Vec<u32>>()
+                },
+            )
+        },
+    );
+    let Edges {
+        boundary,
+        nonmanifold,
+        misoriented,
+        roots: edge_roots,
+    } = edges;
+    let edge_components = edge_roots
+        .iter()
+        .map(|&v| vertex_component[v as usize])
+        .collect();
 
+    Analysis {
+        boundary,
+        nonmanifold,
+        misoriented,
+        nonmanifold_vertices,
+        degenerate,
+        triangle_component,
+        vertex_component,
+        component_count: component_count as usize,
+        edge_components,
+    }
+}
+
+/// The undirected edges, by kind: boundary (with its triangle),
+/// non-manifold and misoriented (with theirs), and every edge's lower
+/// vertex, in edge order.
+struct Edges {
+    boundary: Vec<([u32; 2], u32)>,
+    nonmanifold: Vec<([u32; 2], Vec<u32>)>,
+    misoriented: Vec<([u32; 2], Vec<u32>)>,
+    roots: Vec<u32>,
+}
+
+/// The edges, and the vertices where the mesh is not a manifold (more
+/// than one fan of triangles, or on a non-manifold edge).
+fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
     // Half-edges sorted by undirected edge, then triangle: deterministic runs.
     let mut half: Vec<(u64, u32, bool)> = Vec::with_capacity(tris.len() * 3);
     for (ti, t) in tris.iter().enumerate() {
@@ -220,11 +275,6 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
     }
     sort_by_vertex(&mut half, nv, |h| (h.0 >> 32) as u32);
 
-    let mut vertex_uf = UnionFind::new(nv);
-    for t in tris {
-        vertex_uf.union(t[0], t[1]);
-        vertex_uf.union(t[0], t[2]);
-    }
     let mut corner_uf = UnionFind::new(tris.len() * 3);
 
     let mut boundary = Vec::new();
@@ -287,10 +337,26 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
         .filter(|&v| fan_count[v as usize] > 1 || on_nonmanifold_edge[v as usize])
         .collect();
 
-    let degenerate = (0..tris.len() as u32)
-        .filter(|&t| is_degenerate(mesh, tris[t as usize]))
-        .collect();
+    (
+        Edges {
+            boundary,
+            nonmanifold,
+            misoriented,
+            roots: edge_roots,
+        },
+        nonmanifold_vertices,
+    )
+}
 
+/// The number of connected components (by shared vertices), each
+/// triangle's and each vertex's (`u32::MAX` if unreferenced), numbered by
+/// lowest triangle index.
+fn components(tris: &[[u32; 3]], nv: usize) -> (u32, Vec<u32>, Vec<u32>) {
+    let mut vertex_uf = UnionFind::new(nv);
+    for t in tris {
+        vertex_uf.union(t[0], t[1]);
+        vertex_uf.union(t[0], t[2]);
+    }
     // Components numbered by lowest triangle index.
     let mut root_component = vec![u32::MAX; nv];
     let mut component_count = 0u32;
@@ -309,22 +375,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
             vertex_component[v as usize] = c;
         }
     }
-    let edge_components = edge_roots
-        .iter()
-        .map(|&v| vertex_component[v as usize])
-        .collect();
-
-    Analysis {
-        boundary,
-        nonmanifold,
-        misoriented,
-        nonmanifold_vertices,
-        degenerate,
-        triangle_component,
-        vertex_component,
-        component_count: component_count as usize,
-        edge_components,
-    }
+    (component_count, triangle_component, vertex_component)
 }
 
 fn genus_of(closed: bool, euler: i64) -> Option<u32> {
@@ -338,7 +389,19 @@ impl Mesh {
     /// Runs in `O(n log n)` for `n` triangles and changes nothing.
     #[must_use]
     pub fn report(&self) -> TopologyReport {
-        let a = analyse(self);
+        let (a, distinct) = rayon::join(
+            || analyse(self),
+            || {
+                let mut keys: Vec<[u64; 3]> = self
+                    .positions()
+                    .par_iter()
+                    .map(|&p| position_key(p))
+                    .collect();
+                keys.par_sort_unstable();
+                keys.dedup();
+                keys.len()
+            },
+        );
         let tris = self.triangles();
         let nc = a.component_count;
         let origin = {
@@ -422,9 +485,6 @@ impl Mesh {
             .iter()
             .filter(|&&c| c != u32::MAX)
             .count();
-        let mut keys: Vec<[u64; 3]> = self.positions().iter().map(|&p| position_key(p)).collect();
-        keys.par_sort_unstable();
-        keys.dedup();
         let genus = comps
             .iter()
             .map(|c| c.genus)
@@ -434,7 +494,7 @@ impl Mesh {
         TopologyReport {
             vertices: self.vertex_count(),
             unreferenced_vertices: self.vertex_count() - referenced,
-            duplicate_vertices: self.vertex_count() - keys.len(),
+            duplicate_vertices: self.vertex_count() - distinct,
             triangles: tris.len(),
             degenerate_triangles: a.degenerate.len(),
             edges: a.edge_components.len(),

@@ -1183,6 +1183,50 @@ impl CrossingTriangle {
         }
     }
 
+    /// [`CrossingTriangle::crosses_with_sides`] for a segment along the
+    /// coordinate axis `axis` (`a` and `b` differ in that coordinate only):
+    /// the same answer, from orientations in the plane across the axis
+    /// (the 3D orientation of the segment with a triangle edge is the
+    /// segment's signed length times the 2D orientation of the projected
+    /// point and edge, exactly).
+    #[must_use]
+    pub fn crosses_axis_with_sides(
+        &self,
+        a: DVec3,
+        b: DVec3,
+        axis: usize,
+        sa: f64,
+        sb: f64,
+    ) -> Option<bool> {
+        if sa == 0.0 || sb == 0.0 || (sa > 0.0) == (sb > 0.0) {
+            return self.crosses_with_sides(a, b, sa, sb);
+        }
+        let t = &self.t;
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let q = |p: DVec3| robust::Coord { x: p[u], y: p[v] };
+        // orient3d(a, b, vi, vj) = -(b - a)[axis] * orient2d(a, vi, vj).
+        let up = b[axis] > a[axis];
+        let d = b - a;
+        let mut sign = 0i8;
+        for k in 0..3 {
+            let (vi, vj) = (t[k], t[(k + 1) % 3]);
+            let o = robust::orient2d(q(a), q(vi), q(vj));
+            let s = if o == 0.0 {
+                perturbed_sign(a, b, vi, vj, d)?
+            } else if (o > 0.0) != up {
+                1
+            } else {
+                -1
+            };
+            if sign == 0 {
+                sign = s;
+            } else if s != sign {
+                return Some(false);
+            }
+        }
+        Some(true)
+    }
+
     /// [`segment_crosses_triangle`] for the segment `a -> b` whose ends
     /// have the sides `sa` and `sb` ([`CrossingTriangle::side`]).
     #[must_use]
@@ -1468,7 +1512,7 @@ mod tests {
                 (rng.f64() * 5.0).floor(),
             )
         };
-        let (mut zero, mut crossed) = (0, 0);
+        let (mut zero, mut crossed, mut axis_crossed) = (0, 0, 0);
         for i in 0..20_000 {
             let t = [grid(&mut rng), grid(&mut rng), grid(&mut rng)];
             let n = (t[1] - t[0]).cross(t[2] - t[0]);
@@ -1499,7 +1543,37 @@ mod tests {
             let got = tri.crosses_with_sides(a, b, tri.side(a), tri.side(b));
             assert_eq!(got, segment_crosses_triangle(a, b, &t), "{t:?} {a} {b}");
             crossed += usize::from(got == Some(true));
+            // The same along an axis, from the 2D orientations: the 3D
+            // orientation's sign is recovered exactly.
+            let axis = i % 3;
+            let mut e = a;
+            e[axis] = if i % 4 < 2 {
+                b[axis]
+            } else {
+                2.0 * a[axis] - b[axis]
+            };
+            if e != a {
+                for k in 0..3 {
+                    let (vi, vj) = (t[k], t[(k + 1) % 3]);
+                    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                    let q = |p: DVec3| robust::Coord { x: p[u], y: p[v] };
+                    let o2 = robust::orient2d(q(a), q(vi), q(vj));
+                    let o3 = orient(a, e, vi, vj);
+                    assert_eq!(
+                        o3.signum() * f64::from(u8::from(o3 != 0.0)),
+                        -(e[axis] - a[axis]).signum()
+                            * o2.signum()
+                            * f64::from(u8::from(o2 != 0.0))
+                    );
+                }
+                let got = tri.crosses_axis_with_sides(a, e, axis, tri.side(a), tri.side(e));
+                assert_eq!(got, segment_crosses_triangle(a, e, &t), "{t:?} {a} {e}");
+                axis_crossed += usize::from(got == Some(true));
+            }
         }
-        assert!(zero > 1000 && crossed > 1000, "{zero} {crossed}");
+        assert!(
+            zero > 1000 && crossed > 1000 && axis_crossed > 200,
+            "{zero} {crossed} {axis_crossed}"
+        );
     }
 }

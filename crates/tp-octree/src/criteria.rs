@@ -370,7 +370,10 @@ pub(crate) struct EdgeCrossings {
 
 /// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
 /// exact number of surface crossings if it is at most two, or `None` when
-/// it is larger or cannot be certified.
+/// it is larger or cannot be certified. `ends` names the segment's ends
+/// as corners (cube numbering) of the cell the pieces were prepared for,
+/// if it is one of that cell's edges: triangles then use their planes'
+/// sides of the corners, computed once per cell.
 ///
 /// Piece crossings are counted exactly; for a CSG field only those where
 /// the whole field's enclosure on a certified bracket contains 0 can be
@@ -412,7 +415,9 @@ pub(crate) fn edge_crossings(
             if si * sj > 0 || !near(&p) {
                 continue;
             }
-            match tri.crosses_with_sides(a, b, f64::from(si), f64::from(sj)) {
+            // Cell edges run along an axis, from corner `i` to corner `j`.
+            let axis = (j ^ i).trailing_zeros() as usize;
+            match tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj)) {
                 Some(true) => {
                     last = Some(p);
                     raw += 1;

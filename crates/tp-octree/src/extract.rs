@@ -299,7 +299,7 @@ impl Leaves<'_> {
                 let mut centre = sq.o;
                 centre[u] += h;
                 centre[v] += h;
-                if sq.s > 1 && self.tree.value_at(centre).is_some() {
+                if sq.s > 1 && self.tree.value_at_size(centre, h).is_some() {
                     for (du, dv) in [(0, 0), (h, 0), (0, h), (h, h)] {
                         let mut c = sq.o;
                         c[u] += du;
@@ -439,7 +439,7 @@ impl Leaves<'_> {
         if log > 0 {
             let mut mid = lo;
             mid[axis] += 1 << (log - 1);
-            if let Some(vm) = self.tree.value_at(mid) {
+            if let Some(vm) = self.tree.value_at_size(mid, 1 << (log - 1)) {
                 let (neg_lo, neg_mid) = (self.neg(lo), vm < 0.0);
                 let h = log - 1;
                 if count == 1 {

@@ -161,6 +161,11 @@ pub struct Octree {
     /// The first level whose cells are at most `eps` on a side.
     eps_level: u32,
     corners: FxHashMap<u64, f64>,
+    /// The samples taken below the eps level again, in a map small enough
+    /// to stay in cache: the extraction asks for many lattice points of
+    /// those levels (face centres, edge midpoints of leaves) that were
+    /// mostly never sampled.
+    deep: FxHashMap<u64, f64>,
     leaves: Vec<Leaf>,
     /// Lattice edges ([`edge_key`]) of certified leaves that cross the
     /// surface twice (a sharp crease cut by the edge).
@@ -326,6 +331,7 @@ impl Octree {
             eps,
             eps_level,
             corners: FxHashMap::default(),
+            deep: FxHashMap::default(),
             leaves: Vec::new(),
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
@@ -343,11 +349,13 @@ impl Octree {
             // meets is a leaf whatever its corners are: ask first, sample
             // only the corners of the others, and classify them with the
             // pieces already fetched (in chunks, to bound the memory the
-            // piece lists take).
+            // piece lists take: 8192 cells' lists stay in cache until they
+            // are classified, 1.2x faster than 32768 on the armadillo at
+            // 1/512, and larger batches of samples gain little).
             let small = level >= tree.eps_level;
             let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
             if small {
-                const CHUNK: usize = 1 << 15;
+                const CHUNK: usize = 1 << 13;
                 for chunk in active.chunks(CHUNK) {
                     // Cells come in groups of eight siblings: one query for
                     // their parent, sorted among them by the field.
@@ -530,10 +538,13 @@ impl Octree {
         let mut keys: Vec<u64> = cells
             .par_iter()
             .flat_map_iter(|&m| (0..8).map(move |c| pack(corner(m, c, s))))
-            .filter(|k| !self.corners.contains_key(k))
             .collect();
         keys.par_sort_unstable();
         keys.dedup();
+        let keys: Vec<u64> = keys
+            .into_par_iter()
+            .filter(|k| !self.corners.contains_key(k))
+            .collect();
         // Evaluated in Morton order: runs of consecutive points are compact
         // blocks, which fields with coherent batches (mesh distances in
         // packets of eight) exploit.
@@ -552,13 +563,15 @@ impl Octree {
             .par_chunks(256)
             .zip(values.par_chunks_mut(256))
             .for_each(|(p, v)| field.values(p, v));
+        let sampled = order
+            .iter()
+            .zip(values)
+            .map(|(&(_, i), v)| (keys[i as usize], v));
+        if self.below_eps(s) {
+            self.deep.extend(sampled.clone());
+        }
         self.corners.reserve(keys.len());
-        self.corners.extend(
-            order
-                .iter()
-                .zip(values)
-                .map(|(&(_, i), v)| (keys[i as usize], v)),
-        );
+        self.corners.extend(sampled);
     }
 
     /// Classifies one cell; `pieces` is a scratch buffer reused between
@@ -659,6 +672,7 @@ impl Octree {
             eps: 1.0,
             eps_level: depth,
             corners: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
+            deep: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
             leaves,
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
@@ -681,6 +695,25 @@ impl Octree {
     #[must_use]
     pub fn value_at(&self, p: [u32; 3]) -> Option<f64> {
         self.corners.get(&pack(p)).copied()
+    }
+
+    /// Whether cells of lattice size `s` (a power of two) are below the eps
+    /// level.
+    fn below_eps(&self, s: u32) -> bool {
+        self.depth - s.trailing_zeros() > self.eps_level
+    }
+
+    /// [`Octree::value_at`] for a point `p` that lies on the lattice of
+    /// cells of size `s` but not on that of size `2 * s` (the centre of a
+    /// face or the midpoint of an edge of size `2 * s`): only cells of size
+    /// `s` or smaller can have sampled it, so below the eps level the
+    /// small map of those samples answers.
+    pub(crate) fn value_at_size(&self, p: [u32; 3], s: u32) -> Option<f64> {
+        if self.below_eps(s) {
+            self.deep.get(&pack(p)).copied()
+        } else {
+            self.value_at(p)
+        }
     }
 
     /// The leaves, level by level, each level in a fixed order.

@@ -386,14 +386,48 @@ impl Octree {
                     outcomes.extend(part.ok_or(OctreeError::Cancelled)?);
                 }
             } else {
-                tree.sample_corners(field, &active, s);
-                let part: Option<Vec<Outcome>> = active
-                    .par_iter()
-                    .map_init(Vec::new, |pieces, &m| {
-                        (!cancelled()).then(|| tree.classify(field, m, level, pieces, None))
+                // Above the eps level (and above the deepest level, whose
+                // cells are reported with their corners) a cell is split
+                // if the surface meets it and a leaf otherwise: a field
+                // with surface access tells without samples (a mesh stops
+                // at the first triangle in the box), and the corners of
+                // the cells far from the surface are never evaluated
+                // (0.2 s of the armadillo at 1/512). Fields that cannot
+                // tell are sampled and classified.
+                let decided: Option<Vec<Option<Outcome>>> = (level < depth)
+                    .then(|| {
+                        active
+                            .par_iter()
+                            .map(|&m| {
+                                if cancelled() {
+                                    return Some(None);
+                                }
+                                match field.meets_surface(&tree.cell_box(m, s)) {
+                                    Some(true) => Some(Some(Outcome::Split)),
+                                    Some(false) => Some(Some(Outcome::Leaf(LeafKind::NoSurface))),
+                                    None => None,
+                                }
+                            })
+                            .collect()
                     })
-                    .collect();
-                outcomes = part.ok_or(OctreeError::Cancelled)?;
+                    .flatten();
+                outcomes = match decided {
+                    Some(part) => part
+                        .into_iter()
+                        .collect::<Option<_>>()
+                        .ok_or(OctreeError::Cancelled)?,
+                    None => {
+                        tree.sample_corners(field, &active, s);
+                        let part: Option<Vec<Outcome>> = active
+                            .par_iter()
+                            .map_init(Vec::new, |pieces, &m| {
+                                (!cancelled())
+                                    .then(|| tree.classify(field, m, level, pieces, None))
+                            })
+                            .collect();
+                        part.ok_or(OctreeError::Cancelled)?
+                    }
+                };
             }
             // Refinement for failing criteria is capped: a tangential
             // contact fails on a whole surface and would grow fourfold per

@@ -743,6 +743,8 @@ pub(crate) struct CellInfo {
     pub face_neg: u8,
     /// Whether the surface meets the cell (some edge has a crossing).
     pub surface: bool,
+    /// The corner signs (bit `c`: corner `c` negative).
+    pub case: u8,
     /// For the edges from the lowest corner along x, y and z (edges 0, 4
     /// and 8): the parameter of their crossing where it is one triangle's
     /// ([`EdgeCrossings::at`]). Each lattice edge is the lowest-corner
@@ -769,12 +771,16 @@ pub(crate) fn check_cell(
         )
     };
     let neg: [bool; 8] = std::array::from_fn(|c| vals[c] < 0.0);
+    let case = (0..8).fold(0u8, |acc, c| acc | u8::from(neg[c]) << c);
     if vals.iter().any(|&v| v == 0.0 || !v.is_finite()) {
         return Err(Criterion::Edge);
     }
     // E on the twelve edges: exact counts, at most two.
     let mut counts = [0u8; 12];
-    let mut info = CellInfo::default();
+    let mut info = CellInfo {
+        case,
+        ..CellInfo::default()
+    };
     for e in 0..12 {
         let [lo, hi] = EDGES[e].map(usize::from);
         let x = edge_crossings(

@@ -212,7 +212,8 @@ impl Leaves<'_> {
                 }
                 let mut loops = Loops::default();
                 for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
-                    if !self.cell_loops(&self.tree.leaves()[i], sc, &mut loops) {
+                    let case = self.tree.leaf_case(i);
+                    if !self.cell_loops(&self.tree.leaves()[i], case, sc, &mut loops) {
                         self.fail();
                     }
                 }
@@ -285,8 +286,24 @@ impl Leaves<'_> {
     /// from a vertex whose diagonals all cross the cell's interior, or else
     /// from its centroid, so no triangulation edge can coincide with one of
     /// a neighbour's.
-    fn cell_loops(&self, leaf: &Leaf, sc: &mut Scratch, out: &mut Loops) -> bool {
+    fn cell_loops(&self, leaf: &Leaf, case: Option<u8>, sc: &mut Scratch, out: &mut Loops) -> bool {
         let s = self.tree.lattice_size(leaf.level);
+        // The sign of a lattice point: from the leaf's corner signs where
+        // it is a corner, else from the samples.
+        let neg = |p: [u32; 3]| {
+            let mut c = 0;
+            for k in 0..3 {
+                if p[k] == leaf.min[k] + s {
+                    c |= 1 << k;
+                } else if p[k] != leaf.min[k] {
+                    return self.neg(p);
+                }
+            }
+            match case {
+                Some(case) => case >> c & 1 == 1,
+                None => self.neg(p),
+            }
+        };
         sc.chords.clear();
         for f in 0..6 {
             let (axis, side) = (f / 2, f as u32 % 2);
@@ -308,7 +325,7 @@ impl Leaves<'_> {
                     }
                     continue;
                 }
-                self.square_chords(sq, axis, side == 1, sc);
+                self.square_chords(sq, axis, side == 1, &neg, sc);
             }
         }
         // Close the chords into loops: each crossing starts one chord and
@@ -355,7 +372,14 @@ impl Leaves<'_> {
 
     /// The chords of one finest square of a leaf's face (normal `axis`,
     /// outward normal along `+axis` if `upper`), pushed to `sc.chords`.
-    fn square_chords(&self, sq: Square, axis: usize, upper: bool, sc: &mut Scratch) {
+    fn square_chords(
+        &self,
+        sq: Square,
+        axis: usize,
+        upper: bool,
+        neg: &impl Fn([u32; 3]) -> bool,
+        sc: &mut Scratch,
+    ) {
         let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
         let log = sq.s.trailing_zeros();
         let at = |du: u32, dv: u32| {
@@ -370,7 +394,7 @@ impl Leaves<'_> {
         } else {
             [at(0, 0), at(0, 1), at(1, 1), at(1, 0)]
         };
-        let neg = c.map(|p| self.neg(p));
+        let neg = c.map(neg);
         // Side i runs from corner i to corner i + 1: its lattice edge (lower
         // end, axis) and whether the walk goes along it upwards.
         let sides: [([u32; 3], usize, bool); 4] = std::array::from_fn(|i| {

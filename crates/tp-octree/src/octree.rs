@@ -167,6 +167,11 @@ pub struct Octree {
     /// mostly never sampled.
     deep: FxHashMap<u64, f64>,
     leaves: Vec<Leaf>,
+    /// The corner signs of each leaf (bit `c`: corner `c` negative) where
+    /// the criteria read them (certified surface leaves), else 0: the
+    /// extraction reads the signs of its squares' corners from here
+    /// instead of the samples.
+    cases: Vec<u8>,
     /// Lattice edges ([`edge_key`]) of certified leaves that cross the
     /// surface twice (a sharp crease cut by the edge).
     doubles: FxHashSet<u64>,
@@ -333,6 +338,7 @@ impl Octree {
             corners: FxHashMap::default(),
             deep: FxHashMap::default(),
             leaves: Vec::new(),
+            cases: Vec::new(),
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
             crossings: Vec::new(),
@@ -421,8 +427,7 @@ impl Octree {
                         let part: Option<Vec<Outcome>> = active
                             .par_iter()
                             .map_init(Vec::new, |pieces, &m| {
-                                (!cancelled())
-                                    .then(|| tree.classify(field, m, level, pieces, None))
+                                (!cancelled()).then(|| tree.classify(field, m, level, pieces, None))
                             })
                             .collect();
                         part.ok_or(OctreeError::Cancelled)?
@@ -448,10 +453,12 @@ impl Octree {
             }
             let mut next = Vec::new();
             for (&m, out) in active.iter().zip(outcomes) {
+                let mut case = 0;
                 let kind = match out {
                     Outcome::Leaf(kind) => kind,
                     Outcome::Surface(info) => {
                         tree.record(m, level, &info);
+                        case = info.case;
                         LeafKind::Surface
                     }
                     Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
@@ -466,6 +473,7 @@ impl Octree {
                     min: m,
                     kind,
                 });
+                tree.cases.push(case);
             }
             let cells = tree.leaves.len() + next.len();
             if cells > o.max_cells {
@@ -707,6 +715,7 @@ impl Octree {
             eps_level: depth,
             corners: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
             deep: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
+            cases: vec![0; leaves.len()],
             leaves,
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
@@ -748,6 +757,12 @@ impl Octree {
         } else {
             self.value_at(p)
         }
+    }
+
+    /// The corner signs of leaf `i` (bit `c`: corner `c` negative) if it
+    /// is a certified surface leaf.
+    pub(crate) fn leaf_case(&self, i: usize) -> Option<u8> {
+        (self.leaves[i].kind == LeafKind::Surface).then(|| self.cases[i])
     }
 
     /// The leaves, level by level, each level in a fixed order.

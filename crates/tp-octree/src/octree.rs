@@ -707,15 +707,26 @@ impl Octree {
     /// extraction on hand-made configurations).
     #[cfg(test)]
     pub(crate) fn from_parts(depth: u32, leaves: Vec<Leaf>, samples: &[([u32; 3], f64)]) -> Self {
+        let corners: FxHashMap<u64, f64> = samples.iter().map(|&(p, v)| (pack(p), v)).collect();
+        let cases = leaves
+            .iter()
+            .map(|l| {
+                let s = 1 << (depth - l.level);
+                (0..8).fold(0u8, |acc, c| {
+                    let v = corners.get(&pack(corner(l.min, c, s))).copied();
+                    acc | u8::from(v.is_some_and(|v| v < 0.0)) << c
+                })
+            })
+            .collect();
         Octree {
             origin: DVec3::ZERO,
             width: f64::from(1u32 << depth),
             depth,
             eps: 1.0,
             eps_level: depth,
-            corners: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
-            deep: samples.iter().map(|&(p, v)| (pack(p), v)).collect(),
-            cases: vec![0; leaves.len()],
+            deep: corners.clone(),
+            corners,
+            cases,
             leaves,
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),

@@ -421,23 +421,43 @@ impl ScalarField for Union {
         self.pieces_and_sign(b, out, false).0
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        // Children whose bounds miss `b` are positive there: they neither
+        // meet nor hide anything.
         let c = &self.children;
-        any_meets(c.meeting(b).into_iter().map(|i| &c.fields[i]), b)
+        combined_meets(c.meeting(b).into_iter().map(|i| &c.fields[i]), b, -1.0)
     }
 }
 
-/// [`ScalarField::meets_surface`] of a combination whose pieces are (a
-/// subset of) its children's: none where no child's surface is.
-fn any_meets<'a>(fields: impl Iterator<Item = &'a Field>, b: &Aabb) -> Option<bool> {
+/// [`ScalarField::meets_surface`] of a minimum (`covering = -1`, a union)
+/// or maximum (`covering = 1`, an intersection) of `fields`: its surface
+/// lies on theirs, so none meets `b` where no child's does; and where some
+/// child's does, a child without surface on `b` whose sign there (it has
+/// one) is `covering` hides all the others' (one value query at the
+/// centre, which spares splitting the boxes around an operand's surface
+/// inside another operand down to `eps`).
+fn combined_meets<'a>(
+    fields: impl Iterator<Item = &'a Field>,
+    b: &Aabb,
+    covering: f64,
+) -> Option<bool> {
     let mut unknown = false;
+    let mut meets = false;
+    let mut quiet: Vec<&Field> = Vec::new();
     for f in fields {
         match f.meets_surface(b) {
-            Some(true) => return Some(true),
-            Some(false) => {}
+            Some(true) => meets = true,
+            Some(false) => quiet.push(f),
             None => unknown = true,
         }
     }
-    (!unknown).then_some(false)
+    if !meets {
+        return (!unknown).then_some(false);
+    }
+    let p = b.center();
+    if quiet.iter().any(|f| f.value(p) * covering > 0.0) {
+        return Some(false);
+    }
+    Some(true)
 }
 
 impl Union {
@@ -580,7 +600,7 @@ impl ScalarField for Intersection {
         true
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        any_meets(self.fields.iter(), b)
+        combined_meets(self.fields.iter(), b, 1.0)
     }
 }
 
@@ -703,9 +723,18 @@ impl ScalarField for Difference {
         true
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        match self.first.meets_surface(b)? {
-            true => Some(true),
-            false => self.minus.meets_surface(b),
+        // `max(first, -minus)`: the surface lies on the operands'; an
+        // operand without surface on `b` has one sign there, and `first`
+        // positive or `minus` negative makes the result positive.
+        let first = self.first.meets_surface(b)?;
+        let Some(minus) = self.minus.meets_surface(b) else {
+            return first.then_some(true);
+        };
+        if !first && !minus {
+            return Some(false);
         }
+        let p = b.center();
+        let hidden = (!first && self.first.value(p) > 0.0) || (!minus && self.minus.value(p) < 0.0);
+        Some(!hidden)
     }
 }

@@ -454,3 +454,51 @@ fn batched_values_equal_pointwise_values() {
         }
     }
 }
+
+/// `meets_surface` of CSG nodes sees an operand's surface hidden inside
+/// another operand (union), outside one (intersection) or inside a
+/// subtracted one (difference): small boxes on such a surface get
+/// `Some(false)`, and the node has one sign on them (checked at sample
+/// points); boxes on the result's surface get `Some(true)`.
+#[test]
+fn csg_meets_surface_sees_hidden_surfaces() {
+    let a = sphere_at(DVec3::new(-0.4, 0.0, 0.0), 0.6);
+    let b = sphere_at(DVec3::new(0.4, 0.0, 0.0), 0.6);
+    let u = Union::new(vec![a.clone(), b.clone()]).unwrap();
+    let i = Intersection::new(vec![a.clone(), b.clone()]).unwrap();
+    let d = Difference::new(a.clone(), vec![b.clone()]).unwrap();
+    // Points of sphere a's surface: x = 0.2 is inside b (the part of a's
+    // surface with x > 0.15 lies in b), x = -0.9 is outside b.
+    let on_a = |x: f64| {
+        let r = (0.36 - (x + 0.4) * (x + 0.4)).sqrt();
+        DVec3::new(x, r * 0.6, r * 0.8)
+    };
+    let hidden_in_b = on_a(0.15);
+    let outside_b = on_a(-0.9);
+    let cases: [(&str, &dyn ScalarField, DVec3, bool); 7] = [
+        ("union", &u, hidden_in_b, false),
+        ("union", &u, outside_b, true),
+        ("intersection", &i, outside_b, false),
+        ("intersection", &i, hidden_in_b, true),
+        ("difference", &d, outside_b, true),
+        ("difference", &d, hidden_in_b, false),
+        ("difference", &d, on_a(-0.6), true),
+    ];
+    let mut rng = tp_field::testing::Rng::new(11);
+    for (name, f, p, meets) in cases {
+        let bx = Aabb::from_center_half_extents(p, DVec3::splat(0.02));
+        assert_eq!(f.meets_surface(&bx), Some(meets), "{name} at {p}");
+        if !meets {
+            let inside = f.value(p) < 0.0;
+            for _ in 0..200 {
+                let q = rng.point_in(&bx);
+                assert_eq!(f.value(q) < 0.0, inside, "{name}: sign changes at {q}");
+            }
+        }
+    }
+    // Sphere b's surface inside a is the difference's surface.
+    let r = (0.36f64 - 0.55 * 0.55).sqrt();
+    let on_b_in_a = DVec3::new(-0.15, r * 0.6, r * 0.8);
+    let bx = Aabb::from_center_half_extents(on_b_in_a, DVec3::splat(0.02));
+    assert_eq!(d.meets_surface(&bx), Some(true));
+}

@@ -420,6 +420,44 @@ impl ScalarField for Union {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         self.pieces_and_sign(b, out, false).0
     }
+    fn pieces_of_octants(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut [Vec<Piece>; 8],
+    ) -> [bool; 8] {
+        // `pieces` for each octant, with each child asked once for all
+        // eight (a mesh child answers from one traversal): the children
+        // whose bounds meet an octant, in index order, each one's pieces.
+        let c = &self.children;
+        let near: [Vec<usize>; 8] = std::array::from_fn(|o| c.meeting(&octants[o]));
+        let start: [usize; 8] = std::array::from_fn(|o| out[o].len());
+        let mut ok = [true; 8];
+        let mut mine: [Vec<Piece>; 8] = Default::default();
+        for i in c.meeting(parent) {
+            let wanted: [bool; 8] =
+                std::array::from_fn(|o| ok[o] && near[o].binary_search(&i).is_ok());
+            if !wanted.contains(&true) {
+                continue;
+            }
+            for m in &mut mine {
+                m.clear();
+            }
+            let got = c.fields[i].pieces_of_octants(parent, octants, &mut mine);
+            for o in 0..8 {
+                if !wanted[o] {
+                    continue;
+                }
+                if got[o] {
+                    out[o].append(&mut mine[o]);
+                } else {
+                    out[o].truncate(start[o]);
+                    ok[o] = false;
+                }
+            }
+        }
+        ok
+    }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
         // Children whose bounds miss `b` are positive there: they neither
         // meet nor hide anything.

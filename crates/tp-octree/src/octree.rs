@@ -361,6 +361,9 @@ impl Octree {
             let small = level >= tree.eps_level;
             let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
             if small {
+                // About one new sample per cell at the eps level: room for
+                // them at once rather than growing the map chunk by chunk.
+                tree.corners.reserve(active.len());
                 const CHUNK: usize = 1 << 13;
                 for chunk in active.chunks(CHUNK) {
                     // Cells come in groups of eight siblings: one query for
@@ -577,38 +580,55 @@ impl Octree {
     /// Evaluates the field once at every corner of `cells` not sampled
     /// yet, in parallel, in a fixed order.
     fn sample_corners(&mut self, field: &dyn ScalarField, cells: &[[u32; 3]], s: u32) {
-        let mut keys: Vec<u64> = cells
-            .par_iter()
-            .flat_map_iter(|&m| (0..8).map(move |c| pack(corner(m, c, s))))
+        // The corners with their Morton codes, each run of siblings'
+        // shared corners listed once (27 lattice points for eight cells),
+        // then sorted by code and deduplicated: evaluated in Morton order,
+        // runs of consecutive points are compact blocks, which fields with
+        // coherent batches (mesh distances in packets of eight) exploit.
+        let high = !(2 * s - 1);
+        let mut keys: Vec<(u64, u64)> = cells
+            .par_chunks(1024)
+            .flat_map_iter(|run| {
+                let mut out = Vec::with_capacity(run.len() * 4);
+                let mut i = 0;
+                while i < run.len() {
+                    let parent = run[i].map(|x| x & high);
+                    let mut mask = 0u32;
+                    while i < run.len() && run[i].map(|x| x & high) == parent {
+                        let o: [u32; 3] = std::array::from_fn(|k| (run[i][k] - parent[k]) / s);
+                        for c in 0..8u32 {
+                            let d = [o[0] + (c & 1), o[1] + (c >> 1 & 1), o[2] + (c >> 2)];
+                            mask |= 1 << (d[0] + 3 * d[1] + 9 * d[2]);
+                        }
+                        i += 1;
+                    }
+                    while mask != 0 {
+                        let b = mask.trailing_zeros();
+                        mask &= mask - 1;
+                        let d = [b % 3, b / 3 % 3, b / 9];
+                        let p: [u32; 3] = std::array::from_fn(|k| parent[k] + d[k] * s);
+                        out.push((morton(p), pack(p)));
+                    }
+                }
+                out
+            })
             .collect();
-        keys.par_sort_unstable();
-        keys.dedup();
-        let keys: Vec<u64> = keys
+        keys.par_sort_unstable_by_key(|k| k.0);
+        keys.dedup_by_key(|k| k.0);
+        let keys: Vec<(u64, u64)> = keys
             .into_par_iter()
-            .filter(|k| !self.corners.contains_key(k))
+            .filter(|k| !self.corners.contains_key(&k.1))
             .collect();
-        // Evaluated in Morton order: runs of consecutive points are compact
-        // blocks, which fields with coherent batches (mesh distances in
-        // packets of eight) exploit.
-        let mut order: Vec<(u64, u32)> = keys
+        let points: Vec<DVec3> = keys
             .par_iter()
-            .enumerate()
-            .map(|(i, &k)| (morton(unpack(k)), i as u32))
-            .collect();
-        order.par_sort_unstable();
-        let points: Vec<DVec3> = order
-            .par_iter()
-            .map(|&(_, i)| self.point(unpack(keys[i as usize])))
+            .map(|&(_, k)| self.point(unpack(k)))
             .collect();
         let mut values = vec![0.0; points.len()];
         points
             .par_chunks(256)
             .zip(values.par_chunks_mut(256))
             .for_each(|(p, v)| field.values(p, v));
-        let sampled = order
-            .iter()
-            .zip(values)
-            .map(|(&(_, i), v)| (keys[i as usize], v));
+        let sampled = keys.iter().zip(values).map(|(&(_, k), v)| (k, v));
         if self.below_eps(s) {
             self.deep.extend(sampled.clone());
         }

@@ -370,7 +370,8 @@ pub(crate) struct EdgeCrossings {
 
 /// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
 /// exact number of surface crossings if it is at most two, or `None` when
-/// it is larger or cannot be certified. `ends` names the segment's ends
+/// it is larger or cannot be certified; `want_at` asks for
+/// [`EdgeCrossings::at`]. `ends` names the segment's ends
 /// as corners (cube numbering) of the cell the pieces were prepared for,
 /// if it is one of that cell's edges: triangles then use their planes'
 /// sides of the corners, computed once per cell.
@@ -391,32 +392,42 @@ pub(crate) fn edge_crossings(
     neg_a: bool,
     neg_b: bool,
     ends: Option<[usize; 2]>,
+    want_at: bool,
 ) -> Option<EdgeCrossings> {
     let seg = Aabb::new(a, b);
-    let pad = 1e-9 * seg.diagonal();
     let near = |p: &&Prep<'_>| match p {
-        Prep::Tri { bbox, .. } => bbox.padded(pad).intersects(&seg),
+        Prep::Tri { bbox, .. } => bbox.padded(1e-9 * seg.diagonal()).intersects(&seg),
         Prep::Alg { .. } | Prep::Unknown { .. } => true,
     };
+    // Cell edges run along an axis, from corner `i` to corner `j`.
+    let axis = ends.map_or(0, |[i, j]| (j ^ i).trailing_zeros() as usize);
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut raw = 0usize;
     let mut last = None;
     for p in preps {
         if let (
             Prep::Tri {
                 corners: Some((tri, sides)),
+                bbox,
                 ..
             },
             Some([i, j]),
         ) = (p, ends)
         {
             // The plane's sides of the segment's ends, computed once per
-            // cell corner (the common answer: no crossing).
+            // cell corner (the common answer: no crossing), then the
+            // segment's line against the triangle's box across the axis
+            // (exact comparisons: the line meets the triangle only inside
+            // that rectangle).
             let (si, sj) = (sides[i], sides[j]);
-            if si * sj > 0 || !near(&p) {
+            if si * sj > 0
+                || a[u] < bbox.min[u]
+                || a[u] > bbox.max[u]
+                || a[v] < bbox.min[v]
+                || a[v] > bbox.max[v]
+            {
                 continue;
             }
-            // Cell edges run along an axis, from corner `i` to corner `j`.
-            let axis = (j ^ i).trailing_zeros() as usize;
             match tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj)) {
                 Some(true) => {
                     last = Some(p);
@@ -451,7 +462,7 @@ pub(crate) fn edge_crossings(
     };
     if raw == usize::from(differ) {
         let at = match last {
-            Some(p) if raw == 1 => p.crossing_parameter(a, b),
+            Some(p) if raw == 1 && want_at => p.crossing_parameter(a, b),
             _ => None,
         };
         return Some(EdgeCrossings { at, ..single });
@@ -510,7 +521,16 @@ pub(crate) fn segment_crossings(
     if !field.pieces(&Aabb::new(a, b), &mut pieces) {
         return None;
     }
-    edge_crossings(field, &prepare(&pieces, None), a, b, neg_a, neg_b, None)
+    edge_crossings(
+        field,
+        &prepare(&pieces, None),
+        a,
+        b,
+        neg_a,
+        neg_b,
+        None,
+        false,
+    )
 }
 
 /// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
@@ -791,6 +811,7 @@ pub(crate) fn check_cell(
             neg[lo],
             neg[hi],
             Some([lo, hi]),
+            e % 4 == 0,
         )
         .ok_or(Criterion::Edge)?;
         counts[e] = x.count;
@@ -1172,7 +1193,7 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
         let preps = prepare(&pieces, None);
-        let x = super::edge_crossings(&u, &preps, p, q, true, true, None);
+        let x = super::edge_crossings(&u, &preps, p, q, true, true, None, false);
         assert!(
             matches!(x, None | Some(super::EdgeCrossings { count: 0, .. })),
             "{x:?}"
@@ -1189,8 +1210,8 @@ mod tests {
         assert!(i.value(p) > 0.0 && i.value(q) > 0.0 && i.value(DVec3::new(0.6, 0.79, 0.0)) < 0.0);
         let mut pieces = Vec::new();
         assert!(i.pieces(&Aabb::new(p, q), &mut pieces));
-        let x =
-            super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None).unwrap();
+        let x = super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None, false)
+            .unwrap();
         assert_eq!(x.count, 2);
         let w = p.lerp(q, x.split);
         assert!(i.value(w) < 0.0);
@@ -1223,7 +1244,7 @@ mod tests {
             .sum();
         assert_eq!(raw, 2, "both spheres cross the edge");
         assert_eq!(
-            super::edge_crossings(&u, &preps, p, q, true, true, None).map(|x| x.count),
+            super::edge_crossings(&u, &preps, p, q, true, true, None, false).map(|x| x.count),
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));

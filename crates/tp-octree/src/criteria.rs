@@ -353,6 +353,15 @@ fn radial_rec(poly: &Poly3, q: DVec3, b: &Aabb, want_positive: bool, depth: u32)
         .all(|&k| radial_rec(poly, q, &Aabb::new(c, k), want_positive, depth + 1))
 }
 
+/// A segment that is an edge of the cell the pieces were prepared for.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CellEdge {
+    /// Its ends as the cell's corners (cube numbering).
+    pub ends: [usize; 2],
+    /// Whether [`EdgeCrossings::at`] is wanted.
+    pub want_at: bool,
+}
+
 /// The surface crossings of one segment, as far as E certifies them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct EdgeCrossings {
@@ -370,11 +379,9 @@ pub(crate) struct EdgeCrossings {
 
 /// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
 /// exact number of surface crossings if it is at most two, or `None` when
-/// it is larger or cannot be certified; `want_at` asks for
-/// [`EdgeCrossings::at`]. `ends` names the segment's ends
-/// as corners (cube numbering) of the cell the pieces were prepared for,
-/// if it is one of that cell's edges: triangles then use their planes'
-/// sides of the corners, computed once per cell.
+/// it is larger or cannot be certified. `edge` says which edge of the cell
+/// the pieces were prepared for the segment is, if it is one: triangles
+/// then use their planes' sides of the corners, computed once per cell.
 ///
 /// Piece crossings are counted exactly; for a CSG field only those where
 /// the whole field's enclosure on a certified bracket contains 0 can be
@@ -391,9 +398,10 @@ pub(crate) fn edge_crossings(
     b: DVec3,
     neg_a: bool,
     neg_b: bool,
-    ends: Option<[usize; 2]>,
-    want_at: bool,
+    edge: Option<CellEdge>,
 ) -> Option<EdgeCrossings> {
+    let ends = edge.map(|e| e.ends);
+    let want_at = edge.is_some_and(|e| e.want_at);
     let seg = Aabb::new(a, b);
     let near = |p: &&Prep<'_>| match p {
         Prep::Tri { bbox, .. } => bbox.padded(1e-9 * seg.diagonal()).intersects(&seg),
@@ -521,16 +529,7 @@ pub(crate) fn segment_crossings(
     if !field.pieces(&Aabb::new(a, b), &mut pieces) {
         return None;
     }
-    edge_crossings(
-        field,
-        &prepare(&pieces, None),
-        a,
-        b,
-        neg_a,
-        neg_b,
-        None,
-        false,
-    )
+    edge_crossings(field, &prepare(&pieces, None), a, b, neg_a, neg_b, None)
 }
 
 /// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
@@ -810,8 +809,10 @@ pub(crate) fn check_cell(
             corner(hi),
             neg[lo],
             neg[hi],
-            Some([lo, hi]),
-            e % 4 == 0,
+            Some(CellEdge {
+                ends: [lo, hi],
+                want_at: e % 4 == 0,
+            }),
         )
         .ok_or(Criterion::Edge)?;
         counts[e] = x.count;
@@ -1193,7 +1194,7 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
         let preps = prepare(&pieces, None);
-        let x = super::edge_crossings(&u, &preps, p, q, true, true, None, false);
+        let x = super::edge_crossings(&u, &preps, p, q, true, true, None);
         assert!(
             matches!(x, None | Some(super::EdgeCrossings { count: 0, .. })),
             "{x:?}"
@@ -1210,8 +1211,8 @@ mod tests {
         assert!(i.value(p) > 0.0 && i.value(q) > 0.0 && i.value(DVec3::new(0.6, 0.79, 0.0)) < 0.0);
         let mut pieces = Vec::new();
         assert!(i.pieces(&Aabb::new(p, q), &mut pieces));
-        let x = super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None, false)
-            .unwrap();
+        let x =
+            super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None).unwrap();
         assert_eq!(x.count, 2);
         let w = p.lerp(q, x.split);
         assert!(i.value(w) < 0.0);
@@ -1244,7 +1245,7 @@ mod tests {
             .sum();
         assert_eq!(raw, 2, "both spheres cross the edge");
         assert_eq!(
-            super::edge_crossings(&u, &preps, p, q, true, true, None, false).map(|x| x.count),
+            super::edge_crossings(&u, &preps, p, q, true, true, None).map(|x| x.count),
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));

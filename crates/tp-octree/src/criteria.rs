@@ -82,27 +82,33 @@ fn local_box(m: &DAffine3, b: &Aabb) -> Aabb {
 /// The pieces with their world-frame data; with `cell`, the triangles in
 /// world coordinates also get their planes' sides of its corners.
 pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<'a>> {
+    let cell_corners = cell.map(Aabb::corners);
     pieces
         .iter()
         .map(|piece| match &piece.surface {
             PieceSurface::Triangle(t) => {
                 let m = &piece.to_local;
+                let identity = *m == DAffine3::IDENTITY;
                 let nl = (t[1] - t[0]).cross(t[2] - t[0]);
-                let mut n = m.matrix3.transpose() * nl;
-                let mut d = nl.dot(t[0] - m.translation);
+                // In world coordinates (a mesh's own triangles) the plane is
+                // the local one, exactly.
+                let (mut n, mut d) = if identity {
+                    (nl, nl.dot(t[0]))
+                } else {
+                    (m.matrix3.transpose() * nl, nl.dot(t[0] - m.translation))
+                };
                 if piece.flipped {
                     n = -n;
                     d = -d;
                 }
-                let world = if *m == DAffine3::IDENTITY {
+                let world = if identity {
                     *t
                 } else {
                     let inv = m.inverse();
                     t.map(|p| inv.transform_point3(p))
                 };
-                let corners = cell.filter(|_| *m == DAffine3::IDENTITY).map(|b| {
+                let corners = cell_corners.as_ref().filter(|_| identity).map(|corners| {
                     let tri = CrossingTriangle::new(t);
-                    let corners = b.corners();
                     (tri, std::array::from_fn(|c| tri.side(corners[c]) as i8))
                 });
                 Prep::Tri {
@@ -582,35 +588,39 @@ fn star_fast(
     let ok = match face_axis {
         Some(axis) => {
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-            let mut lines = [HalfPlane::new(DVec2::ZERO, 0.0); MAX];
+            // `HalfPlane::slack` with each normal's length computed once.
+            let mut lines = [(DVec2::ZERO, 0.0, 0.0); MAX];
             for (l, &(n, d)) in lines.iter_mut().zip(planes) {
                 let n2 = DVec2::new(n[u], n[v]);
                 if n2.length() <= 1e-9 * n.length() {
                     return None;
                 }
-                *l = HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s);
+                let h = HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s);
+                *l = (h.normal, h.offset, h.normal.length());
             }
             let lines = &lines[..planes.len()];
             let ok = |p: &DVec3| {
                 let q = DVec2::new(p[u], p[v]);
                 lines
                     .iter()
-                    .map(|l| l.slack(q))
+                    .map(|&(n, o, len)| (o - n.dot(q)) / len)
                     .fold(f64::INFINITY, f64::min)
                     > tau
             };
             b.corners().iter().any(ok) || ok(&c)
         }
         None => {
-            let mut spaces = [HalfSpace::new(DVec3::ZERO, 0.0); MAX];
+            // `HalfSpace::slack` with each normal's length computed once.
+            let mut spaces = [(DVec3::ZERO, 0.0, 0.0); MAX];
             for (h, &(n, d)) in spaces.iter_mut().zip(planes) {
-                *h = HalfSpace::new(n * s, d * s);
+                let hs = HalfSpace::new(n * s, d * s);
+                *h = (hs.normal, hs.offset, hs.normal.length());
             }
             let spaces = &spaces[..planes.len()];
             let ok = |p: &DVec3| {
                 spaces
                     .iter()
-                    .map(|h| h.slack(*p))
+                    .map(|&(n, o, len)| (o - n.dot(*p)) / len)
                     .fold(f64::INFINITY, f64::min)
                     > tau
             };

@@ -228,9 +228,16 @@ impl Leaves<'_> {
             .into_iter()
             .collect::<Option<_>>()
             .ok_or(OctreeError::Cancelled)?;
+        // Each block's keys sorted and deduplicated on their own first
+        // (neighbouring cells share most crossings), then all of them.
         let mut keys: Vec<Key> = parts
             .par_iter()
-            .flat_map_iter(|p| p.keys.iter().copied())
+            .flat_map_iter(|p| {
+                let mut own = p.keys.clone();
+                own.sort_unstable();
+                own.dedup();
+                own
+            })
             .collect();
         keys.par_sort_unstable();
         keys.dedup();

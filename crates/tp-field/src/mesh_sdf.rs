@@ -1037,7 +1037,14 @@ impl MeshSdf {
     /// box first, then the exact overlap test.
     fn slot_meets(&self, s: usize, bb: &Aabb) -> bool {
         let [lo, hi] = self.tri_boxes[s];
-        lo.cmple(bb.max).all() && hi.cmpge(bb.min).all() && triangle_box_overlap(&self.tris[s], bb)
+        if !(lo.cmple(bb.max).all() && hi.cmpge(bb.min).all()) {
+            return false;
+        }
+        // A vertex in the box settles it (the exact test, which never
+        // misses an overlap, would say so too, at 20 times the cost).
+        let t = &self.tris[s];
+        t.iter().any(|&p| p.cmpge(bb.min).all() && p.cmple(bb.max).all())
+            || triangle_box_overlap(t, bb)
     }
 
     /// Triangles (input ids, ascending) whose closed triangle may meet the

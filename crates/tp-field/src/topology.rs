@@ -320,21 +320,23 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
         i = j;
     }
 
-    // Fans around each vertex: distinct corner classes per vertex.
-    let mut fans: Vec<(u32, u32)> = Vec::with_capacity(tris.len() * 3);
+    // Fans around each vertex: a vertex has more than one when two of its
+    // corners are in different classes (the first class seen is kept).
+    let mut first = vec![u32::MAX; nv];
+    let mut fans_differ = vec![false; nv];
     for (ti, t) in tris.iter().enumerate() {
         for (k, &v) in t.iter().enumerate() {
-            fans.push((v, corner_uf.find(3 * ti as u32 + k as u32)));
+            let class = corner_uf.find(3 * ti as u32 + k as u32);
+            let f = &mut first[v as usize];
+            if *f == u32::MAX {
+                *f = class;
+            } else if *f != class {
+                fans_differ[v as usize] = true;
+            }
         }
     }
-    sort_by_vertex(&mut fans, nv, |f| f.0);
-    fans.dedup();
-    let mut fan_count = vec![0u32; nv];
-    for &(v, _) in &fans {
-        fan_count[v as usize] += 1;
-    }
     let nonmanifold_vertices = (0..nv as u32)
-        .filter(|&v| fan_count[v as usize] > 1 || on_nonmanifold_edge[v as usize])
+        .filter(|&v| fans_differ[v as usize] || on_nonmanifold_edge[v as usize])
         .collect();
 
     (

@@ -380,6 +380,9 @@ impl ScalarField for Union {
         // The minimum over all children equals the pruned one of `value`
         // (a child is pruned only where it cannot be below the minimum).
         let n = points.len();
+        if self.values_anchored(points, out) {
+            return;
+        }
         out[..n].fill(f64::INFINITY);
         let mut tmp = vec![0.0; n];
         for i in 0..c.fields.len() {
@@ -499,6 +502,89 @@ fn combined_meets<'a>(
 }
 
 impl Union {
+    /// [`ScalarField::values`] for a batch of nearby points (an octree's
+    /// corners in Morton order) of children with Lipschitz bounds: every
+    /// child is evaluated at every eighth point (an anchor), which bounds
+    /// it at the seven points after; a child is then evaluated only where
+    /// those bounds do not rule it out of the minimum (its lower bound
+    /// above another child's upper bound). The minimum is exactly the one
+    /// over all children: a skipped child is above the child with the
+    /// smallest upper bound, which is never skipped. Near one operand's
+    /// surface and away from the other's, about one evaluation per point
+    /// instead of two. `false` (nothing written) when it does not apply.
+    fn values_anchored(&self, points: &[DVec3], out: &mut [f64]) -> bool {
+        const STRIDE: usize = 8;
+        let c = &self.children;
+        let (n, k) = (points.len(), c.fields.len());
+        if k < 2 || n < 2 * STRIDE {
+            return false;
+        }
+        let Some(lips) = c
+            .fields
+            .iter()
+            .map(|f| f.lipschitz().filter(|l| l.is_finite() && *l >= 0.0))
+            .collect::<Option<Vec<f64>>>()
+        else {
+            return false;
+        };
+        let anchors: Vec<DVec3> = points.iter().step_by(STRIDE).copied().collect();
+        let at: Vec<Vec<f64>> = c
+            .fields
+            .iter()
+            .map(|f| {
+                let mut v = vec![0.0; anchors.len()];
+                f.values(&anchors, &mut v);
+                v
+            })
+            .collect();
+        let clamp = |i: usize, p: DVec3, v: f64| match &c.boxes[i] {
+            Some(bx) => v.max(bx.value(p)),
+            None => v,
+        };
+        // Bounds of child i at point j (its box clamp included), widened
+        // well beyond the rounding of the distances and values.
+        let bounds = |i: usize, j: usize| {
+            let a = j / STRIDE;
+            let v = at[i][a];
+            let r =
+                lips[i] * points[j].distance(anchors[a]) * (1.0 + 1e-9) + 1e-9 * (v.abs() + 1e-300);
+            if !(v.is_finite() && r.is_finite()) {
+                return (f64::NEG_INFINITY, f64::INFINITY);
+            }
+            (clamp(i, points[j], v - r), clamp(i, points[j], v + r))
+        };
+        let upper: Vec<f64> = (0..n)
+            .map(|j| (0..k).map(|i| bounds(i, j).1).fold(f64::INFINITY, f64::min))
+            .collect();
+        out[..n].fill(f64::INFINITY);
+        let mut wanted = Vec::with_capacity(n);
+        let mut pts = Vec::with_capacity(n);
+        let mut vals = Vec::with_capacity(n);
+        for i in 0..k {
+            wanted.clear();
+            wanted.extend((0..n).filter(|&j| {
+                if j % STRIDE == 0 {
+                    return false;
+                }
+                // NaN bounds never rule a child out.
+                !(bounds(i, j).0 > upper[j])
+            }));
+            pts.clear();
+            pts.extend(wanted.iter().map(|&j| points[j]));
+            vals.clear();
+            vals.resize(pts.len(), 0.0);
+            c.fields[i].values(&pts, &mut vals);
+            for (&j, &v) in wanted.iter().zip(&vals) {
+                out[j] = out[j].min(clamp(i, points[j], v));
+            }
+            for (a, &v) in at[i].iter().enumerate() {
+                let j = a * STRIDE;
+                out[j] = out[j].min(clamp(i, points[j], v));
+            }
+        }
+        true
+    }
+
     /// [`ScalarField::pieces`], and with `need_sign` (for [`Difference`])
     /// whether the union is certainly negative on `b` (then nothing is
     /// added). Pieces are asked first: a box that no child's surface meets

@@ -1043,7 +1043,8 @@ impl MeshSdf {
         // A vertex in the box settles it (the exact test, which never
         // misses an overlap, would say so too, at 20 times the cost).
         let t = &self.tris[s];
-        t.iter().any(|&p| p.cmpge(bb.min).all() && p.cmple(bb.max).all())
+        t.iter()
+            .any(|&p| p.cmpge(bb.min).all() && p.cmple(bb.max).all())
             || triangle_box_overlap(t, bb)
     }
 

@@ -560,7 +560,7 @@ impl Union {
         let mut wanted = Vec::with_capacity(n);
         let mut pts = Vec::with_capacity(n);
         let mut vals = Vec::with_capacity(n);
-        for i in 0..k {
+        for (i, at_i) in at.iter().enumerate() {
             wanted.clear();
             wanted.extend((0..n).filter(|&j| {
                 if j % STRIDE == 0 {
@@ -577,7 +577,7 @@ impl Union {
             for (&j, &v) in wanted.iter().zip(&vals) {
                 out[j] = out[j].min(clamp(i, points[j], v));
             }
-            for (a, &v) in at[i].iter().enumerate() {
+            for (a, &v) in at_i.iter().enumerate() {
                 let j = a * STRIDE;
                 out[j] = out[j].min(clamp(i, points[j], v));
             }

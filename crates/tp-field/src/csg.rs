@@ -567,7 +567,8 @@ impl Union {
                     return false;
                 }
                 // NaN bounds never rule a child out.
-                !(bounds(i, j).0 > upper[j])
+                let ruled_out = bounds(i, j).0 > upper[j];
+                !ruled_out
             }));
             pts.clear();
             pts.extend(wanted.iter().map(|&j| points[j]));

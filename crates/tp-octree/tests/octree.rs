@@ -83,6 +83,7 @@ fn two_spheres_nearly_touching_stay_apart() {
             }
         }
     }
+    eprintln!("two spheres: {certified} certified, {flagged} flagged, 0 wrong");
     // The criteria must actually certify these generic configurations.
     assert!(certified >= 6, "certified {certified}, flagged {flagged}");
 }

@@ -537,25 +537,48 @@ impl Union {
                 v
             })
             .collect();
-        let clamp = |i: usize, p: DVec3, v: f64| match &c.boxes[i] {
-            Some(bx) => v.max(bx.value(p)),
+        // Each point's distance to its anchor and each child's box clamp,
+        // computed once.
+        let dist: Vec<f64> = (0..n)
+            .map(|j| points[j].distance(anchors[j / STRIDE]))
+            .collect();
+        let boxed: Vec<Option<Vec<f64>>> = c
+            .boxes
+            .iter()
+            .map(|b| {
+                b.as_ref()
+                    .map(|bx| points.iter().map(|&p| bx.value(p)).collect())
+            })
+            .collect();
+        let clamp = |i: usize, j: usize, v: f64| match &boxed[i] {
+            Some(bv) => v.max(bv[j]),
             None => v,
         };
         // Bounds of child i at point j (its box clamp included), widened
         // well beyond the rounding of the distances and values.
         let bounds = |i: usize, j: usize| {
-            let a = j / STRIDE;
-            let v = at[i][a];
-            let r =
-                lips[i] * points[j].distance(anchors[a]) * (1.0 + 1e-9) + 1e-9 * (v.abs() + 1e-300);
+            let v = at[i][j / STRIDE];
+            let r = lips[i] * dist[j] * (1.0 + 1e-9) + 1e-9 * (v.abs() + 1e-300);
             if !(v.is_finite() && r.is_finite()) {
                 return (f64::NEG_INFINITY, f64::INFINITY);
             }
-            (clamp(i, points[j], v - r), clamp(i, points[j], v + r))
+            (clamp(i, j, v - r), clamp(i, j, v + r))
         };
-        let upper: Vec<f64> = (0..n)
-            .map(|j| (0..k).map(|i| bounds(i, j).1).fold(f64::INFINITY, f64::min))
-            .collect();
+        let (lower, upper): (Vec<Vec<f64>>, Vec<f64>) = {
+            let mut upper = vec![f64::INFINITY; n];
+            let lower = (0..k)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| {
+                            let (lo, hi) = bounds(i, j);
+                            upper[j] = upper[j].min(hi);
+                            lo
+                        })
+                        .collect()
+                })
+                .collect();
+            (lower, upper)
+        };
         out[..n].fill(f64::INFINITY);
         let mut wanted = Vec::with_capacity(n);
         let mut pts = Vec::with_capacity(n);
@@ -567,7 +590,7 @@ impl Union {
                     return false;
                 }
                 // NaN bounds never rule a child out.
-                let ruled_out = bounds(i, j).0 > upper[j];
+                let ruled_out = lower[i][j] > upper[j];
                 !ruled_out
             }));
             pts.clear();
@@ -576,11 +599,11 @@ impl Union {
             vals.resize(pts.len(), 0.0);
             c.fields[i].values(&pts, &mut vals);
             for (&j, &v) in wanted.iter().zip(&vals) {
-                out[j] = out[j].min(clamp(i, points[j], v));
+                out[j] = out[j].min(clamp(i, j, v));
             }
             for (a, &v) in at_i.iter().enumerate() {
                 let j = a * STRIDE;
-                out[j] = out[j].min(clamp(i, points[j], v));
+                out[j] = out[j].min(clamp(i, j, v));
             }
         }
         true

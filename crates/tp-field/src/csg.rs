@@ -316,6 +316,10 @@ impl Children {
 /// `min` over the children: the union of their solids.
 pub struct Union {
     children: Children,
+    /// For each child, the union of it alone (made when first needed): the
+    /// child clamped by its bounds as this union clamps it, which is this
+    /// union where the child alone decides it and the clamp may act.
+    solo: Vec<std::sync::OnceLock<Union>>,
 }
 
 impl std::fmt::Debug for Union {
@@ -336,8 +340,10 @@ impl Union {
         if children.is_empty() {
             return Err(CsgError::NoOperands("union"));
         }
+        let n = children.len();
         Ok(Union {
             children: Children::new(children),
+            solo: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
         })
     }
 
@@ -465,7 +471,20 @@ impl ScalarField for Union {
         // Children whose bounds miss `b` are positive there: they neither
         // meet nor hide anything.
         let c = &self.children;
-        combined_meets(c.meeting(b).into_iter().map(|i| &c.fields[i]), b, -1.0)
+        combined_meets(c.meeting(b).into_iter().map(|i| &c.fields[i]), b, -1.0).meets
+    }
+    fn meets_surface_restricted(&self, b: &Aabb) -> (Option<bool>, Option<&dyn ScalarField>) {
+        let c = &self.children;
+        let near = c.meeting(b);
+        let m = combined_meets(near.iter().map(|&i| &c.fields[i]), b, -1.0);
+        let sole = match (m.meets, m.sole) {
+            (Some(true), Some(k)) => {
+                let quiet: Vec<(usize, f64)> = m.quiet.iter().map(|&(q, v)| (near[q], v)).collect();
+                self.sole_child(b, near[k], &quiet)
+            }
+            _ => None,
+        };
+        (m.meets, sole)
     }
 }
 
@@ -476,32 +495,113 @@ impl ScalarField for Union {
 /// one) is `covering` hides all the others' (one value query at the
 /// centre, which spares splitting the boxes around an operand's surface
 /// inside another operand down to `eps`).
-fn combined_meets<'a>(
-    fields: impl Iterator<Item = &'a Field>,
-    b: &Aabb,
-    covering: f64,
-) -> Option<bool> {
+fn combined_meets<'a>(fields: impl Iterator<Item = &'a Field>, b: &Aabb, covering: f64) -> Meets {
     let mut unknown = false;
-    let mut meets = false;
-    let mut quiet: Vec<&Field> = Vec::new();
-    for f in fields {
+    let mut meeting = Vec::new();
+    let mut quiet: Vec<(usize, f64)> = Vec::new();
+    let fields: Vec<&Field> = fields.collect();
+    for (k, f) in fields.iter().enumerate() {
         match f.meets_surface(b) {
-            Some(true) => meets = true,
-            Some(false) => quiet.push(f),
+            Some(true) => meeting.push(k),
+            Some(false) => quiet.push((k, 0.0)),
             None => unknown = true,
         }
     }
-    if !meets {
-        return (!unknown).then_some(false);
+    if meeting.is_empty() {
+        return Meets {
+            meets: (!unknown).then_some(false),
+            sole: None,
+            quiet: Vec::new(),
+        };
     }
     let p = b.center();
-    if quiet.iter().any(|f| f.value(p) * covering > 0.0) {
-        return Some(false);
+    for (k, v) in &mut quiet {
+        *v = fields[*k].value(p);
+        if *v * covering > 0.0 {
+            return Meets {
+                meets: Some(false),
+                sole: None,
+                quiet: Vec::new(),
+            };
+        }
     }
-    Some(true)
+    Meets {
+        meets: Some(true),
+        sole: (!unknown && meeting.len() == 1).then(|| meeting[0]),
+        quiet,
+    }
+}
+
+/// What [`combined_meets`] found: the answer; when it is `Some(true)` and
+/// only one field's surface may meet the box (every other could tell), that
+/// field; and the others' values at the box's centre. Fields by their
+/// position in the iteration.
+struct Meets {
+    meets: Option<bool>,
+    sole: Option<usize>,
+    quiet: Vec<(usize, f64)>,
 }
 
 impl Union {
+    /// Child `i` (the only one whose surface may meet `b`), when it alone
+    /// is the union on `b`: every other child is above it across `b`
+    /// (Lipschitz bounds from the values at the centre, `quiet` holding
+    /// those already known, by child index; children whose bounds stay
+    /// farther from `b` than child `i`'s upper bound are above it by their
+    /// box clamp) and child `i`'s own box clamp is below it, so the minimum
+    /// of the clamped children is child `i`'s value itself.
+    fn sole_child(&self, b: &Aabb, i: usize, quiet: &[(usize, f64)]) -> Option<&dyn ScalarField> {
+        let c = &self.children;
+        let lipschitz = |f: &Field| f.lipschitz().filter(|l| l.is_finite() && *l >= 0.0);
+        let p = b.center();
+        let r = 0.5 * b.diagonal();
+        // Bounds widened well beyond the rounding of the distances and
+        // values (relative to the coordinates' and the box's size).
+        let slack = 1e-9 * (b.min.abs().max(b.max.abs()).max_element() + r);
+        let reach = |l: f64| l * r * (1.0 + 1e-9) + slack;
+        let li = lipschitz(&c.fields[i])?;
+        let v = c.fields[i].value(p);
+        let (lo, hi) = (v - reach(li), v + reach(li));
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        // Child i as this union clamps it: the child itself where its box
+        // clamp stays below it, else the union of it alone (the same clamp).
+        let clamped = match &c.boxes[i] {
+            Some(bx) if bx.value(p).is_nan() || bx.value(p) + reach(1.0) >= lo => {
+                if c.fields.len() == 1 {
+                    return None;
+                }
+                let solo = self.solo[i].get_or_init(|| Union {
+                    children: Children::new(vec![c.fields[i].clone()]),
+                    solo: vec![std::sync::OnceLock::new()],
+                });
+                (solo as &dyn ScalarField, hi.max(bx.value(p) + reach(1.0)))
+            }
+            _ => (&*c.fields[i] as &dyn ScalarField, hi),
+        };
+        let (field, hi) = clamped;
+        for j in c.meeting(&b.padded(hi.max(0.0) + slack)) {
+            if j == i {
+                continue;
+            }
+            let vj = match quiet.iter().find(|q| q.0 == j) {
+                Some(&(_, vj)) => vj,
+                None => c.fields[j].value(p),
+            };
+            let by_value = vj - reach(lipschitz(&c.fields[j])?);
+            let by_box = c.boxes[j]
+                .as_ref()
+                .map_or(f64::NEG_INFINITY, |bx| bx.value(p) - reach(1.0));
+            // (NaN bounds never rule a child out.)
+            let lower = by_value.max(by_box);
+            if lower.is_nan() || lower <= hi {
+                return None;
+            }
+        }
+        Some(field)
+    }
+
     /// [`ScalarField::values`] for a batch of nearby points (an octree's
     /// corners in Morton order) of children with Lipschitz bounds: every
     /// child is evaluated at every eighth point (an anchor), which bounds
@@ -748,7 +848,7 @@ impl ScalarField for Intersection {
         true
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        combined_meets(self.fields.iter(), b, 1.0)
+        combined_meets(self.fields.iter(), b, 1.0).meets
     }
 }
 

@@ -102,6 +102,18 @@ pub trait ScalarField: Send + Sync {
         self.pieces(b, &mut out).then_some(!out.is_empty())
     }
 
+    /// [`ScalarField::meets_surface`], and with it, where there is one, a
+    /// field that equals this one on `b` and is cheaper to evaluate there:
+    /// for a union, the one operand that lies below all the others across
+    /// `b` (away from where the operands' surfaces meet). Equal means the
+    /// same value bit for bit at every point of `b` where this field's
+    /// operands are finite, so the same signs and surface; its enclosures,
+    /// pieces and Lipschitz bound are valid for this field on `b`. An octree
+    /// evaluates `b`'s sub-boxes with it. The default finds none.
+    fn meets_surface_restricted(&self, b: &Aabb) -> (Option<bool>, Option<&dyn ScalarField>) {
+        (self.meets_surface(b), None)
+    }
+
     /// Where the segment `a -> b` crosses the surface, for a field that can
     /// tell cheaply and exactly that it crosses exactly once (a mesh's
     /// distance field: one triangle crossed, counted with exact
@@ -207,6 +219,12 @@ macro_rules! forward {
             }
             fn meets_surface(&self, b: &Aabb) -> Option<bool> {
                 (**self).meets_surface(b)
+            }
+            fn meets_surface_restricted(
+                &self,
+                b: &Aabb,
+            ) -> (Option<bool>, Option<&dyn ScalarField>) {
+                (**self).meets_surface_restricted(b)
             }
             fn pieces_of_octants(
                 &self,

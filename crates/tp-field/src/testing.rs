@@ -87,6 +87,9 @@ pub struct ConformanceReport {
     /// Boxes that [`ScalarField::meets_surface`] said no surface meets,
     /// checked for one sign at sample points.
     pub surfaceless_boxes: usize,
+    /// Boxes for which [`ScalarField::meets_surface_restricted`] offered a
+    /// restriction, checked for equal values at sample points.
+    pub restricted_boxes: usize,
 }
 
 /// The first violation of the contract found.
@@ -177,6 +180,28 @@ pub enum ConformanceError {
         max: DVec3,
         /// A point with the other sign than the box's centre.
         point: DVec3,
+    },
+    /// `meets_surface_restricted` answered otherwise than `meets_surface`,
+    /// or offered a restriction that differs from the field on the box.
+    #[error(
+        "restriction on {min}..{max}: value {restricted} at {point}, the field's is {value} \
+         (meets_surface {meets:?}, with the restriction {meets_restricted:?})"
+    )]
+    Restriction {
+        /// Box lower corner.
+        min: DVec3,
+        /// Box upper corner.
+        max: DVec3,
+        /// The point compared (the box's centre for a different answer).
+        point: DVec3,
+        /// The field's value there.
+        value: f64,
+        /// The restriction's value there.
+        restricted: f64,
+        /// `meets_surface` on the box.
+        meets: Option<bool>,
+        /// The answer given with the restriction.
+        meets_restricted: Option<bool>,
     },
 }
 
@@ -386,6 +411,7 @@ pub fn check(
             rng.point_in(&c.domain),
             DVec3::splat(size * 10f64.powf(rng.range(-2.0, -0.5)) * (1.0 + (k % 3) as f64)),
         );
+        check_restriction(field, &b, &mut rng, &mut report)?;
         if field.meets_surface(&b) == Some(false) {
             report.surfaceless_boxes += 1;
             let inside = field.value(b.center()) < 0.0;
@@ -451,6 +477,52 @@ pub fn check(
         }
     }
     Ok(report)
+}
+
+/// [`ScalarField::meets_surface_restricted`] on `b`: the same answer as
+/// [`ScalarField::meets_surface`], and a restriction offered must have the
+/// field's values bit for bit at the box's corners and at random points of
+/// it, one at a time and in a batch.
+fn check_restriction(
+    field: &dyn ScalarField,
+    b: &Aabb,
+    rng: &mut Rng,
+    report: &mut ConformanceReport,
+) -> Result<(), ConformanceError> {
+    let meets = field.meets_surface(b);
+    let (meets_restricted, sub) = field.meets_surface_restricted(b);
+    let error = |point: DVec3, value: f64, restricted: f64| ConformanceError::Restriction {
+        min: b.min,
+        max: b.max,
+        point,
+        value,
+        restricted,
+        meets,
+        meets_restricted,
+    };
+    if meets != meets_restricted {
+        return Err(error(b.center(), f64::NAN, f64::NAN));
+    }
+    let Some(sub) = sub else {
+        return Ok(());
+    };
+    report.restricted_boxes += 1;
+    let mut points: Vec<DVec3> = b.corners().to_vec();
+    points.extend((0..24).map(|_| rng.point_in(b)));
+    let (mut mine, mut theirs) = (vec![0.0; points.len()], vec![0.0; points.len()]);
+    field.values(&points, &mut mine);
+    sub.values(&points, &mut theirs);
+    for (k, &p) in points.iter().enumerate() {
+        let (v, r) = (field.value(p), sub.value(p));
+        let same = |x: f64, y: f64| x.to_bits() == y.to_bits() || !x.is_finite();
+        if !same(v, r) {
+            return Err(error(p, v, r));
+        }
+        if !same(mine[k], theirs[k]) {
+            return Err(error(p, mine[k], theirs[k]));
+        }
+    }
+    Ok(())
 }
 
 /// The corpus folder named by `TP_CORPUS`, for tests that need the shared

@@ -502,3 +502,73 @@ fn csg_meets_surface_sees_hidden_surfaces() {
     let bx = Aabb::from_center_half_extents(on_b_in_a, DVec3::splat(0.02));
     assert_eq!(d.meets_surface(&bx), Some(true));
 }
+
+/// A union restricted to a box near one operand's surface and far from the
+/// other's is that operand (the same object where its bounding-box clamp
+/// cannot act, else the union of it alone) with the union's values bit for
+/// bit; near where the surfaces meet, or in a box whose two operands'
+/// surfaces both pass, there is none.
+#[test]
+fn union_restrictions_are_the_union_on_their_boxes() {
+    let a = sphere_at(DVec3::new(-0.4, 0.0, 0.0), 0.6);
+    let b = sphere_at(DVec3::new(0.4, 0.0, 0.0), 0.6);
+    let u = Union::new(vec![a.clone(), b.clone()]).unwrap();
+    let on_a = |x: f64| {
+        let r = (0.36 - (x + 0.4) * (x + 0.4)).sqrt();
+        DVec3::new(x, r * 0.6, r * 0.8)
+    };
+    let addr = |f: &dyn ScalarField| std::ptr::from_ref(f).cast::<()>();
+    // Far from b: restricted to a.
+    let bx = Aabb::from_center_half_extents(on_a(-0.9), DVec3::splat(0.02));
+    let (meets, sub) = u.meets_surface_restricted(&bx);
+    assert_eq!(meets, Some(true));
+    assert_eq!(sub.map(addr), Some(addr(&*a)), "restricted to a");
+    // Where a's surface enters b (x = 0, the circle where they meet):
+    // both surfaces pass, no restriction.
+    let bx = Aabb::from_center_half_extents(on_a(0.0), DVec3::splat(0.02));
+    let (meets, sub) = u.meets_surface_restricted(&bx);
+    assert_eq!(meets, Some(true));
+    assert!(sub.is_none(), "no restriction where the surfaces meet");
+    // A box as large as both: no restriction either.
+    let bx = Aabb::from_center_half_extents(DVec3::ZERO, DVec3::splat(1.2));
+    assert!(u.meets_surface_restricted(&bx).1.is_none());
+    // Boxes of many sizes around points of either surface: every
+    // restriction offered is one operand and has the union's values (bit
+    // for bit) at random points of the box, and most boxes away from the
+    // circle where the surfaces meet get one.
+    let mut rng = tp_field::testing::Rng::new(5);
+    let (mut offered, mut far) = (0, 0);
+    for k in 0..2000 {
+        let (c, r) = if k % 2 == 0 { (-0.4, 0.6) } else { (0.4, 0.6) };
+        let d = loop {
+            let d = rng.point_in(&Aabb::new(DVec3::splat(-1.0), DVec3::ONE));
+            if d.length() > 0.1 && d.length() < 1.0 {
+                break d.normalize();
+            }
+        };
+        let p = DVec3::new(c, 0.0, 0.0) + r * d;
+        let h = 10f64.powf(rng.range(-3.0, -1.0));
+        let bx = Aabb::from_center_half_extents(p, DVec3::splat(h));
+        let (meets, sub) = u.meets_surface_restricted(&bx);
+        assert_eq!(meets, u.meets_surface(&bx));
+        // Points of one sphere at least 0.1 from the other's surface.
+        let other = DVec3::new(-c, 0.0, 0.0);
+        if ((p - other).length() - 0.6).abs() > 0.1 && h < 0.02 {
+            far += 1;
+        }
+        let Some(sub) = sub else { continue };
+        offered += 1;
+        for _ in 0..30 {
+            let q = rng.point_in(&bx);
+            assert_eq!(
+                sub.value(q).to_bits(),
+                u.value(q).to_bits(),
+                "at {q} in {bx:?}"
+            );
+        }
+    }
+    assert!(
+        offered >= far / 2 && offered > 200,
+        "{offered} restricted, {far} far"
+    );
+}

@@ -64,6 +64,9 @@ type Chord = (Key, Key, Option<Key>);
 struct Loops {
     keys: Vec<Key>,
     loops: Vec<(u32, Option<u32>)>,
+    /// Runs of `keys` by the field of the leaf they came from: (index in
+    /// [`Leaves::fields`], number of keys).
+    owners: Vec<(u32, u32)>,
 }
 
 impl Loops {
@@ -135,6 +138,9 @@ struct Scratch {
 struct Leaves<'a> {
     tree: &'a Octree,
     field: &'a dyn ScalarField,
+    /// The fields the leaves were certified with (the whole field first):
+    /// each the whole field on its leaves, so it places their vertices.
+    fields: Vec<&'a dyn ScalarField>,
     failures: AtomicUsize,
 }
 
@@ -158,6 +164,7 @@ pub fn polygonize(
         let leaves = Leaves {
             tree,
             field,
+            fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
         };
         let mesh = leaves.run(settings)?;
@@ -213,8 +220,16 @@ impl Leaves<'_> {
                 let mut loops = Loops::default();
                 for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
                     let case = self.tree.leaf_case(i);
+                    let before = loops.keys.len();
                     if !self.cell_loops(&self.tree.leaves()[i], case, sc, &mut loops) {
                         self.fail();
+                    }
+                    let added = (loops.keys.len() - before) as u32;
+                    let owner = self.tree.leaf_owner(i);
+                    match loops.owners.last_mut() {
+                        Some((o, n)) if *o == owner => *n += added,
+                        _ if added > 0 => loops.owners.push((owner, added)),
+                        _ => {}
                     }
                 }
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -229,19 +244,30 @@ impl Leaves<'_> {
             .collect::<Option<_>>()
             .ok_or(OctreeError::Cancelled)?;
         // Each block's keys sorted and deduplicated on their own first
-        // (neighbouring cells share most crossings), then all of them.
-        let mut keys: Vec<Key> = parts
+        // (neighbouring cells share most crossings), then all of them; a
+        // key of leaves certified with different fields is placed with the
+        // last of them.
+        let mut owned: Vec<(Key, u32)> = parts
             .par_iter()
             .flat_map_iter(|p| {
-                let mut own = p.keys.clone();
-                own.sort_unstable();
-                own.dedup();
+                let mut own: Vec<(Key, u32)> = Vec::with_capacity(p.keys.len());
+                let mut at = 0;
+                for &(o, n) in &p.owners {
+                    own.extend(p.keys[at..at + n as usize].iter().map(|&k| (k, o)));
+                    at += n as usize;
+                }
+                own.sort_unstable_by_key(|&(k, o)| (k, u32::MAX - o));
+                own.dedup_by_key(|x| x.0);
                 own
             })
             .collect();
-        keys.par_sort_unstable();
-        keys.dedup();
-        let mut positions: Vec<DVec3> = keys.par_iter().map(|&k| self.position(k)).collect();
+        owned.par_sort_unstable_by_key(|&(k, o)| (k, u32::MAX - o));
+        owned.dedup_by_key(|x| x.0);
+        let keys: Vec<Key> = owned.iter().map(|x| x.0).collect();
+        let mut positions: Vec<DVec3> = owned
+            .par_iter()
+            .map(|&(k, o)| self.position(self.fields[o as usize], k))
+            .collect();
         // Centroid vertices follow the crossings, block after block: each
         // block's first index comes from the counts of those before it.
         let mut first = Vec::with_capacity(parts.len());
@@ -502,11 +528,13 @@ impl Leaves<'_> {
         out.extend((0..count).map(|j| vkey(e, j)));
     }
 
-    fn position(&self, key: Key) -> DVec3 {
+    /// The position of the vertex `key`, placed with `field` (the whole
+    /// field on a leaf that has it).
+    fn position(&self, field: &dyn ScalarField, key: Key) -> DVec3 {
         let (edge, kind) = split_key(key);
         let (lo, axis, log) = decode_edge(edge);
         if kind >= 2 {
-            return self.middle(lo, axis, log, kind - 2);
+            return self.middle(field, lo, axis, log, kind - 2);
         }
         let mut hi = lo;
         hi[axis] += 1 << log;
@@ -518,23 +546,23 @@ impl Leaves<'_> {
         }
         let (fa, fb) = (self.value(lo), self.value(hi));
         if (fa < 0.0) != (fb < 0.0) {
-            if let Some(p) = self.field.crossing_point(pa, pb) {
+            if let Some(p) = field.crossing_point(pa, pb) {
                 return p;
             }
-            if let Some(p) = single_triangle_crossing(self.field, pa, pb) {
+            if let Some(p) = single_triangle_crossing(field, pa, pb) {
                 return p;
             }
-            return refine_root(self.field, pa, pb, fa, fb);
+            return refine_root(field, pa, pb, fa, fb);
         }
         // Two crossings: one on each side of the witness between them.
         let neg = fa < 0.0;
-        if let Some(x) = segment_crossings(self.field, pa, pb, neg, neg).filter(|x| x.count == 2) {
+        if let Some(x) = segment_crossings(field, pa, pb, neg, neg).filter(|x| x.count == 2) {
             let w = pa.lerp(pb, x.split);
-            let fw = self.field.value(w);
+            let fw = field.value(w);
             return if kind == 0 {
-                refine_root(self.field, pa, w, fa, fw)
+                refine_root(field, pa, w, fa, fw)
             } else {
-                refine_root(self.field, w, pb, fw, fb)
+                refine_root(field, w, pb, fw, fb)
             };
         }
         pa.lerp(pb, (1.0 + f64::from(kind)) / 3.0)
@@ -544,10 +572,17 @@ impl Leaves<'_> {
     /// square side `(lo, axis, log)` on the square with normal
     /// `hp / 2` on side `hp % 2` of it: between the crossings, a quarter of
     /// their distance into the square.
-    fn middle(&self, lo: [u32; 3], axis: usize, log: u32, hp: u8) -> DVec3 {
+    fn middle(
+        &self,
+        field: &dyn ScalarField,
+        lo: [u32; 3],
+        axis: usize,
+        log: u32,
+        hp: u8,
+    ) -> DVec3 {
         let mut ends = Vec::with_capacity(2);
         self.side_crossings(lo, axis, log, 2, &mut ends);
-        let p: Vec<DVec3> = ends.iter().map(|&k| self.position(k)).collect();
+        let p: Vec<DVec3> = ends.iter().map(|&k| self.position(field, k)).collect();
         let (a, b) = match p.as_slice() {
             [a, b] => (*a, *b),
             _ => {

@@ -183,6 +183,12 @@ pub struct Octree {
     /// leaves' lowest-corner edges ([`criteria::CellInfo::at`]), sorted by
     /// [`edge_key`].
     crossings: Vec<(u64, f64)>,
+    /// The field each leaf was certified with: 0 for the whole field, `k`
+    /// for the restriction `restrictions[k - 1]` (found by the field's
+    /// [`ScalarField::meets_surface_restricted`] on a box, from the field
+    /// with the index it holds), which is the whole field on the leaf.
+    owners: Vec<u32>,
+    restrictions: Vec<(u32, Aabb)>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -247,6 +253,47 @@ pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
         min[1] + (c as u32 >> 1 & 1) * s,
         min[2] + (c as u32 >> 2 & 1) * s,
     ]
+}
+
+/// The fields cells are evaluated with: the whole field first, then the
+/// restrictions of it found for boxes, each listed once (by address).
+struct Fields<'f> {
+    list: Vec<&'f dyn ScalarField>,
+    index: FxHashMap<usize, Vec<u32>>,
+    /// For each listed restriction, the field index and the box it was
+    /// found from.
+    found: Vec<(u32, Aabb)>,
+}
+
+impl<'f> Fields<'f> {
+    fn new(field: &'f dyn ScalarField) -> Self {
+        let addr = std::ptr::from_ref(field).cast::<()>() as usize;
+        Fields {
+            list: vec![field],
+            index: FxHashMap::from_iter([(addr, vec![0])]),
+            found: Vec::new(),
+        }
+    }
+
+    /// The index of `f` (found for box `b` from the field with index
+    /// `from`), listed if new.
+    fn id(&mut self, f: &'f dyn ScalarField, from: u32, b: Aabb) -> u32 {
+        let addr = std::ptr::from_ref(f).cast::<()>() as usize;
+        let same = self.index.entry(addr).or_default();
+        // Same address and same type (a wrapper and its first field can
+        // share an address).
+        if let Some(&k) = same
+            .iter()
+            .find(|&&k| std::ptr::eq(self.list[k as usize], f))
+        {
+            return k;
+        }
+        let k = self.list.len() as u32;
+        same.push(k);
+        self.list.push(f);
+        self.found.push((from, b));
+        k
+    }
 }
 
 enum Outcome {
@@ -342,9 +389,16 @@ impl Octree {
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
             crossings: Vec::new(),
+            owners: Vec::new(),
+            restrictions: Vec::new(),
         };
         let cancelled = || o.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
         let mut active: Vec<[u32; 3]> = vec![[0; 3]];
+        // The field each active cell is evaluated with (an index into
+        // `fields`): the given one, or a restriction its parent's
+        // `meets_surface_restricted` found (inherited by its descendants).
+        let mut fields = Fields::new(field);
+        let mut owner: Vec<u32> = vec![0];
         let (mut refined, mut refine_base) = (0usize, 0usize);
         for level in 0..=depth {
             if cancelled() {
@@ -365,29 +419,35 @@ impl Octree {
                 // them at once rather than growing the map chunk by chunk.
                 tree.corners.reserve(active.len());
                 const CHUNK: usize = 1 << 13;
-                for chunk in active.chunks(CHUNK) {
+                for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
                     // Cells come in groups of eight siblings: one query for
                     // their parent, sorted among them by the field.
                     let fetched: Vec<(bool, Vec<Piece>)> = chunk
                         .par_chunks(8)
-                        .flat_map_iter(|group| tree.fetch_pieces(field, group, s))
+                        .zip(owners.par_chunks(8))
+                        .flat_map_iter(|(group, ids)| {
+                            tree.fetch_pieces(&fields.list, group, ids, s)
+                        })
                         .collect();
-                    let needed: Vec<[u32; 3]> = chunk
+                    let (needed, needed_by): (Vec<[u32; 3]>, Vec<u32>) = chunk
                         .iter()
+                        .zip(owners)
                         .zip(&fetched)
                         .filter(|(_, (ok, p))| !(*ok && p.is_empty()))
-                        .map(|(&m, _)| m)
-                        .collect();
-                    tree.sample_corners(field, &needed, s);
+                        .map(|((&m, &id), _)| (m, id))
+                        .unzip();
+                    tree.sample_corners(&fields.list, &needed, &needed_by, s);
                     let part: Option<Vec<Outcome>> = chunk
                         .par_iter()
+                        .zip(owners)
                         .zip(fetched.into_par_iter())
-                        .map(|(&m, (ok, mut pieces))| {
+                        .map(|((&m, &id), (ok, mut pieces))| {
                             (!cancelled()).then(|| {
                                 if ok && pieces.is_empty() {
                                     Outcome::Leaf(LeafKind::NoSurface)
                                 } else {
-                                    tree.classify(field, m, level, &mut pieces, Some(ok))
+                                    let f = fields.list[id as usize];
+                                    tree.classify(f, m, level, &mut pieces, Some(ok))
                                 }
                             })
                         })
@@ -403,34 +463,56 @@ impl Octree {
                 // the cells far from the surface are never evaluated
                 // (0.2 s of the armadillo at 1/512). Fields that cannot
                 // tell are sampled and classified.
-                let decided: Option<Vec<Option<Outcome>>> = (level < depth)
+                // A split cell's children are evaluated with the
+                // restriction of its field to it, if the field has one.
+                type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>)>;
+                let decided: Option<Vec<Decided<'_>>> = (level < depth)
                     .then(|| {
                         active
                             .par_iter()
-                            .map(|&m| {
+                            .zip(&owner)
+                            .map(|(&m, &id)| {
                                 if cancelled() {
                                     return Some(None);
                                 }
-                                match field.meets_surface(&tree.cell_box(m, s)) {
-                                    Some(true) => Some(Some(Outcome::Split)),
-                                    Some(false) => Some(Some(Outcome::Leaf(LeafKind::NoSurface))),
-                                    None => None,
+                                let f = fields.list[id as usize];
+                                match f.meets_surface_restricted(&tree.cell_box(m, s)) {
+                                    (Some(true), sub) => Some(Some((Outcome::Split, sub))),
+                                    (Some(false), _) => {
+                                        Some(Some((Outcome::Leaf(LeafKind::NoSurface), None)))
+                                    }
+                                    (None, _) => None,
                                 }
                             })
                             .collect()
                     })
                     .flatten();
                 outcomes = match decided {
-                    Some(part) => part
-                        .into_iter()
-                        .collect::<Option<_>>()
-                        .ok_or(OctreeError::Cancelled)?,
+                    Some(part) => {
+                        let part: Vec<_> = part
+                            .into_iter()
+                            .collect::<Option<_>>()
+                            .ok_or(OctreeError::Cancelled)?;
+                        part.into_iter()
+                            .zip(active.iter().zip(&mut owner))
+                            .map(|((out, sub), (&m, id))| {
+                                if let Some(f) = sub {
+                                    *id = fields.id(f, *id, tree.cell_box(m, s));
+                                }
+                                out
+                            })
+                            .collect()
+                    }
                     None => {
-                        tree.sample_corners(field, &active, s);
+                        tree.sample_corners(&fields.list, &active, &owner, s);
                         let part: Option<Vec<Outcome>> = active
                             .par_iter()
-                            .map_init(Vec::new, |pieces, &m| {
-                                (!cancelled()).then(|| tree.classify(field, m, level, pieces, None))
+                            .zip(&owner)
+                            .map_init(Vec::new, |pieces, (&m, &id)| {
+                                (!cancelled()).then(|| {
+                                    let f = fields.list[id as usize];
+                                    tree.classify(f, m, level, pieces, None)
+                                })
                             })
                             .collect();
                         part.ok_or(OctreeError::Cancelled)?
@@ -455,7 +537,8 @@ impl Octree {
                 refined += 8 * refine;
             }
             let mut next = Vec::new();
-            for (&m, out) in active.iter().zip(outcomes) {
+            let mut next_owner = Vec::new();
+            for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {
                 let mut case = 0;
                 let kind = match out {
                     Outcome::Leaf(kind) => kind,
@@ -468,6 +551,7 @@ impl Octree {
                     Outcome::Split | Outcome::Refine(_) => {
                         let h = s / 2;
                         next.extend((0..8).map(|c| corner(m, c, h)));
+                        next_owner.extend([id; 8]);
                         continue;
                     }
                 };
@@ -477,6 +561,7 @@ impl Octree {
                     kind,
                 });
                 tree.cases.push(case);
+                tree.owners.push(id);
             }
             let cells = tree.leaves.len() + next.len();
             if cells > o.max_cells {
@@ -490,11 +575,13 @@ impl Octree {
                 p((level + 1) as f32 / (depth + 1) as f32);
             }
             active = next;
+            owner = next_owner;
             if active.is_empty() {
                 break;
             }
         }
         tree.crossings.par_sort_unstable_by_key(|c| c.0);
+        tree.restrictions = fields.found;
         Ok(tree)
     }
 
@@ -554,23 +641,26 @@ impl Octree {
     /// for their parent if they are the eight children of one cell.
     fn fetch_pieces(
         &self,
-        field: &dyn ScalarField,
+        fields: &[&dyn ScalarField],
         group: &[[u32; 3]],
+        ids: &[u32],
         s: u32,
     ) -> Vec<(bool, Vec<Piece>)> {
         let siblings = group.len() == 8
             && group[0].iter().all(|&x| x % (2 * s) == 0)
-            && (0..8).all(|c| group[c] == corner(group[0], c, s));
+            && (0..8).all(|c| group[c] == corner(group[0], c, s) && ids[c] == ids[0]);
         if !siblings {
             return group
                 .iter()
-                .map(|&m| {
+                .zip(ids)
+                .map(|(&m, &id)| {
                     let mut pieces = Vec::new();
-                    let ok = field.pieces(&self.cell_box(m, s), &mut pieces);
+                    let ok = fields[id as usize].pieces(&self.cell_box(m, s), &mut pieces);
                     (ok, pieces)
                 })
                 .collect();
         }
+        let field = fields[ids[0] as usize];
         let octants: [Aabb; 8] = std::array::from_fn(|c| self.cell_box(group[c], s));
         let mut out: [Vec<Piece>; 8] = Default::default();
         let ok = field.pieces_of_octants(&self.cell_box(group[0], 2 * s), &octants, &mut out);
@@ -578,23 +668,34 @@ impl Octree {
     }
 
     /// Evaluates the field once at every corner of `cells` not sampled
-    /// yet, in parallel, in a fixed order.
-    fn sample_corners(&mut self, field: &dyn ScalarField, cells: &[[u32; 3]], s: u32) {
+    /// yet, in parallel, in a fixed order; `owners[i]` is the index in
+    /// `fields` of the field cell `i` is evaluated with (all equal to the
+    /// whole field on their cells; a corner shared by cells with different
+    /// ones is evaluated with the last in `fields`).
+    fn sample_corners(
+        &mut self,
+        fields: &[&dyn ScalarField],
+        cells: &[[u32; 3]],
+        owners: &[u32],
+        s: u32,
+    ) {
         // The corners with their Morton codes, each run of siblings'
         // shared corners listed once (27 lattice points for eight cells),
         // then sorted by code and deduplicated: evaluated in Morton order,
         // runs of consecutive points are compact blocks, which fields with
         // coherent batches (mesh distances in packets of eight) exploit.
         let high = !(2 * s - 1);
-        let mut keys: Vec<(u64, u64)> = cells
+        let mut keys: Vec<(u64, u64, u32)> = cells
             .par_chunks(1024)
-            .flat_map_iter(|run| {
+            .zip(owners.par_chunks(1024))
+            .flat_map_iter(|(run, ids)| {
                 let mut out = Vec::with_capacity(run.len() * 4);
                 let mut i = 0;
                 while i < run.len() {
                     let parent = run[i].map(|x| x & high);
+                    let id = ids[i];
                     let mut mask = 0u32;
-                    while i < run.len() && run[i].map(|x| x & high) == parent {
+                    while i < run.len() && run[i].map(|x| x & high) == parent && ids[i] == id {
                         let o: [u32; 3] = std::array::from_fn(|k| (run[i][k] - parent[k]) / s);
                         for c in 0..8u32 {
                             let d = [o[0] + (c & 1), o[1] + (c >> 1 & 1), o[2] + (c >> 2)];
@@ -607,33 +708,74 @@ impl Octree {
                         mask &= mask - 1;
                         let d = [b % 3, b / 3 % 3, b / 9];
                         let p: [u32; 3] = std::array::from_fn(|k| parent[k] + d[k] * s);
-                        out.push((morton(p), pack(p)));
+                        out.push((morton(p), pack(p), id));
                     }
                 }
                 out
             })
             .collect();
-        keys.par_sort_unstable_by_key(|k| k.0);
+        keys.par_sort_unstable_by_key(|k| (k.0, u32::MAX - k.2));
         keys.dedup_by_key(|k| k.0);
-        let keys: Vec<(u64, u64)> = keys
+        let keys: Vec<(u64, u64, u32)> = keys
             .into_par_iter()
             .filter(|k| !self.corners.contains_key(&k.1))
             .collect();
-        let points: Vec<DVec3> = keys
-            .par_iter()
-            .map(|&(_, k)| self.point(unpack(k)))
-            .collect();
-        let mut values = vec![0.0; points.len()];
-        points
-            .par_chunks(256)
-            .zip(values.par_chunks_mut(256))
-            .for_each(|(p, v)| field.values(p, v));
-        let sampled = keys.iter().zip(values).map(|(&(_, k), v)| (k, v));
+        let values = if keys.iter().all(|k| k.2 == 0) {
+            let points: Vec<DVec3> = keys
+                .par_iter()
+                .map(|&(_, k, _)| self.point(unpack(k)))
+                .collect();
+            let mut values = vec![0.0; points.len()];
+            points
+                .par_chunks(256)
+                .zip(values.par_chunks_mut(256))
+                .for_each(|(p, v)| fields[0].values(p, v));
+            values
+        } else {
+            self.values_by_owner(fields, &keys)
+        };
+        let sampled = keys.iter().zip(values).map(|(&(_, k, _), v)| (k, v));
         if self.below_eps(s) {
             self.deep.extend(sampled.clone());
         }
         self.corners.reserve(keys.len());
         self.corners.extend(sampled);
+    }
+
+    /// The values at the points `keys` (Morton code, packed point, field),
+    /// each field evaluating its points in Morton order in batches.
+    fn values_by_owner(&self, fields: &[&dyn ScalarField], keys: &[(u64, u64, u32)]) -> Vec<f64> {
+        let mut order: Vec<u32> = (0..keys.len() as u32).collect();
+        order.sort_by_key(|&j| keys[j as usize].2);
+        let points: Vec<DVec3> = order
+            .par_iter()
+            .map(|&j| self.point(unpack(keys[j as usize].1)))
+            .collect();
+        // Batches of up to 256 points of one field.
+        let mut batches: Vec<(u32, usize, usize)> = Vec::new();
+        let mut a = 0;
+        while a < order.len() {
+            let id = keys[order[a] as usize].2;
+            let mut z = a;
+            while z < order.len() && z - a < 256 && keys[order[z] as usize].2 == id {
+                z += 1;
+            }
+            batches.push((id, a, z));
+            a = z;
+        }
+        let parts: Vec<Vec<f64>> = batches
+            .par_iter()
+            .map(|&(id, a, z)| {
+                let mut v = vec![0.0; z - a];
+                fields[id as usize].values(&points[a..z], &mut v);
+                v
+            })
+            .collect();
+        let mut values = vec![0.0; keys.len()];
+        for (&j, v) in order.iter().zip(parts.into_iter().flatten()) {
+            values[j as usize] = v;
+        }
+        values
     }
 
     /// Classifies one cell; `pieces` is a scratch buffer reused between
@@ -728,6 +870,7 @@ impl Octree {
     #[cfg(test)]
     pub(crate) fn from_parts(depth: u32, leaves: Vec<Leaf>, samples: &[([u32; 3], f64)]) -> Self {
         let corners: FxHashMap<u64, f64> = samples.iter().map(|&(p, v)| (pack(p), v)).collect();
+        let n = leaves.len();
         let cases = leaves
             .iter()
             .map(|l| {
@@ -751,6 +894,8 @@ impl Octree {
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
             crossings: Vec::new(),
+            owners: vec![0; n],
+            restrictions: Vec::new(),
         }
     }
 
@@ -792,6 +937,30 @@ impl Octree {
 
     /// The corner signs of leaf `i` (bit `c`: corner `c` negative) if it
     /// is a certified surface leaf.
+    /// The field each leaf was certified with (index into
+    /// [`Octree::restricted_fields`]).
+    pub(crate) fn leaf_owner(&self, i: usize) -> u32 {
+        self.owners[i]
+    }
+
+    /// The fields the leaves were certified with, from the whole `field`
+    /// the tree was built on: it first, then its restrictions found again
+    /// (the same calls on the same boxes). Only `field` if one of them is
+    /// not found (another field than the tree's).
+    pub(crate) fn restricted_fields<'f>(
+        &self,
+        field: &'f dyn ScalarField,
+    ) -> Vec<&'f dyn ScalarField> {
+        let mut list = vec![field];
+        for &(from, b) in &self.restrictions {
+            match list[from as usize].meets_surface_restricted(&b) {
+                (Some(true), Some(f)) => list.push(f),
+                _ => return vec![field; self.restrictions.len() + 1],
+            }
+        }
+        list
+    }
+
     pub(crate) fn leaf_case(&self, i: usize) -> Option<u8> {
         (self.leaves[i].kind == LeafKind::Surface).then(|| self.cases[i])
     }
@@ -836,5 +1005,13 @@ impl Octree {
     #[must_use]
     pub fn samples(&self) -> usize {
         self.corners.len()
+    }
+
+    /// How many leaves were certified with a restriction of the field to a
+    /// box around them ([`ScalarField::meets_surface_restricted`]) rather
+    /// than the whole field.
+    #[must_use]
+    pub fn restricted_leaves(&self) -> usize {
+        self.owners.iter().filter(|&&o| o != 0).count()
     }
 }

@@ -449,3 +449,112 @@ fn leaves_tile_the_domain() {
         }
     }
 }
+
+/// A field that hides its restrictions (everything else forwarded).
+struct Unrestricted<'a>(&'a dyn ScalarField);
+
+impl ScalarField for Unrestricted<'_> {
+    fn value(&self, p: DVec3) -> f64 {
+        self.0.value(p)
+    }
+    fn interval(&self, b: &tp_field::Aabb) -> tp_field::Interval {
+        self.0.interval(b)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.0.gradient(p)
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        self.0.values(points, out);
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        self.0.lipschitz()
+    }
+    fn bounds(&self) -> Option<tp_field::Aabb> {
+        self.0.bounds()
+    }
+    fn pieces(&self, b: &tp_field::Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
+        self.0.pieces(b, out)
+    }
+    fn pieces_of_octants(
+        &self,
+        parent: &tp_field::Aabb,
+        octants: &[tp_field::Aabb; 8],
+        out: &mut [Vec<tp_field::Piece>; 8],
+    ) -> [bool; 8] {
+        self.0.pieces_of_octants(parent, octants, out)
+    }
+    fn meets_surface(&self, b: &tp_field::Aabb) -> Option<bool> {
+        self.0.meets_surface(b)
+    }
+    fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        self.0.crossing_point(a, b)
+    }
+}
+
+/// Cells evaluated with a union's restriction to them (the one operand
+/// that is the union there) give the extraction of the whole union: the
+/// same leaves, samples, mesh and topology as without restrictions, for a
+/// union of meshes and of a mesh and primitives, and the restrictions are
+/// used (the armadillo-like case of the Boolean benchmark, small).
+#[test]
+fn restricted_cells_extract_the_same_mesh() {
+    let torus: Field = Arc::new(MeshSdf::new(&shapes::torus(1.0, 0.35, 64, 32)).unwrap());
+    let turned = {
+        let m = shapes::torus(1.0, 0.35, 64, 32);
+        let q = DQuat::from_axis_angle(DVec3::X, 1.3);
+        let p = m
+            .positions()
+            .iter()
+            .map(|&p| q * p + DVec3::new(0.9, 0.05, 0.02))
+            .collect();
+        let m = tp_field::Mesh::new(p, m.triangles().to_vec()).unwrap();
+        Arc::new(MeshSdf::new(&m).unwrap()) as Field
+    };
+    let meshes = Union::new(vec![torus.clone(), turned]).unwrap();
+    let mixed = Union::new(vec![
+        torus,
+        ball(DVec3::new(1.1, 0.2, 0.1), 0.4),
+        cylinder(DVec3::new(-1.0, 0.0, 0.0), 0.15, 1.5, DQuat::IDENTITY),
+    ])
+    .unwrap();
+    for (name, f) in [("two tori", &meshes), ("torus, ball, cylinder", &mixed)] {
+        let o = Options {
+            eps: Eps::Relative(1.0 / 48.0),
+            ..Options::default()
+        };
+        let restricted = Octree::build(f, &o).unwrap();
+        let whole = Octree::build(&Unrestricted(f), &o).unwrap();
+        assert_eq!(restricted.leaves(), whole.leaves(), "{name}");
+        assert_eq!(restricted.samples(), whole.samples(), "{name}");
+        for l in restricted.leaves() {
+            let s = 1u32 << (restricted.depth() - l.level);
+            for c in 0..8u32 {
+                let p = [0, 1, 2].map(|k| l.min[k] + (c >> k & 1) * s);
+                let (x, y) = (restricted.value_at(p), whole.value_at(p));
+                assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits), "{name} at {p:?}");
+            }
+        }
+        let (a, b) = (
+            extract(f, &o).unwrap(),
+            extract(&Unrestricted(f), &o).unwrap(),
+        );
+        assert!(
+            a.certificate.certified,
+            "{name}: {:?}",
+            a.certificate.problems
+        );
+        assert_eq!(a.mesh.positions(), b.mesh.positions(), "{name}");
+        assert_eq!(a.mesh.triangles(), b.mesh.triangles(), "{name}");
+        assert_eq!(a.certificate.topology, b.certificate.topology, "{name}");
+        let surface = restricted
+            .leaves()
+            .iter()
+            .filter(|l| l.kind == LeafKind::Surface)
+            .count();
+        let used = restricted.restricted_leaves();
+        assert!(
+            used > surface / 2,
+            "{name}: {used} restricted, {surface} surface leaves"
+        );
+    }
+}

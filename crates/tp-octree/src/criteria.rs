@@ -776,10 +776,21 @@ pub(crate) struct CellInfo {
     pub case: u8,
     /// For the edges from the lowest corner along x, y and z (edges 0, 4
     /// and 8): the parameter of their crossing where it is one triangle's
-    /// ([`EdgeCrossings::at`]). Each lattice edge is the lowest-corner
-    /// edge of one cell of its size, so every such crossing is computed
-    /// once, and the extraction places its vertex there.
-    pub at: [Option<f64>; 3],
+    /// ([`EdgeCrossings::at`]), or for an edge crossed twice the point
+    /// between the crossings ([`EdgeCrossings::split`]). Each lattice edge
+    /// is the lowest-corner edge of one cell of its size, so each is
+    /// computed once, and the extraction places the vertices with it.
+    pub at: [Option<EdgeMark>; 3],
+}
+
+/// What E found on a lattice edge that places its vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum EdgeMark {
+    /// The parameter of its one crossing, a single triangle's.
+    Crossing(f64),
+    /// Crossed twice: the parameter of a point between the crossings, of
+    /// the other sign than the ends.
+    Split(f64),
 }
 
 /// Runs E, F and C on the cell `b` with corner values `vals` (cube
@@ -827,7 +838,10 @@ pub(crate) fn check_cell(
         .ok_or(Criterion::Edge)?;
         counts[e] = x.count;
         if e % 4 == 0 {
-            info.at[e / 4] = x.at;
+            info.at[e / 4] = match x.count {
+                2 => Some(EdgeMark::Split(x.split)),
+                _ => x.at.map(EdgeMark::Crossing),
+            };
         }
         if x.count == 2 {
             info.doubles |= 1 << e;

@@ -26,7 +26,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh, ScalarField};
 
-use crate::criteria::{face_chords, segment_crossings};
+use crate::criteria::{face_chords, segment_crossings, EdgeMark};
 use crate::octree::{corner, decode_edge, edge_key, Leaf, LeafKind, Octree};
 use crate::OctreeError;
 
@@ -43,6 +43,23 @@ fn vkey(edge: u64, kind: u8) -> Key {
 
 fn split_key(k: Key) -> (u64, u8) {
     (k as u64, (k >> 64) as u8)
+}
+
+/// Bits of [`owned_key`] that hold the field index.
+const OWNER_BITS: u32 = 32;
+
+/// A vertex key with the index of the field of a leaf that has it, ordered
+/// as the keys are and, for one key, the last field first.
+fn owned_key(k: Key, owner: u32) -> u128 {
+    let (edge, kind) = split_key(k);
+    u128::from(kind) << 120 | u128::from(edge) << 56 | u128::from(u32::MAX - owner)
+}
+
+/// Inverse of [`owned_key`].
+fn split_owned(x: u128) -> (Key, u32) {
+    let edge = (x >> 56) as u64;
+    let kind = (x >> 120) as u8;
+    (vkey(edge, kind), u32::MAX - (x as u32))
 }
 
 /// One square of a face's quadtree: lower corner (3D lattice, the face
@@ -247,26 +264,46 @@ impl Leaves<'_> {
         // (neighbouring cells share most crossings), then all of them; a
         // key of leaves certified with different fields is placed with the
         // last of them.
-        let mut owned: Vec<(Key, u32)> = parts
+        let mut owned: Vec<u128> = parts
             .par_iter()
             .flat_map_iter(|p| {
-                let mut own: Vec<(Key, u32)> = Vec::with_capacity(p.keys.len());
+                let mut own: Vec<u128> = Vec::with_capacity(p.keys.len());
                 let mut at = 0;
                 for &(o, n) in &p.owners {
-                    own.extend(p.keys[at..at + n as usize].iter().map(|&k| (k, o)));
+                    own.extend(p.keys[at..at + n as usize].iter().map(|&k| owned_key(k, o)));
                     at += n as usize;
                 }
-                own.sort_unstable_by_key(|&(k, o)| (k, u32::MAX - o));
-                own.dedup_by_key(|x| x.0);
+                own.sort_unstable();
+                own.dedup_by_key(|x| *x >> OWNER_BITS);
                 own
             })
             .collect();
-        owned.par_sort_unstable_by_key(|&(k, o)| (k, u32::MAX - o));
-        owned.dedup_by_key(|x| x.0);
-        let keys: Vec<Key> = owned.iter().map(|x| x.0).collect();
+        owned.par_sort_unstable();
+        owned.dedup_by_key(|x| *x >> OWNER_BITS);
+        let keys: Vec<Key> = owned.par_iter().map(|&x| split_owned(x).0).collect();
+        // The keys of each kind come by edge, as E's records of the edges:
+        // each run of keys of one kind walks them once.
+        let marks = self.tree.marks();
         let mut positions: Vec<DVec3> = owned
-            .par_iter()
-            .map(|&(k, o)| self.position(self.fields[o as usize], k))
+            .par_chunks(1024)
+            .flat_map_iter(|run| {
+                let (mut c, mut of_kind) = (0, u8::MAX);
+                run.iter().map(move |&x| {
+                    let (k, o) = split_owned(x);
+                    let (edge, kind) = split_key(k);
+                    let mut mark = None;
+                    if kind < 2 {
+                        if kind != of_kind {
+                            (c, of_kind) = (marks.partition_point(|x| x.0 < edge), kind);
+                        }
+                        while c < marks.len() && marks[c].0 < edge {
+                            c += 1;
+                        }
+                        mark = marks.get(c).filter(|x| x.0 == edge).map(|x| x.1);
+                    }
+                    self.position_at(self.fields[o as usize], k, mark)
+                })
+            })
             .collect();
         // Centroid vertices follow the crossings, block after block: each
         // block's first index comes from the counts of those before it.
@@ -532,6 +569,17 @@ impl Leaves<'_> {
     /// field on a leaf that has it).
     fn position(&self, field: &dyn ScalarField, key: Key) -> DVec3 {
         let (edge, kind) = split_key(key);
+        let mark = if kind < 2 {
+            self.tree.mark_at(edge)
+        } else {
+            None
+        };
+        self.position_at(field, key, mark)
+    }
+
+    /// [`Leaves::position`], given what E recorded of the key's edge.
+    fn position_at(&self, field: &dyn ScalarField, key: Key, mark: Option<EdgeMark>) -> DVec3 {
+        let (edge, kind) = split_key(key);
         let (lo, axis, log) = decode_edge(edge);
         if kind >= 2 {
             return self.middle(field, lo, axis, log, kind - 2);
@@ -539,10 +587,8 @@ impl Leaves<'_> {
         let mut hi = lo;
         hi[axis] += 1 << log;
         let (pa, pb) = (self.tree.point(lo), self.tree.point(hi));
-        if kind == 0 {
-            if let Some(t) = self.tree.crossing_at(edge) {
-                return pa.lerp(pb, t);
-            }
+        if let (Some(EdgeMark::Crossing(t)), 0) = (mark, kind) {
+            return pa.lerp(pb, t);
         }
         let (fa, fb) = (self.value(lo), self.value(hi));
         if (fa < 0.0) != (fb < 0.0) {
@@ -554,10 +600,17 @@ impl Leaves<'_> {
             }
             return refine_root(field, pa, pb, fa, fb);
         }
-        // Two crossings: one on each side of the witness between them.
+        // Two crossings: one on each side of the witness between them (as
+        // E found it, or found again).
         let neg = fa < 0.0;
-        if let Some(x) = segment_crossings(field, pa, pb, neg, neg).filter(|x| x.count == 2) {
-            let w = pa.lerp(pb, x.split);
+        let split = match mark {
+            Some(EdgeMark::Split(t)) => Some(t),
+            _ => segment_crossings(field, pa, pb, neg, neg)
+                .filter(|x| x.count == 2)
+                .map(|x| x.split),
+        };
+        if let Some(split) = split {
+            let w = pa.lerp(pb, split);
             let fw = field.value(w);
             return if kind == 0 {
                 refine_root(field, pa, w, fa, fw)

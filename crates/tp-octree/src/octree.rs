@@ -182,7 +182,7 @@ pub struct Octree {
     /// Crossing parameters of single-triangle crossings of certified
     /// leaves' lowest-corner edges ([`criteria::CellInfo::at`]), sorted by
     /// [`edge_key`].
-    crossings: Vec<(u64, f64)>,
+    crossings: Vec<(u64, criteria::EdgeMark)>,
     /// The field each leaf was certified with: 0 for the whole field, `k`
     /// for the restriction `restrictions[k - 1]` (found by the field's
     /// [`ScalarField::meets_surface_restricted`] on a box, from the field
@@ -621,14 +621,19 @@ impl Octree {
         self.doubles.contains(&key)
     }
 
-    /// The recorded crossing parameter of the lattice edge `key`, if a
-    /// certified leaf has it as its lowest-corner edge and one triangle
-    /// crosses it.
-    pub(crate) fn crossing_at(&self, key: u64) -> Option<f64> {
+    /// What E recorded of the lattice edge `key`, if a certified leaf has
+    /// it as its lowest-corner edge and one triangle crosses it or it is
+    /// crossed twice.
+    pub(crate) fn mark_at(&self, key: u64) -> Option<criteria::EdgeMark> {
         self.crossings
             .binary_search_by_key(&key, |c| c.0)
             .ok()
             .map(|i| self.crossings[i].1)
+    }
+
+    /// The recorded [`Octree::mark_at`] by edge key, sorted.
+    pub(crate) fn marks(&self) -> &[(u64, criteria::EdgeMark)] {
+        &self.crossings
     }
 
     /// The recorded star side of the face `key`, if a certified leaf has
@@ -720,62 +725,34 @@ impl Octree {
             .into_par_iter()
             .filter(|k| !self.corners.contains_key(&k.1))
             .collect();
-        let values = if keys.iter().all(|k| k.2 == 0) {
-            let points: Vec<DVec3> = keys
-                .par_iter()
-                .map(|&(_, k, _)| self.point(unpack(k)))
-                .collect();
-            let mut values = vec![0.0; points.len()];
-            points
-                .par_chunks(256)
-                .zip(values.par_chunks_mut(256))
-                .for_each(|(p, v)| fields[0].values(p, v));
-            values
-        } else {
-            self.values_by_owner(fields, &keys)
-        };
+        let points: Vec<DVec3> = keys
+            .par_iter()
+            .map(|&(_, k, _)| self.point(unpack(k)))
+            .collect();
+        let mut values = vec![0.0; points.len()];
+        // Batches of up to 256 consecutive points of one field.
+        let mut batches: Vec<(u32, usize, &mut [f64])> = Vec::with_capacity(keys.len() / 256 + 1);
+        let (mut rest, mut a) = (values.as_mut_slice(), 0);
+        while a < keys.len() {
+            let id = keys[a].2;
+            let mut z = a + 1;
+            while z < keys.len() && z - a < 256 && keys[z].2 == id {
+                z += 1;
+            }
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(z - a);
+            batches.push((id, a, head));
+            rest = tail;
+            a = z;
+        }
+        batches
+            .into_par_iter()
+            .for_each(|(id, a, out)| fields[id as usize].values(&points[a..a + out.len()], out));
         let sampled = keys.iter().zip(values).map(|(&(_, k, _), v)| (k, v));
         if self.below_eps(s) {
             self.deep.extend(sampled.clone());
         }
         self.corners.reserve(keys.len());
         self.corners.extend(sampled);
-    }
-
-    /// The values at the points `keys` (Morton code, packed point, field),
-    /// each field evaluating its points in Morton order in batches.
-    fn values_by_owner(&self, fields: &[&dyn ScalarField], keys: &[(u64, u64, u32)]) -> Vec<f64> {
-        let mut order: Vec<u32> = (0..keys.len() as u32).collect();
-        order.sort_by_key(|&j| keys[j as usize].2);
-        let points: Vec<DVec3> = order
-            .par_iter()
-            .map(|&j| self.point(unpack(keys[j as usize].1)))
-            .collect();
-        // Batches of up to 256 points of one field.
-        let mut batches: Vec<(u32, usize, usize)> = Vec::new();
-        let mut a = 0;
-        while a < order.len() {
-            let id = keys[order[a] as usize].2;
-            let mut z = a;
-            while z < order.len() && z - a < 256 && keys[order[z] as usize].2 == id {
-                z += 1;
-            }
-            batches.push((id, a, z));
-            a = z;
-        }
-        let parts: Vec<Vec<f64>> = batches
-            .par_iter()
-            .map(|&(id, a, z)| {
-                let mut v = vec![0.0; z - a];
-                fields[id as usize].values(&points[a..z], &mut v);
-                v
-            })
-            .collect();
-        let mut values = vec![0.0; keys.len()];
-        for (&j, v) in order.iter().zip(parts.into_iter().flatten()) {
-            values[j as usize] = v;
-        }
-        values
     }
 
     /// Classifies one cell; `pieces` is a scratch buffer reused between

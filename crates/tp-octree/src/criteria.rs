@@ -793,6 +793,121 @@ pub(crate) enum EdgeMark {
     Split(f64),
 }
 
+/// E's and F's answers on the lattice edges and faces of a group of eight
+/// sibling cells (slots by axis and lower lattice point of the group's
+/// 3x3x3 lattice), so each is computed by the first cell that has it.
+pub(crate) struct Shared {
+    edges: [Option<Option<EdgeCrossings>>; 81],
+    faces: [Option<FaceAnswer>; 81],
+}
+
+impl Default for Shared {
+    fn default() -> Self {
+        Shared {
+            edges: [None; 81],
+            faces: [None; 81],
+        }
+    }
+}
+
+/// F's answer on one face.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FaceAnswer {
+    /// No surface meets the face.
+    Free,
+    /// F fails.
+    Fail,
+    /// F holds, with the star point's side (inside or not).
+    Star(bool),
+}
+
+/// F on the face `(axis, side)` of the cell `b`: its corners `cs` and the
+/// number of crossings on its edges.
+#[allow(clippy::too_many_arguments)]
+fn face_answer<'p>(
+    field: &dyn ScalarField,
+    preps: &'p [Prep<'_>],
+    b: &Aabb,
+    vals: &[f64; 8],
+    neg: &[bool; 8],
+    cs: [usize; 4],
+    crossings: u8,
+    axis: usize,
+    side: usize,
+    lipschitz: Option<f64>,
+    scale: f64,
+    tau: f64,
+    touching: &mut Vec<&'p Prep<'p>>,
+) -> FaceAnswer {
+    let mut fb = *b;
+    if side == 0 {
+        fb.max[axis] = b.min[axis];
+    } else {
+        fb.min[axis] = b.max[axis];
+    }
+    // The face is free of surface if its corners prove it (Lipschitz
+    // fields: every |value| above L times the face's half-diagonal) or,
+    // for other fields, if the interval excludes 0.
+    let free = match lipschitz {
+        Some(l) => {
+            let reach = l * 0.5 * fb.diagonal() * (1.0 + 1e-9) + 1e-12 * scale;
+            crossings == 0 && cs.iter().all(|&c| vals[c].abs() > reach)
+        }
+        None => !field.interval(&fb).contains_zero(),
+    };
+    if free {
+        return if crossings > 0 {
+            FaceAnswer::Fail
+        } else {
+            FaceAnswer::Free
+        };
+    }
+    touching.clear();
+    let face = FaceBox::new(fb);
+    touching.extend(preps.iter().filter(|p| {
+        // A triangle whose plane has all four corners of the face strictly
+        // on one side cannot meet it.
+        if let Prep::Tri {
+            corners: Some((_, sides)),
+            ..
+        } = p
+        {
+            let s0 = sides[cs[0]];
+            if s0 != 0 && cs[1..].iter().all(|&c| sides[c] == s0) {
+                return false;
+            }
+        }
+        p.meets(&face)
+    }));
+    if touching.is_empty() {
+        return if crossings == 0 {
+            FaceAnswer::Free
+        } else {
+            FaceAnswer::Fail
+        };
+    }
+    // F3, and F2 for a face without crossings: a star point whose sign is
+    // the corners' proves that no surface meets the face (every ray from it
+    // ends on the face boundary with its own sign, so it crosses the
+    // surface an even number of times, at most once). With crossings, the
+    // star point's side fixes how they pair up (F1): the parts of the
+    // boundary of the other sign are cut off one by one, the part of its
+    // own sign is connected.
+    let required = (crossings == 0).then_some(neg[cs[0]]);
+    match star_fast(touching, &fb, Some(axis), required, tau)
+        .or_else(|| star_ok(touching, &fb, Some(axis), required, tau))
+    {
+        Some(inside) => FaceAnswer::Star(inside),
+        // Last resort for a face without crossings: the field's own
+        // enclosure may still exclude 0 there (one more evaluation for a
+        // mesh, so it is not the first test).
+        None if crossings == 0 && lipschitz.is_some() && !field.interval(&fb).contains_zero() => {
+            FaceAnswer::Free
+        }
+        None => FaceAnswer::Fail,
+    }
+}
+
 /// Runs E, F and C on the cell `b` with corner values `vals` (cube
 /// numbering of `tp_mc::cube`) and the prepared pieces meeting it.
 /// Returns what the extraction needs, or the first criterion that fails.
@@ -801,8 +916,14 @@ pub(crate) fn check_cell(
     preps: &[Prep<'_>],
     b: &Aabb,
     vals: &[f64; 8],
+    mut shared: Option<(&mut Shared, [usize; 3])>,
 ) -> Result<CellInfo, Criterion> {
     use tp_mc::cube::{EDGES, FACES, FACE_EDGES};
+    // A point of the group's 3x3x3 lattice as a slot index, with an axis.
+    let slot = |o: [usize; 3], c: usize, axis: usize| {
+        let g = [o[0] + (c & 1), o[1] + (c >> 1 & 1), o[2] + (c >> 2 & 1)];
+        axis * 27 + g[0] + 3 * g[1] + 9 * g[2]
+    };
     let corner = |c: usize| {
         DVec3::new(
             if c & 1 == 1 { b.max.x } else { b.min.x },
@@ -823,18 +944,29 @@ pub(crate) fn check_cell(
     };
     for e in 0..12 {
         let [lo, hi] = EDGES[e].map(usize::from);
-        let x = edge_crossings(
-            field,
-            preps,
-            corner(lo),
-            corner(hi),
-            neg[lo],
-            neg[hi],
-            Some(CellEdge {
-                ends: [lo, hi],
-                want_at: e % 4 == 0,
-            }),
-        )
+        let compute = |want_at| {
+            edge_crossings(
+                field,
+                preps,
+                corner(lo),
+                corner(hi),
+                neg[lo],
+                neg[hi],
+                Some(CellEdge {
+                    ends: [lo, hi],
+                    want_at,
+                }),
+            )
+        };
+        // A sibling that has this edge too computed it already (the same
+        // triangles meet it: both lists hold every one that does).
+        let x = match shared.as_mut() {
+            Some((sh, o)) => {
+                let k = slot(*o, lo, e / 4);
+                *sh.edges[k].get_or_insert_with(|| compute(true))
+            }
+            None => compute(e % 4 == 0),
+        }
         .ok_or(Criterion::Edge)?;
         counts[e] = x.count;
         if e % 4 == 0 {
@@ -858,72 +990,36 @@ pub(crate) fn check_cell(
         let cs = FACES[f].map(usize::from);
         let crossings: u8 = FACE_EDGES[f].iter().map(|&e| counts[usize::from(e)]).sum();
         let (axis, side) = (f / 2, f % 2);
-        let mut fb = *b;
-        if side == 0 {
-            fb.max[axis] = b.min[axis];
-        } else {
-            fb.min[axis] = b.max[axis];
-        }
-        // The face is free of surface if its corners prove it (Lipschitz
-        // fields: every |value| above L times the face's half-diagonal)
-        // or, for other fields, if the interval excludes 0.
-        let free = match lipschitz {
-            Some(l) => {
-                let reach = l * 0.5 * fb.diagonal() * (1.0 + 1e-9) + 1e-12 * scale;
-                crossings == 0 && cs.iter().all(|&c| vals[c].abs() > reach)
-            }
-            None => !field.interval(&fb).contains_zero(),
+        let mut face = || {
+            face_answer(
+                field,
+                preps,
+                b,
+                vals,
+                &neg,
+                cs,
+                crossings,
+                axis,
+                side,
+                lipschitz,
+                scale,
+                tau,
+                &mut touching,
+            )
         };
-        if free {
-            if crossings > 0 {
-                return Err(Criterion::Face);
+        // The sibling on the other side of an inner face of the group
+        // answered it already (the same corners, crossings and pieces).
+        let answer = match shared.as_mut() {
+            Some((sh, o)) => {
+                let k = slot(*o, side << axis, axis);
+                *sh.faces[k].get_or_insert_with(face)
             }
-            continue;
-        }
-        touching.clear();
-        let face = FaceBox::new(fb);
-        touching.extend(preps.iter().filter(|p| {
-            // A triangle whose plane has all four corners of the face
-            // strictly on one side cannot meet it.
-            if let Prep::Tri {
-                corners: Some((_, sides)),
-                ..
-            } = p
-            {
-                let s0 = sides[cs[0]];
-                if s0 != 0 && cs[1..].iter().all(|&c| sides[c] == s0) {
-                    return false;
-                }
-            }
-            p.meets(&face)
-        }));
-        if touching.is_empty() {
-            if crossings == 0 {
-                continue;
-            }
-            return Err(Criterion::Face);
-        }
-        // F3, and F2 for a face without crossings: a star point whose sign
-        // is the corners' proves that no surface meets the face (every ray
-        // from it ends on the face boundary with its own sign, so it
-        // crosses the surface an even number of times, at most once). With
-        // crossings, the star point's side fixes how they pair up (F1):
-        // the parts of the boundary of the other sign are cut off one by
-        // one, the part of its own sign is connected.
-        let required = (crossings == 0).then_some(neg[cs[0]]);
-        match star_fast(&touching, &fb, Some(axis), required, tau)
-            .or_else(|| star_ok(&touching, &fb, Some(axis), required, tau))
-        {
-            Some(inside) => face_neg[f] = inside,
-            None => {
-                // Last resort for a face without crossings: the field's
-                // own enclosure may still exclude 0 there (one more
-                // evaluation for a mesh, so it is not the first test).
-                if crossings == 0 && lipschitz.is_some() && !field.interval(&fb).contains_zero() {
-                    continue;
-                }
-                return Err(Criterion::Face);
-            }
+            None => face(),
+        };
+        match answer {
+            FaceAnswer::Free => continue,
+            FaceAnswer::Fail => return Err(Criterion::Face),
+            FaceAnswer::Star(inside) => face_neg[f] = inside,
         }
         if crossings >= 4 {
             info.multi |= 1 << f;
@@ -1116,7 +1212,7 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces, None), b, &vals).map(|_| ())
+        check_cell(field, &prepare(&pieces, None), b, &vals, None).map(|_| ())
     }
 
     /// The extraction data of a certified cell.
@@ -1124,7 +1220,57 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces, None), b, &vals)
+        check_cell(field, &prepare(&pieces, None), b, &vals, None)
+    }
+
+    /// Eight siblings sharing their answers on common edges and faces get
+    /// exactly the answers each gets alone (mesh cells near the surface of
+    /// all sizes, most certified, some failing), and sharing happens.
+    #[test]
+    fn siblings_sharing_edges_and_faces_get_their_own_answers() {
+        let mesh = tp_field::shapes::torus(1.0, 0.35, 48, 24);
+        let sdf = tp_field::MeshSdf::new(&mesh).unwrap();
+        let mut rng = tp_field::testing::Rng::new(3);
+        let (mut certified, mut failed, mut reused) = (0, 0, 0);
+        let domain = Aabb::new(DVec3::new(-1.5, -1.5, -0.5), DVec3::new(1.5, 1.5, 0.5));
+        while certified + failed < 800 {
+            let c = rng.point_in(&domain);
+            if sdf.value(c).abs() > 0.05 {
+                continue;
+            }
+            let h = 10f64.powf(rng.range(-2.5, 0.0));
+            let min = c - DVec3::splat(h);
+            let mut shared = super::Shared::default();
+            for k in 0..8 {
+                let lo = DVec3::new(
+                    min.x + f64::from(k & 1) * h,
+                    min.y + f64::from(k >> 1 & 1) * h,
+                    min.z + f64::from(k >> 2 & 1) * h,
+                );
+                let b = Aabb::new(lo, lo + DVec3::splat(h));
+                let mut pieces = Vec::new();
+                assert!(sdf.pieces(&b, &mut pieces));
+                let preps = prepare(&pieces, Some(&b));
+                let vals = b.corners().map(|p| sdf.value(p));
+                let before = shared.edges.iter().flatten().count();
+                let o = [k & 1, k >> 1 & 1, k >> 2 & 1].map(|x| x as usize);
+                let with = check_cell(&sdf, &preps, &b, &vals, Some((&mut shared, o)));
+                let alone = check_cell(&sdf, &preps, &b, &vals, None);
+                assert_eq!(with, alone, "cell {k} of {min} size {h}");
+                let computed = shared.edges.iter().flatten().count() - before;
+                if with.is_ok() {
+                    certified += 1;
+                    reused += 12 - computed;
+                } else {
+                    failed += 1;
+                }
+            }
+        }
+        assert!(
+            failed > 0 && certified > 400,
+            "{certified} certified, {failed} failed"
+        );
+        assert!(reused > certified, "{reused} edges reused");
     }
 
     fn cube(min: DVec3, size: f64) -> Aabb {

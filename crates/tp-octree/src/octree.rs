@@ -437,19 +437,30 @@ impl Octree {
                         .map(|((&m, &id), _)| (m, id))
                         .unzip();
                     tree.sample_corners(&fields.list, &needed, &needed_by, s);
+                    // Classified by groups of eight siblings, which share
+                    // their answers on common edges and faces.
+                    let mut fetched = fetched;
+                    let (tree, list) = (&tree, &fields.list);
                     let part: Option<Vec<Outcome>> = chunk
-                        .par_iter()
-                        .zip(owners)
-                        .zip(fetched.into_par_iter())
-                        .map(|((&m, &id), (ok, mut pieces))| {
-                            (!cancelled()).then(|| {
-                                if ok && pieces.is_empty() {
-                                    Outcome::Leaf(LeafKind::NoSurface)
-                                } else {
-                                    let f = fields.list[id as usize];
-                                    tree.classify(f, m, level, &mut pieces, Some(ok))
-                                }
-                            })
+                        .par_chunks(8)
+                        .zip(owners.par_chunks(8))
+                        .zip(fetched.par_chunks_mut(8))
+                        .flat_map_iter(|((group, ids), got)| {
+                            let siblings = tree.is_sibling_group(group, ids, s);
+                            let mut shared = criteria::Shared::default();
+                            group.iter().zip(ids).zip(got.iter_mut()).map(
+                                move |((&m, &id), (ok, pieces))| {
+                                    (!cancelled()).then(|| {
+                                        if *ok && pieces.is_empty() {
+                                            Outcome::Leaf(LeafKind::NoSurface)
+                                        } else {
+                                            let f = list[id as usize];
+                                            let sh = siblings.then_some(&mut shared);
+                                            tree.classify(f, m, level, pieces, Some(*ok), sh)
+                                        }
+                                    })
+                                },
+                            )
                         })
                         .collect();
                     outcomes.extend(part.ok_or(OctreeError::Cancelled)?);
@@ -511,7 +522,7 @@ impl Octree {
                             .map_init(Vec::new, |pieces, (&m, &id)| {
                                 (!cancelled()).then(|| {
                                     let f = fields.list[id as usize];
-                                    tree.classify(f, m, level, pieces, None)
+                                    tree.classify(f, m, level, pieces, None, None)
                                 })
                             })
                             .collect();
@@ -642,6 +653,14 @@ impl Octree {
         self.face_neg.get(&key).copied()
     }
 
+    /// Whether `group` (cells of size `s`, evaluated with the fields `ids`)
+    /// is the eight children of one cell, in order, with one field.
+    fn is_sibling_group(&self, group: &[[u32; 3]], ids: &[u32], s: u32) -> bool {
+        group.len() == 8
+            && group[0].iter().all(|&x| x % (2 * s) == 0)
+            && (0..8).all(|c| group[c] == corner(group[0], c, s) && ids[c] == ids[0])
+    }
+
     /// The pieces of each cell of `group` (of size `s`), with one query
     /// for their parent if they are the eight children of one cell.
     fn fetch_pieces(
@@ -651,10 +670,7 @@ impl Octree {
         ids: &[u32],
         s: u32,
     ) -> Vec<(bool, Vec<Piece>)> {
-        let siblings = group.len() == 8
-            && group[0].iter().all(|&x| x % (2 * s) == 0)
-            && (0..8).all(|c| group[c] == corner(group[0], c, s) && ids[c] == ids[0]);
-        if !siblings {
+        if !self.is_sibling_group(group, ids, s) {
             return group
                 .iter()
                 .zip(ids)
@@ -765,6 +781,7 @@ impl Octree {
         level: u32,
         pieces: &mut Vec<Piece>,
         fetched: Option<bool>,
+        shared: Option<&mut criteria::Shared>,
     ) -> Outcome {
         let s = 1u32 << (self.depth - level);
         let b = self.cell_box(m, s);
@@ -835,7 +852,9 @@ impl Octree {
             };
         }
         let preps = criteria::prepare(pieces, Some(&b));
-        match criteria::check_cell(field, &preps, &b, &vals) {
+        // The cell's place among its siblings, for answers they share.
+        let shared = shared.map(|sh| (sh, m.map(|x| (x / s % 2) as usize)));
+        match criteria::check_cell(field, &preps, &b, &vals, shared) {
             Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
             Ok(info) => Outcome::Surface(info),
             Err(c) => fail(c),

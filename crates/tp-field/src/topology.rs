@@ -170,10 +170,6 @@ pub(crate) fn is_degenerate(mesh: &Mesh, t: [u32; 3]) -> bool {
     o(0, 1) && o(1, 2) && o(2, 0)
 }
 
-fn slot(t: [u32; 3], v: u32) -> u32 {
-    t.iter().position(|&x| x == v).unwrap_or(0) as u32
-}
-
 /// Sorts `items`, whose order begins with a vertex index `lo(item) < nv`,
 /// in linear time: a stable counting sort by that vertex, then a sort of
 /// each vertex's few items. The result is the same as `sort_unstable`'s.
@@ -251,6 +247,7 @@ pub(crate) fn analyse(mesh: &Mesh) -> Analysis {
 /// The undirected edges, by kind: boundary (with its triangle),
 /// non-manifold and misoriented (with theirs), and every edge's lower
 /// vertex, in edge order.
+#[derive(Debug, Default, PartialEq)]
 struct Edges {
     boundary: Vec<([u32; 2], u32)>,
     nonmanifold: Vec<([u32; 2], Vec<u32>)>,
@@ -260,94 +257,158 @@ struct Edges {
 
 /// The edges, and the vertices where the mesh is not a manifold (more
 /// than one fan of triangles, or on a non-manifold edge).
+///
+/// Vertex by vertex, in parallel: every triangle side at a vertex `v`
+/// belongs to one of `v`'s triangles, so `v`'s triangles tell the edges at
+/// `v` (each reported by its lower vertex, in `(lo, hi)` order, with its
+/// triangles ascending) and `v`'s fans (its corners joined across the
+/// two-triangle edges at `v`).
 fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
-    // Half-edges sorted by undirected edge, then triangle: deterministic runs.
-    let mut half: Vec<(u64, u32, bool)> = Vec::with_capacity(tris.len() * 3);
+    // Each vertex's triangles, ascending (a triangle that repeats the
+    // vertex is listed once per corner, consecutively).
+    let mut start = vec![0usize; nv + 1];
+    for t in tris {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut incident = vec![0u32; start[nv]];
+    let mut next = start.clone();
     for (ti, t) in tris.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if a == b {
-                continue; // a collapsed side is no edge
-            }
-            let (lo, hi) = (a.min(b), a.max(b));
-            half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
+        for &v in t {
+            incident[next[v as usize]] = ti as u32;
+            next[v as usize] += 1;
         }
     }
-    sort_by_vertex(&mut half, nv, |h| (h.0 >> 32) as u32);
+    drop(next);
 
-    let mut corner_uf = UnionFind::new(tris.len() * 3);
-
-    let mut boundary = Vec::new();
-    let mut nonmanifold = Vec::new();
-    let mut misoriented = Vec::new();
-    let mut on_nonmanifold_edge = vec![false; nv];
-    let mut edge_roots = Vec::new();
-    let mut i = 0;
-    while i < half.len() {
-        let key = half[i].0;
-        let mut j = i;
-        while j < half.len() && half[j].0 == key {
-            j += 1;
-        }
-        let run = &half[i..j];
-        let edge = [(key >> 32) as u32, key as u32];
-        edge_roots.push(edge[0]);
-        let forward = run.iter().filter(|h| h.2).count();
-        let backward = run.len() - forward;
-        match run.len() {
-            1 => boundary.push((edge, run[0].1)),
-            2 => {
-                if forward != 1 {
-                    misoriented.push((edge, vec![run[0].1, run[1].1]));
-                }
-                let (t1, t2) = (run[0].1, run[1].1);
-                for v in edge {
-                    let c1 = 3 * t1 + slot(tris[t1 as usize], v);
-                    let c2 = 3 * t2 + slot(tris[t2 as usize], v);
-                    corner_uf.union(c1, c2);
-                }
-            }
-            _ => {
-                let ts: Vec<u32> = run.iter().map(|h| h.1).collect();
-                if forward.abs_diff(backward) > 1 {
-                    misoriented.push((edge, ts.clone()));
-                }
-                on_nonmanifold_edge[edge[0] as usize] = true;
-                on_nonmanifold_edge[edge[1] as usize] = true;
-                nonmanifold.push((edge, ts));
-            }
-        }
-        i = j;
+    #[derive(Default)]
+    struct Part {
+        edges: Edges,
+        nonmanifold_vertices: Vec<u32>,
     }
-
-    // Fans around each vertex: a vertex has more than one when two of its
-    // corners are in different classes (the first class seen is kept).
-    let mut first = vec![u32::MAX; nv];
-    let mut fans_differ = vec![false; nv];
-    for (ti, t) in tris.iter().enumerate() {
-        for (k, &v) in t.iter().enumerate() {
-            let class = corner_uf.find(3 * ti as u32 + k as u32);
-            let f = &mut first[v as usize];
-            if *f == u32::MAX {
-                *f = class;
-            } else if *f != class {
-                fans_differ[v as usize] = true;
+    const CHUNK: usize = 4096;
+    let parts: Vec<Part> = (0..nv.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut part = Part::default();
+            // (other end, triangle, whether the side runs from the lower
+            // vertex to the higher): the sides at `v`, sorted as the
+            // edges' runs; `v`'s corners as (triangle, slot), ascending.
+            let mut sides: Vec<(u32, u32, bool)> = Vec::new();
+            let mut corners: Vec<(u32, usize)> = Vec::new();
+            let mut class: Vec<u32> = Vec::new();
+            for v in c * CHUNK..nv.min((c + 1) * CHUNK) {
+                let v32 = v as u32;
+                sides.clear();
+                corners.clear();
+                let mut prev = u32::MAX;
+                for &t in &incident[start[v]..start[v + 1]] {
+                    if t == prev {
+                        continue;
+                    }
+                    prev = t;
+                    let tri = tris[t as usize];
+                    for k in 0..3 {
+                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                        if a == v32 {
+                            corners.push((t, k));
+                        }
+                        if a == b {
+                            continue; // a collapsed side is no edge
+                        }
+                        if a == v32 {
+                            sides.push((b, t, a < b));
+                        } else if b == v32 {
+                            sides.push((a, t, a < b));
+                        }
+                    }
+                }
+                if corners.is_empty() {
+                    continue;
+                }
+                sides.sort_unstable();
+                class.clear();
+                class.extend(0..corners.len() as u32);
+                // A triangle's corner at `v` that the edges join: its first.
+                let first = |t: u32| corners.partition_point(|c| c.0 < t) as u32;
+                let mut on_nonmanifold_edge = false;
+                let mut i = 0;
+                while i < sides.len() {
+                    let w = sides[i].0;
+                    let mut j = i;
+                    while j < sides.len() && sides[j].0 == w {
+                        j += 1;
+                    }
+                    let run = &sides[i..j];
+                    i = j;
+                    let lower = v32 < w;
+                    let edge = [v32, w];
+                    let forward = run.iter().filter(|h| h.2).count();
+                    let backward = run.len() - forward;
+                    if lower {
+                        part.edges.roots.push(v32);
+                    }
+                    match run.len() {
+                        1 => {
+                            if lower {
+                                part.edges.boundary.push((edge, run[0].1));
+                            }
+                        }
+                        2 => {
+                            if lower && forward != 1 {
+                                part.edges
+                                    .misoriented
+                                    .push((edge, vec![run[0].1, run[1].1]));
+                            }
+                            let (a, b) = (first(run[0].1), first(run[1].1));
+                            let (ra, rb) = (root(&mut class, a), root(&mut class, b));
+                            class[ra.max(rb) as usize] = ra.min(rb);
+                        }
+                        _ => {
+                            on_nonmanifold_edge = true;
+                            if lower {
+                                let ts: Vec<u32> = run.iter().map(|h| h.1).collect();
+                                if forward.abs_diff(backward) > 1 {
+                                    part.edges.misoriented.push((edge, ts.clone()));
+                                }
+                                part.edges.nonmanifold.push((edge, ts));
+                            }
+                        }
+                    }
+                }
+                let one_fan = (0..class.len() as u32).all(|k| root(&mut class, k) == 0);
+                if on_nonmanifold_edge || !one_fan {
+                    part.nonmanifold_vertices.push(v32);
+                }
             }
-        }
-    }
-    let nonmanifold_vertices = (0..nv as u32)
-        .filter(|&v| fans_differ[v as usize] || on_nonmanifold_edge[v as usize])
+            part
+        })
         .collect();
 
-    (
-        Edges {
-            boundary,
-            nonmanifold,
-            misoriented,
-            roots: edge_roots,
-        },
-        nonmanifold_vertices,
-    )
+    let mut edges = Edges::default();
+    let mut nonmanifold_vertices = Vec::new();
+    for p in parts {
+        edges.boundary.extend(p.edges.boundary);
+        edges.nonmanifold.extend(p.edges.nonmanifold);
+        edges.misoriented.extend(p.edges.misoriented);
+        edges.roots.extend(p.edges.roots);
+        nonmanifold_vertices.extend(p.nonmanifold_vertices);
+    }
+    (edges, nonmanifold_vertices)
+}
+
+/// The root of `x` in the forest `parent` (halving the path).
+fn root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[x as usize];
+        parent[x as usize] = parent[p as usize];
+        x = p;
+    }
+    x
 }
 
 /// The number of connected components (by shared vertices), each
@@ -534,6 +595,130 @@ impl TopologyReport {
 mod tests {
     use super::*;
     use crate::shapes;
+    use proptest::prelude::*;
+
+    fn slot(t: [u32; 3], v: u32) -> u32 {
+        t.iter().position(|&x| x == v).unwrap_or(0) as u32
+    }
+
+    /// [`edges_and_fans`] the other way: every half-edge sorted by edge,
+    /// and one union-find over all corners.
+    fn edges_and_fans_by_sort(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
+        // Half-edges sorted by undirected edge, then triangle: deterministic runs.
+        let mut half: Vec<(u64, u32, bool)> = Vec::with_capacity(tris.len() * 3);
+        for (ti, t) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a == b {
+                    continue; // a collapsed side is no edge
+                }
+                let (lo, hi) = (a.min(b), a.max(b));
+                half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
+            }
+        }
+        sort_by_vertex(&mut half, nv, |h| (h.0 >> 32) as u32);
+
+        let mut corner_uf = UnionFind::new(tris.len() * 3);
+
+        let mut boundary = Vec::new();
+        let mut nonmanifold = Vec::new();
+        let mut misoriented = Vec::new();
+        let mut on_nonmanifold_edge = vec![false; nv];
+        let mut edge_roots = Vec::new();
+        let mut i = 0;
+        while i < half.len() {
+            let key = half[i].0;
+            let mut j = i;
+            while j < half.len() && half[j].0 == key {
+                j += 1;
+            }
+            let run = &half[i..j];
+            let edge = [(key >> 32) as u32, key as u32];
+            edge_roots.push(edge[0]);
+            let forward = run.iter().filter(|h| h.2).count();
+            let backward = run.len() - forward;
+            match run.len() {
+                1 => boundary.push((edge, run[0].1)),
+                2 => {
+                    if forward != 1 {
+                        misoriented.push((edge, vec![run[0].1, run[1].1]));
+                    }
+                    let (t1, t2) = (run[0].1, run[1].1);
+                    for v in edge {
+                        let c1 = 3 * t1 + slot(tris[t1 as usize], v);
+                        let c2 = 3 * t2 + slot(tris[t2 as usize], v);
+                        corner_uf.union(c1, c2);
+                    }
+                }
+                _ => {
+                    let ts: Vec<u32> = run.iter().map(|h| h.1).collect();
+                    if forward.abs_diff(backward) > 1 {
+                        misoriented.push((edge, ts.clone()));
+                    }
+                    on_nonmanifold_edge[edge[0] as usize] = true;
+                    on_nonmanifold_edge[edge[1] as usize] = true;
+                    nonmanifold.push((edge, ts));
+                }
+            }
+            i = j;
+        }
+
+        // Fans around each vertex: a vertex has more than one when two of its
+        // corners are in different classes (the first class seen is kept).
+        let mut first = vec![u32::MAX; nv];
+        let mut fans_differ = vec![false; nv];
+        for (ti, t) in tris.iter().enumerate() {
+            for (k, &v) in t.iter().enumerate() {
+                let class = corner_uf.find(3 * ti as u32 + k as u32);
+                let f = &mut first[v as usize];
+                if *f == u32::MAX {
+                    *f = class;
+                } else if *f != class {
+                    fans_differ[v as usize] = true;
+                }
+            }
+        }
+        let nonmanifold_vertices = (0..nv as u32)
+            .filter(|&v| fans_differ[v as usize] || on_nonmanifold_edge[v as usize])
+            .collect();
+
+        (
+            Edges {
+                boundary,
+                nonmanifold,
+                misoriented,
+                roots: edge_roots,
+            },
+            nonmanifold_vertices,
+        )
+    }
+
+    proptest! {
+        /// Vertex by vertex, the edges and fans are those of one sort of
+        /// all half-edges and one union-find of all corners, on meshes
+        /// with boundaries, non-manifold edges and vertices, misoriented
+        /// and collapsed triangles and unused vertices.
+        #[test]
+        fn edges_and_fans_by_vertex_are_those_by_sort(
+            nv in 1usize..40,
+            raw in proptest::collection::vec((0u32..40, 0u32..40, 0u32..40), 0..120),
+        ) {
+            let tris: Vec<[u32; 3]> = raw
+                .iter()
+                .map(|&(a, b, c)| [a % nv as u32, b % nv as u32, c % nv as u32])
+                .collect();
+            prop_assert_eq!(edges_and_fans(&tris, nv), edges_and_fans_by_sort(&tris, nv));
+        }
+    }
+
+    #[test]
+    fn edges_and_fans_of_closed_meshes_are_those_by_sort() {
+        for m in [shapes::torus(2.0, 0.5, 24, 12), shapes::holed_plate(3, 1.0)] {
+            let got = edges_and_fans(m.triangles(), m.vertex_count());
+            assert_eq!(got, edges_and_fans_by_sort(m.triangles(), m.vertex_count()));
+            assert!(got.0.boundary.is_empty() && got.1.is_empty());
+        }
+    }
 
     #[test]
     fn sphere_torus_and_plates_match_closed_form() {

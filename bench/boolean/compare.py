@@ -132,8 +132,9 @@ def main():
         write_obj(pa, V, F)
         write_obj(pb, V2, F)
         A, B = manifold_of(V, F), manifold_of(V2, F)
-        if str(A.status()).split(".")[-1] != "NoError":
-            print(f"{name}: manifold3d rejects the input; skipped")
+        # The enum, not its text (which manifold3d 4 changed to "No error").
+        if A.status() != m3.Error.NoError or B.status() != m3.Error.NoError:
+            print(f"{name}: manifold3d rejects the input ({A.status()}); skipped")
             continue
         for op in OPS:
             t = time.perf_counter()
@@ -174,6 +175,9 @@ def main():
               f"{str(r.get('uniform_components', '')) + '/' + str(r.get('uniform_euler', '')):>20}")
     if wrong:
         raise SystemExit(f"{wrong} certified results disagree with manifold3d")
+    checked = sum(1 for r in rows if "agrees" in r)
+    if not checked:
+        raise SystemExit("no certified result was compared with manifold3d")
     print("every certified result agrees with manifold3d (components, Euler characteristic, Hausdorff within the bound)")
 
 

@@ -547,6 +547,21 @@ impl Octree {
             if !stop_refining {
                 refined += 8 * refine;
             }
+            // E's marks of the certified cells, gathered in parallel (the
+            // loop below keeps the rest, one cell after another).
+            let log = tree.depth - level;
+            let marks: Vec<(u64, criteria::EdgeMark)> = active
+                .par_iter()
+                .zip(&outcomes)
+                .flat_map_iter(|(&m, out)| {
+                    let at = match out {
+                        Outcome::Surface(info) => info.at,
+                        _ => [None; 3],
+                    };
+                    (0..3).filter_map(move |axis| at[axis].map(|t| (edge_key(m, axis, log), t)))
+                })
+                .collect();
+            tree.crossings.extend(marks);
             let mut next = Vec::new();
             let mut next_owner = Vec::new();
             for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {
@@ -596,18 +611,14 @@ impl Octree {
         Ok(tree)
     }
 
-    /// Keeps what the extraction needs of a certified cell's criteria: its
+    /// Keeps what the extraction needs of a certified cell's criteria
+    /// besides E's marks (`crossings`, gathered for a whole level): its
     /// doubly crossed edges and the star sides of its faces with four or
     /// more crossings (the first cell to record a face wins; certified
     /// neighbours agree).
     fn record(&mut self, m: [u32; 3], level: u32, info: &criteria::CellInfo) {
         let s = self.lattice_size(level);
         let log = self.depth - level;
-        for (axis, at) in info.at.iter().enumerate() {
-            if let Some(t) = *at {
-                self.crossings.push((edge_key(m, axis, log), t));
-            }
-        }
         for e in 0..12 {
             if info.doubles >> e & 1 == 1 {
                 let lo = corner(m, usize::from(tp_mc::cube::EDGES[e][0]), s);

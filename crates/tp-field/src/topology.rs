@@ -128,6 +128,12 @@ impl UnionFind {
         }
     }
 
+    /// Makes it `n` singletons again, keeping the buffer.
+    fn reset(&mut self, n: usize) {
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+    }
+
     fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {
             let p = self.parent[x as usize];
@@ -300,7 +306,7 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
             // edges' runs; `v`'s corners as (triangle, slot), ascending.
             let mut sides: Vec<(u32, u32, bool)> = Vec::new();
             let mut corners: Vec<(u32, usize)> = Vec::new();
-            let mut class: Vec<u32> = Vec::new();
+            let mut fans = UnionFind::new(0);
             for v in c * CHUNK..nv.min((c + 1) * CHUNK) {
                 let v32 = v as u32;
                 sides.clear();
@@ -331,8 +337,7 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
                     continue;
                 }
                 sides.sort_unstable();
-                class.clear();
-                class.extend(0..corners.len() as u32);
+                fans.reset(corners.len());
                 // A triangle's corner at `v` that the edges join: its first.
                 let first = |t: u32| corners.partition_point(|c| c.0 < t) as u32;
                 let mut on_nonmanifold_edge = false;
@@ -364,9 +369,7 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
                                     .misoriented
                                     .push((edge, vec![run[0].1, run[1].1]));
                             }
-                            let (a, b) = (first(run[0].1), first(run[1].1));
-                            let (ra, rb) = (root(&mut class, a), root(&mut class, b));
-                            class[ra.max(rb) as usize] = ra.min(rb);
+                            fans.union(first(run[0].1), first(run[1].1));
                         }
                         _ => {
                             on_nonmanifold_edge = true;
@@ -380,7 +383,8 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
                         }
                     }
                 }
-                let one_fan = (0..class.len() as u32).all(|k| root(&mut class, k) == 0);
+                // Roots are the classes' lowest corners.
+                let one_fan = (0..corners.len() as u32).all(|k| fans.find(k) == 0);
                 if on_nonmanifold_edge || !one_fan {
                     part.nonmanifold_vertices.push(v32);
                 }
@@ -399,16 +403,6 @@ fn edges_and_fans(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
         nonmanifold_vertices.extend(p.nonmanifold_vertices);
     }
     (edges, nonmanifold_vertices)
-}
-
-/// The root of `x` in the forest `parent` (halving the path).
-fn root(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[x as usize];
-        parent[x as usize] = parent[p as usize];
-        x = p;
-    }
-    x
 }
 
 /// The number of connected components (by shared vertices), each

@@ -550,18 +550,14 @@ impl Octree {
             // E's marks of the certified cells, gathered in parallel (the
             // loop below keeps the rest, one cell after another).
             let log = tree.depth - level;
-            let marks: Vec<(u64, criteria::EdgeMark)> = active
-                .par_iter()
-                .zip(&outcomes)
-                .flat_map_iter(|(&m, out)| {
+            tree.crossings
+                .par_extend(active.par_iter().zip(&outcomes).flat_map_iter(|(&m, out)| {
                     let at = match out {
                         Outcome::Surface(info) => info.at,
                         _ => [None; 3],
                     };
                     (0..3).filter_map(move |axis| at[axis].map(|t| (edge_key(m, axis, log), t)))
-                })
-                .collect();
-            tree.crossings.extend(marks);
+                }));
             let mut next = Vec::new();
             let mut next_owner = Vec::new();
             for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {

@@ -134,7 +134,7 @@ def main():
         A, B = manifold_of(V, F), manifold_of(V2, F)
         # The enum, not its text (which manifold3d 4 changed to "No error").
         if A.status() != m3.Error.NoError or B.status() != m3.Error.NoError:
-            print(f"{name}: manifold3d rejects the input ({A.status()}); skipped")
+            print(f"{name}: manifold3d rejects the input (A: {A.status()}, B: {B.status()}); skipped")
             continue
         for op in OPS:
             t = time.perf_counter()

@@ -22,6 +22,7 @@
 //! (Illinois regula falsi).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh, ScalarField};
@@ -139,6 +140,77 @@ fn apex_of(keys: &[Key], min: [u32; 3], s: u32) -> Option<usize> {
     }
 }
 
+/// The loops of a plain leaf ([`Octree::plain_leaf`]) as those of a lone
+/// cell with its signs: every crossing one edge's (cube numbering), loop
+/// after loop, each loop with its length and its apex ([`NO_APEX`]: fanned
+/// from its centroid).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Plain {
+    edges: [u8; 12],
+    loops: [(u8, u8); 4],
+    n_loops: u8,
+}
+
+const NO_APEX: u8 = u8::MAX;
+
+/// The plain loops of every (case, star sides) as they are first needed.
+type PlainTable = Vec<OnceLock<Option<Plain>>>;
+
+/// A field that is never evaluated: the lone cell's corners are all
+/// sampled and its edges cross at most once.
+struct Unused;
+impl ScalarField for Unused {
+    fn value(&self, _: DVec3) -> f64 {
+        f64::NAN
+    }
+    fn interval(&self, _: &tp_field::Aabb) -> tp_field::Interval {
+        tp_field::Interval::ENTIRE
+    }
+}
+
+/// The loops the general polygonizer finds on a lone certified cell with
+/// corner signs `case` and star sides `face_neg`, as edges; `None` if
+/// they do not close or do not fit [`Plain`] (such leaves take the
+/// general path).
+fn plain_loops(case: u8, face_neg: u8) -> Option<Plain> {
+    let tree = Octree::lone_cell(case, face_neg);
+    let leaves = Leaves {
+        tree: &tree,
+        field: &Unused,
+        fields: vec![&Unused],
+        failures: AtomicUsize::new(0),
+        use_plain: false,
+    };
+    let mut out = Loops::default();
+    let leaf = &tree.leaves()[0];
+    if !leaves.cell_loops(leaf, Some(case), &mut Scratch::default(), &mut out)
+        || leaves.failures.load(Ordering::Relaxed) > 0
+        || out.loops.len() > 4
+    {
+        return None;
+    }
+    let mut plain = Plain {
+        edges: [0; 12],
+        loops: [(0, NO_APEX); 4],
+        n_loops: out.loops.len() as u8,
+    };
+    for (slot, &k) in plain.edges.iter_mut().zip(&out.keys) {
+        let (edge, kind) = split_key(k);
+        let (lo, axis, _) = decode_edge(edge);
+        let e = (0..12).find(|&e| {
+            e / 4 == axis && corner([0; 3], usize::from(tp_mc::cube::EDGES[e][0]), 2) == lo
+        })?;
+        if kind != 0 {
+            return None;
+        }
+        *slot = e as u8;
+    }
+    for (slot, &(n, apex)) in plain.loops.iter_mut().zip(&out.loops) {
+        *slot = (n as u8, apex.map_or(NO_APEX, |a| a as u8));
+    }
+    (out.keys.len() <= 12).then_some(plain)
+}
+
 /// Per-worker buffers.
 #[derive(Default)]
 struct Scratch {
@@ -159,6 +231,9 @@ struct Leaves<'a> {
     /// each the whole field on its leaves, so it places their vertices.
     fields: Vec<&'a dyn ScalarField>,
     failures: AtomicUsize,
+    /// Whether plain leaves take their loops from the table (always, but
+    /// in the test that compares both paths).
+    use_plain: bool,
 }
 
 /// Polygonizes the leaves of `tree` (built on `field`): every certified
@@ -177,12 +252,23 @@ pub fn polygonize(
     field: &dyn ScalarField,
     settings: &tp_mc::Settings<'_>,
 ) -> Result<(Mesh, usize), OctreeError> {
+    polygonize_with(tree, field, settings, true)
+}
+
+/// [`polygonize`], with plain leaves polygonized from the table or not.
+fn polygonize_with(
+    tree: &Octree,
+    field: &dyn ScalarField,
+    settings: &tp_mc::Settings<'_>,
+    use_plain: bool,
+) -> Result<(Mesh, usize), OctreeError> {
     tp_mc::run_in_pool(settings.threads, || {
         let leaves = Leaves {
             tree,
             field,
             fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
+            use_plain,
         };
         let mesh = leaves.run(settings)?;
         Ok((mesh, leaves.failures.load(Ordering::Relaxed)))
@@ -228,6 +314,7 @@ impl Leaves<'_> {
             .collect();
         let blocks = cells.len().div_ceil(BLOCK);
         let done = AtomicUsize::new(0);
+        let table: PlainTable = (0..1 << 14).map(|_| OnceLock::new()).collect();
         let parts: Vec<Option<Loops>> = (0..blocks)
             .into_par_iter()
             .map_init(Scratch::default, |sc, b| {
@@ -236,10 +323,12 @@ impl Leaves<'_> {
                 }
                 let mut loops = Loops::default();
                 for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
-                    let case = self.tree.leaf_case(i);
                     let before = loops.keys.len();
-                    if !self.cell_loops(&self.tree.leaves()[i], case, sc, &mut loops) {
-                        self.fail();
+                    if !self.plain_cell_loops(i, &table, &mut loops) {
+                        let case = self.tree.leaf_case(i);
+                        if !self.cell_loops(&self.tree.leaves()[i], case, sc, &mut loops) {
+                            self.fail();
+                        }
                     }
                     let added = (loops.keys.len() - before) as u32;
                     let owner = self.tree.leaf_owner(i);
@@ -349,6 +438,35 @@ impl Leaves<'_> {
             positions.extend(c);
         }
         Mesh::new(positions, triangles).map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))
+    }
+
+    /// Appends the loops of leaf `i` to `out` from `table` if it is plain
+    /// ([`Octree::plain_leaf`]) and its lone cell's loops close; `false`
+    /// (nothing appended) otherwise.
+    fn plain_cell_loops(&self, i: usize, table: &PlainTable, out: &mut Loops) -> bool {
+        let Some((case, face_neg)) = self.tree.plain_leaf(i).filter(|_| self.use_plain) else {
+            return false;
+        };
+        let entry = &table[usize::from(case) << 6 | usize::from(face_neg & 63)];
+        let Some(plain) = entry.get_or_init(|| plain_loops(case, face_neg)) else {
+            return false;
+        };
+        let leaf = &self.tree.leaves()[i];
+        let s = self.tree.lattice_size(leaf.level);
+        let log = s.trailing_zeros();
+        let mut at = 0;
+        for &(n, apex) in &plain.loops[..usize::from(plain.n_loops)] {
+            out.keys
+                .extend(plain.edges[at..at + usize::from(n)].iter().map(|&e| {
+                    let e = usize::from(e);
+                    let lo = corner(leaf.min, usize::from(tp_mc::cube::EDGES[e][0]), s);
+                    vkey(edge_key(lo, e / 4, log), 0)
+                }));
+            out.loops
+                .push((u32::from(n), (apex != NO_APEX).then_some(u32::from(apex))));
+            at += usize::from(n);
+        }
+        true
     }
 
     /// Appends the loops of `leaf` to `out`; `false` if its chords do not
@@ -866,6 +984,175 @@ mod tests {
         }
         // Most configurations put finer crossings inside the shared face.
         assert!(patched > 1000, "{patched}");
+    }
+
+    /// Whether leaf `i` of `tree` is a certified surface leaf that is not
+    /// plain only because a neighbour at its level was split.
+    fn next_to_refined(tree: &Octree, i: usize) -> bool {
+        let leaf = &tree.leaves()[i];
+        let s = tree.lattice_size(leaf.level);
+        tree.plain_leaf(i).is_none()
+            && leaf.kind == LeafKind::Surface
+            && (0..27u32).any(|d| {
+                let off = [d % 3, d / 3 % 3, d / 9];
+                let moved = off.iter().filter(|&&o| o != 1).count();
+                let m: Option<Vec<u32>> = (0..3)
+                    .map(|k| (leaf.min[k] + off[k] * s).checked_sub(s))
+                    .collect();
+                (1..=2).contains(&moved)
+                    && m.is_some_and(|m| {
+                        tree.leaves().iter().any(|l| {
+                            l.level > leaf.level
+                                && (0..3).all(|k| l.min[k] >= m[k] && l.min[k] < m[k] + s)
+                        })
+                    })
+            })
+    }
+
+    /// The loops of plain leaves, taken from the table of lone cells, are
+    /// the general polygonizer's: on trees with cells split below the eps
+    /// level next to certified leaves (nearly touching balls), edges
+    /// crossed twice (a bar's crease) and faces with four crossings, the
+    /// meshes with and without the table are the same, and the trees hold
+    /// plain leaves of each kind and leaves that are not plain for each
+    /// reason.
+    #[test]
+    fn plain_leaves_polygonize_as_the_general_path() {
+        use std::sync::Arc;
+        use tp_field::{shapes, DQuat, Field, MeshSdf, Similarity, Sphere, Torus, Transformed};
+        use tp_field::{Mesh, Union};
+        let moved = |m: &Mesh, rot: DQuat, c: DVec3| -> Field {
+            let p = m.positions().iter().map(|&p| rot * p + c).collect();
+            let m = Mesh::new(p, m.triangles().to_vec()).unwrap();
+            Arc::new(MeshSdf::new(&m).unwrap())
+        };
+        let ball = |c: DVec3| -> Field {
+            Arc::new(Transformed::new(Sphere { radius: 1.0 }, Similarity::translation(c)).unwrap())
+        };
+        let axis = DVec3::new(1.0, 0.31, -0.17).normalize();
+        let sphere = shapes::uv_sphere(1.0, 48, 24);
+        let bar = shapes::cuboid(DVec3::new(0.6, 0.5, 2.0));
+        let tilt = DQuat::from_axis_angle(DVec3::new(0.3, 1.0, 0.2).normalize(), 0.7);
+        let fields: Vec<(Field, f64)> = vec![
+            (
+                Arc::new(
+                    Union::new(vec![
+                        ball(-axis * 1.003),
+                        ball(axis * 1.003 + DVec3::Y * 0.01),
+                    ])
+                    .unwrap(),
+                ),
+                1.0 / 16.0,
+            ),
+            (
+                Arc::new(
+                    Union::new(vec![
+                        moved(&sphere, DQuat::IDENTITY, -axis * 1.004),
+                        moved(&bar, tilt, axis * 0.9),
+                    ])
+                    .unwrap(),
+                ),
+                1.0 / 24.0,
+            ),
+            (
+                Arc::new(Torus {
+                    major: 1.0,
+                    minor: 0.3,
+                }),
+                1.0 / 20.0,
+            ),
+            // Overlapping a little: a thin neck, which crosses some faces
+            // four times with the inside connected across them.
+            (
+                Arc::new(
+                    Union::new(vec![
+                        ball(-axis * 0.995),
+                        ball(axis * 0.995 + DVec3::Z * 0.013),
+                    ])
+                    .unwrap(),
+                ),
+                1.0 / 16.0,
+            ),
+            // A plate 0.8 cells thick at 45 degrees to x and y: on most
+            // faces normal to z that it crosses, the two corners on one
+            // diagonal are inside it and the other two outside.
+            (
+                moved(
+                    &shapes::cuboid(DVec3::new(0.08, 2.0, 2.0)),
+                    DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4),
+                    DVec3::new(0.013, 0.021, 0.0),
+                ),
+                -0.1,
+            ),
+            // The same with a gap of the plate's width between two slabs:
+            // the outside is connected across those faces.
+            (
+                Arc::new(
+                    Union::new(
+                        [-1.0, 1.0]
+                            .map(|side| {
+                                let n = DVec3::new(1.0, 1.0, 0.0).normalize();
+                                moved(
+                                    &shapes::cuboid(DVec3::new(0.5, 2.0, 2.0)),
+                                    DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4),
+                                    DVec3::new(0.013, 0.021, 0.0) + n * side * 0.29,
+                                )
+                            })
+                            .to_vec(),
+                    )
+                    .unwrap(),
+                ),
+                -0.1,
+            ),
+        ];
+        let (mut plain, mut multi, mut inside, mut doubled, mut beside) = (0, 0, 0, 0, 0);
+        for (f, eps) in &fields {
+            let options = crate::Options {
+                // A negative eps stands for an absolute one.
+                eps: if *eps > 0.0 {
+                    crate::Eps::Relative(*eps)
+                } else {
+                    crate::Eps::Absolute(-eps)
+                },
+                ..crate::Options::default()
+            };
+            let tree = Octree::build(&**f, &options).unwrap();
+            let settings = tp_mc::Settings::default();
+            let fast = polygonize_with(&tree, &**f, &settings, true).unwrap();
+            let slow = polygonize_with(&tree, &**f, &settings, false).unwrap();
+            // (Compared whole, without printing the meshes.)
+            let same = fast.1 == slow.1
+                && fast.0.triangles() == slow.0.triangles()
+                && fast.0.positions() == slow.0.positions();
+            assert!(
+                same,
+                "eps {eps}: the table's loops differ from the general path's"
+            );
+            for i in 0..tree.leaves().len() {
+                match tree.plain_leaf(i) {
+                    Some((case, face_neg)) => {
+                        plain += 1;
+                        // A face whose corners alternate in sign.
+                        let checker = tp_mc::cube::FACES.iter().any(|f| {
+                            let n = f.map(|c| case >> c & 1);
+                            n[0] == n[2] && n[1] == n[3] && n[0] != n[1]
+                        });
+                        multi += usize::from(checker);
+                        inside += usize::from(checker && face_neg != 0);
+                    }
+                    None if tree.leaf_case(i).is_some() => {
+                        doubled += usize::from(tree.plain[i] == crate::octree::NOT_PLAIN);
+                        beside += usize::from(next_to_refined(&tree, i));
+                    }
+                    None => {}
+                }
+            }
+        }
+        eprintln!(
+            "plain {plain}, with faces of four crossings {multi} (inside star {inside}), \
+             crossed twice {doubled}, next to split cells {beside}"
+        );
+        assert!(plain > 1000 && inside > 0 && multi > inside && doubled > 0 && beside > 0);
     }
 
     #[test]

@@ -172,6 +172,16 @@ pub struct Octree {
     /// extraction reads the signs of its squares' corners from here
     /// instead of the samples.
     cases: Vec<u8>,
+    /// Per leaf, for a certified surface leaf none of whose edges crosses
+    /// the surface twice: the star sides of its faces with four crossings
+    /// (bit `f`: inside, as [`criteria::CellInfo::face_neg`]); else
+    /// [`NOT_PLAIN`]. With no finer neighbour (`refined`), such a leaf's
+    /// loops depend on these bits and its case alone.
+    pub(crate) plain: Vec<u8>,
+    /// The cells at or below the eps level that were split ([`cell_key`]):
+    /// the only ones whose neighbours can have sampled points inside
+    /// their faces and edges.
+    refined: FxHashSet<u64>,
     /// Lattice edges ([`edge_key`]) of certified leaves that cross the
     /// surface twice (a sharp crease cut by the edge).
     doubles: FxHashSet<u64>,
@@ -243,6 +253,15 @@ pub(crate) fn decode_edge(key: u64) -> ([u32; 3], usize, u32) {
         (key >> 57 & 3) as usize,
         (key >> 59) as u32,
     )
+}
+
+/// [`Octree::plain`] of a leaf whose loops need the general polygonizer.
+pub(crate) const NOT_PLAIN: u8 = 0x80;
+
+/// The key of the cell at `min` of `level` (a lattice point and a level).
+#[inline]
+pub(crate) fn cell_key(min: [u32; 3], level: u32) -> u64 {
+    pack(min) | u64::from(level) << 57
 }
 
 /// Corner `c` (cube numbering) of the cell at `min` with lattice size `s`.
@@ -386,6 +405,8 @@ impl Octree {
             deep: FxHashMap::default(),
             leaves: Vec::new(),
             cases: Vec::new(),
+            plain: Vec::new(),
+            refined: FxHashSet::default(),
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
             crossings: Vec::new(),
@@ -561,16 +582,22 @@ impl Octree {
             let mut next = Vec::new();
             let mut next_owner = Vec::new();
             for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {
-                let mut case = 0;
+                let (mut case, mut plain) = (0, NOT_PLAIN);
                 let kind = match out {
                     Outcome::Leaf(kind) => kind,
                     Outcome::Surface(info) => {
                         tree.record(m, level, &info);
                         case = info.case;
+                        if info.doubles == 0 {
+                            plain = info.face_neg;
+                        }
                         LeafKind::Surface
                     }
                     Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
                     Outcome::Split | Outcome::Refine(_) => {
+                        if small {
+                            tree.refined.insert(cell_key(m, level));
+                        }
                         let h = s / 2;
                         next.extend((0..8).map(|c| corner(m, c, h)));
                         next_owner.extend([id; 8]);
@@ -583,6 +610,7 @@ impl Octree {
                     kind,
                 });
                 tree.cases.push(case);
+                tree.plain.push(plain);
                 tree.owners.push(id);
             }
             let cells = tree.leaves.len() + next.len();
@@ -892,6 +920,8 @@ impl Octree {
             eps_level: depth,
             deep: corners.clone(),
             corners,
+            plain: vec![NOT_PLAIN; n],
+            refined: FxHashSet::default(),
             cases,
             leaves,
             doubles: FxHashSet::default(),
@@ -966,6 +996,87 @@ impl Octree {
 
     pub(crate) fn leaf_case(&self, i: usize) -> Option<u8> {
         (self.leaves[i].kind == LeafKind::Surface).then(|| self.cases[i])
+    }
+
+    /// For a certified surface leaf at or below the eps level with no
+    /// double crossing on its edges and no split neighbour across a face
+    /// or an edge (so no sampled point inside its faces and edges): its
+    /// case and the star sides of its faces with four crossings. Its loops
+    /// are then those of a lone cell with these signs.
+    pub(crate) fn plain_leaf(&self, i: usize) -> Option<(u8, u8)> {
+        let (leaf, plain) = (&self.leaves[i], self.plain[i]);
+        if plain == NOT_PLAIN || leaf.level < self.eps_level || leaf.kind != LeafKind::Surface {
+            return None;
+        }
+        if !self.refined.is_empty() {
+            let s = self.lattice_size(leaf.level);
+            let n = 1u32 << self.depth;
+            for d in 0..27u32 {
+                let off = [d % 3, d / 3 % 3, d / 9];
+                let nonzero = off.iter().filter(|&&o| o != 1).count();
+                if !(1..=2).contains(&nonzero) {
+                    continue;
+                }
+                // The neighbour's lower corner, if it lies in the domain.
+                let mut m = [0u32; 3];
+                let mut inside = true;
+                for k in 0..3 {
+                    match (leaf.min[k] + off[k] * s).checked_sub(s) {
+                        Some(x) if x < n => m[k] = x,
+                        _ => inside = false,
+                    }
+                }
+                if inside && self.refined.contains(&cell_key(m, leaf.level)) {
+                    return None;
+                }
+            }
+        }
+        Some((self.cases[i], plain))
+    }
+
+    /// The octree of one certified surface leaf (level 0 of depth 1) with
+    /// corner signs `case` and star sides `face_neg` on every face: what
+    /// the polygonizer's loops of a plain leaf are computed on.
+    pub(crate) fn lone_cell(case: u8, face_neg: u8) -> Self {
+        let leaf = Leaf {
+            level: 0,
+            min: [0; 3],
+            kind: LeafKind::Surface,
+        };
+        let corners: FxHashMap<u64, f64> = (0..8)
+            .map(|c| {
+                (
+                    pack(corner([0; 3], c, 2)),
+                    if case >> c & 1 == 1 { -1.0 } else { 1.0 },
+                )
+            })
+            .collect();
+        let face_neg = (0..6)
+            .map(|f| {
+                let axis = f / 2;
+                let mut o = [0; 3];
+                o[axis] = 2 * (f as u32 % 2);
+                (edge_key(o, axis, 1), face_neg >> f & 1 == 1)
+            })
+            .collect();
+        Octree {
+            origin: DVec3::ZERO,
+            width: 2.0,
+            depth: 1,
+            eps: 2.0,
+            eps_level: 0,
+            corners,
+            deep: FxHashMap::default(),
+            leaves: vec![leaf],
+            cases: vec![case],
+            plain: vec![NOT_PLAIN],
+            refined: FxHashSet::default(),
+            doubles: FxHashSet::default(),
+            face_neg,
+            crossings: Vec::new(),
+            owners: vec![0],
+            restrictions: Vec::new(),
+        }
     }
 
     /// The leaves, level by level, each level in a fixed order.

@@ -1040,6 +1040,11 @@ impl MeshSdf {
         if !(lo.cmple(bb.max).all() && hi.cmpge(bb.min).all()) {
             return false;
         }
+        self.slot_meets_exactly(s, bb)
+    }
+
+    /// [`MeshSdf::slot_meets`] after its box test.
+    fn slot_meets_exactly(&self, s: usize, bb: &Aabb) -> bool {
         // A vertex in the box settles it (the exact test, which never
         // misses an overlap, would say so too, at 20 times the cost).
         let t = &self.tris[s];
@@ -1437,18 +1442,64 @@ impl ScalarField for MeshSdf {
         // triangle that meets an octant meets the parent (the tests never
         // miss one), so each list holds all that `pieces` would.
         let slots = self.slots_in(parent);
-        for (b, o) in octants.iter().zip(out.iter_mut()) {
-            let bb = b.padded(self.margin);
-            o.extend(
-                slots
-                    .iter()
-                    .filter(|&&s| self.slot_meets(s, &bb))
-                    .map(|&s| Piece {
-                        surface: PieceSurface::Triangle(self.tris[s]),
-                        to_local: glam::DAffine3::IDENTITY,
-                        flipped: false,
-                    }),
-            );
+        let piece = |s: usize| Piece {
+            surface: PieceSurface::Triangle(self.tris[s]),
+            to_local: glam::DAffine3::IDENTITY,
+            flipped: false,
+        };
+        // Octants that split the parent at one point (cube numbering: bit
+        // `a` of `c` set for the upper half along axis `a`) are told apart
+        // by each triangle's box against the two halves along each axis:
+        // exactly the box tests of the octants. A triangle that meets the
+        // parent and whose box meets one octant only meets that one (the
+        // padded octants cover the padded parent), without the exact test.
+        let (low, high) = (octants[0], octants[7]);
+        let split = low.min == parent.min
+            && high.max == parent.max
+            && low.max == high.min
+            && octants.iter().enumerate().all(|(c, o)| {
+                (0..3).all(|a| {
+                    let half = if c >> a & 1 == 1 { &high } else { &low };
+                    o.min[a] == half.min[a] && o.max[a] == half.max[a]
+                })
+            });
+        if !split {
+            for (b, o) in octants.iter().zip(out.iter_mut()) {
+                let bb = b.padded(self.margin);
+                o.extend(
+                    slots
+                        .iter()
+                        .filter(|&&s| self.slot_meets(s, &bb))
+                        .map(|&s| piece(s)),
+                );
+            }
+            return [true; 8];
+        }
+        const LOWER: [u8; 3] = [0x55, 0x33, 0x0f];
+        let (lp, hp) = (low.padded(self.margin), high.padded(self.margin));
+        let boxes = octants.map(|b| b.padded(self.margin));
+        for &s in &slots {
+            let [lo, hi] = self.tri_boxes[s];
+            let mut mask = 0xffu8;
+            for a in 0..3 {
+                if !(lo[a] <= lp.max[a] && hi[a] >= lp.min[a]) {
+                    mask &= !LOWER[a];
+                }
+                if !(lo[a] <= hp.max[a] && hi[a] >= hp.min[a]) {
+                    mask &= LOWER[a];
+                }
+            }
+            if mask.count_ones() == 1 {
+                out[mask.trailing_zeros() as usize].push(piece(s));
+                continue;
+            }
+            while mask != 0 {
+                let c = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if self.slot_meets_exactly(s, &boxes[c]) {
+                    out[c].push(piece(s));
+                }
+            }
         }
         [true; 8]
     }
@@ -1475,6 +1526,69 @@ pub(crate) fn triangle_piece_crossings(t: &[DVec3; 3], a: DVec3, b: DVec3) -> Ro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each octant's list from one query for the parent holds every
+    /// triangle that a query for the octant alone returns, in input order,
+    /// both for octants that split the parent at a point (told apart by
+    /// the triangles' boxes) and for others (each tested).
+    #[test]
+    fn octant_lists_hold_the_octants_own_pieces() {
+        let mesh = crate::shapes::torus(1.0, 0.3, 96, 48);
+        let sdf = MeshSdf::new(&mesh).unwrap();
+        let mut rng = crate::testing::Rng::new(11);
+        let ids = |list: &[Piece]| -> Vec<[DVec3; 3]> {
+            list.iter()
+                .map(|p| match p.surface {
+                    PieceSurface::Triangle(t) => t,
+                    _ => unreachable!(),
+                })
+                .collect()
+        };
+        let (mut split, mut checked) = (0, 0);
+        for k in 0..400 {
+            let c = DVec3::new(
+                rng.range(-1.3, 1.3),
+                rng.range(-1.3, 1.3),
+                rng.range(-0.4, 0.4),
+            );
+            let h = rng.range(0.005, 0.3);
+            let parent = Aabb::new(c - DVec3::splat(h), c + DVec3::splat(h));
+            // Every other parent is split off centre, or into overlapping
+            // boxes that do not split it.
+            let mid = if k % 2 == 0 {
+                c
+            } else {
+                c + DVec3::new(rng.range(-h, h), rng.range(-h, h), rng.range(-h, h))
+            };
+            let octants: [Aabb; 8] = std::array::from_fn(|i| {
+                let corner = parent.corners()[i];
+                if k % 4 == 3 {
+                    Aabb::new(mid.lerp(corner, -0.1).clamp(parent.min, parent.max), corner)
+                } else {
+                    Aabb::new(mid, corner)
+                }
+            });
+            split += usize::from(k % 4 != 3);
+            let mut lists: [Vec<Piece>; 8] = Default::default();
+            assert_eq!(
+                sdf.pieces_of_octants(&parent, &octants, &mut lists),
+                [true; 8]
+            );
+            for (o, list) in octants.iter().zip(&lists) {
+                let mut own = Vec::new();
+                assert!(sdf.pieces(o, &mut own));
+                let (got, want) = (ids(list), ids(&own));
+                // `want` in order within `got` (a superset is allowed).
+                let mut it = got.iter();
+                assert!(want.iter().all(|t| it.any(|g| g == t)), "box {k}");
+                checked += want.len();
+            }
+        }
+        assert!(
+            split > 200 && checked > 2000,
+            "{split} split, {checked} checked"
+        );
+    }
 
     /// The hierarchy (built by obvhs in parallel) is the same for any
     /// thread count, so every traversal order and every approximate

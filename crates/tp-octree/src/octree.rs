@@ -175,13 +175,13 @@ pub struct Octree {
     /// Per leaf, for a certified surface leaf none of whose edges crosses
     /// the surface twice: the star sides of its faces with four crossings
     /// (bit `f`: inside, as [`criteria::CellInfo::face_neg`]); else
-    /// [`NOT_PLAIN`]. With no finer neighbour (`refined`), such a leaf's
+    /// [`NOT_PLAIN`]. Away from split cells (`beside_split`), such a leaf's
     /// loops depend on these bits and its case alone.
     pub(crate) plain: Vec<u8>,
-    /// The cells at or below the eps level that were split ([`cell_key`]):
-    /// the only ones whose neighbours can have sampled points inside
-    /// their faces and edges.
-    refined: FxHashSet<u64>,
+    /// The cells ([`cell_key`]) at or below the eps level that share a
+    /// face or an edge with a split cell of their level: the only ones
+    /// there that can have sampled points inside their faces and edges.
+    beside_split: FxHashSet<u64>,
     /// Lattice edges ([`edge_key`]) of certified leaves that cross the
     /// surface twice (a sharp crease cut by the edge).
     doubles: FxHashSet<u64>,
@@ -406,7 +406,7 @@ impl Octree {
             leaves: Vec::new(),
             cases: Vec::new(),
             plain: Vec::new(),
-            refined: FxHashSet::default(),
+            beside_split: FxHashSet::default(),
             doubles: FxHashSet::default(),
             face_neg: FxHashMap::default(),
             crossings: Vec::new(),
@@ -596,7 +596,7 @@ impl Octree {
                     Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
                     Outcome::Split | Outcome::Refine(_) => {
                         if small {
-                            tree.refined.insert(cell_key(m, level));
+                            tree.mark_beside_split(m, level);
                         }
                         let h = s / 2;
                         next.extend((0..8).map(|c| corner(m, c, h)));
@@ -633,6 +633,27 @@ impl Octree {
         tree.crossings.par_sort_unstable_by_key(|c| c.0);
         tree.restrictions = fields.found;
         Ok(tree)
+    }
+
+    /// Records the cells of `level` that share a face or an edge with the
+    /// cell at `m` of that level, which is split.
+    fn mark_beside_split(&mut self, m: [u32; 3], level: u32) {
+        let s = self.lattice_size(level);
+        let n = 1u32 << self.depth;
+        for d in 0..27u32 {
+            let off = [d % 3, d / 3 % 3, d / 9];
+            if !(1..=2).contains(&off.iter().filter(|&&o| o != 1).count()) {
+                continue;
+            }
+            // The neighbour's lower corner, if it lies in the domain.
+            let p: Option<Vec<u32>> = (0..3)
+                .map(|k| (m[k] + off[k] * s).checked_sub(s).filter(|&x| x < n))
+                .collect();
+            if let Some(p) = p {
+                self.beside_split
+                    .insert(cell_key([p[0], p[1], p[2]], level));
+            }
+        }
     }
 
     /// Keeps what the extraction needs of a certified cell's criteria
@@ -921,7 +942,7 @@ impl Octree {
             deep: corners.clone(),
             corners,
             plain: vec![NOT_PLAIN; n],
-            refined: FxHashSet::default(),
+            beside_split: FxHashSet::default(),
             cases,
             leaves,
             doubles: FxHashSet::default(),
@@ -1008,28 +1029,10 @@ impl Octree {
         if plain == NOT_PLAIN || leaf.level < self.eps_level || leaf.kind != LeafKind::Surface {
             return None;
         }
-        if !self.refined.is_empty() {
-            let s = self.lattice_size(leaf.level);
-            let n = 1u32 << self.depth;
-            for d in 0..27u32 {
-                let off = [d % 3, d / 3 % 3, d / 9];
-                let nonzero = off.iter().filter(|&&o| o != 1).count();
-                if !(1..=2).contains(&nonzero) {
-                    continue;
-                }
-                // The neighbour's lower corner, if it lies in the domain.
-                let mut m = [0u32; 3];
-                let mut inside = true;
-                for k in 0..3 {
-                    match (leaf.min[k] + off[k] * s).checked_sub(s) {
-                        Some(x) if x < n => m[k] = x,
-                        _ => inside = false,
-                    }
-                }
-                if inside && self.refined.contains(&cell_key(m, leaf.level)) {
-                    return None;
-                }
-            }
+        if !self.beside_split.is_empty()
+            && self.beside_split.contains(&cell_key(leaf.min, leaf.level))
+        {
+            return None;
         }
         Some((self.cases[i], plain))
     }
@@ -1070,7 +1073,7 @@ impl Octree {
             leaves: vec![leaf],
             cases: vec![case],
             plain: vec![NOT_PLAIN],
-            refined: FxHashSet::default(),
+            beside_split: FxHashSet::default(),
             doubles: FxHashSet::default(),
             face_neg,
             crossings: Vec::new(),

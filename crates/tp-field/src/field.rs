@@ -91,6 +91,29 @@ pub trait ScalarField: Send + Sync {
         ok
     }
 
+    /// [`ScalarField::pieces_of_octants`] with each piece listed once:
+    /// appends to `out` the pieces that may meet some octant and to `masks`
+    /// one mask per piece, bit `i` set if it may meet `octants[i]`; the
+    /// pieces with bit `i`, in order, are a list for `octants[i]` (complete
+    /// where the returned flag `i` says so). The default concatenates the
+    /// octants' lists; a field whose octants share pieces (a mesh's
+    /// triangles across octant boundaries) lists each once.
+    fn pieces_of_octants_masked(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut Vec<Piece>,
+        masks: &mut Vec<u8>,
+    ) -> [bool; 8] {
+        let mut lists: [Vec<Piece>; 8] = Default::default();
+        let ok = self.pieces_of_octants(parent, octants, &mut lists);
+        for (i, list) in lists.into_iter().enumerate() {
+            masks.extend(std::iter::repeat_n(1u8 << i, list.len()));
+            out.extend(list);
+        }
+        ok
+    }
+
     /// Whether the surface may meet the box `b`, from surface access:
     /// `Some(false)` only when no piece of it does (the field then has one
     /// sign on `b`), `Some(true)` when a piece may, `None` when the field
@@ -233,6 +256,15 @@ macro_rules! forward {
                 out: &mut [Vec<Piece>; 8],
             ) -> [bool; 8] {
                 (**self).pieces_of_octants(parent, octants, out)
+            }
+            fn pieces_of_octants_masked(
+                &self,
+                parent: &Aabb,
+                octants: &[Aabb; 8],
+                out: &mut Vec<Piece>,
+                masks: &mut Vec<u8>,
+            ) -> [bool; 8] {
+                (**self).pieces_of_octants_masked(parent, octants, out, masks)
             }
         }
     )*};

@@ -1020,6 +1020,83 @@ impl MeshSdf {
     }
 
     /// Slots of the triangles that may meet the box `b`, in input order.
+    /// The triangle in slot `s` as a piece.
+    fn piece(&self, s: usize) -> Piece {
+        Piece {
+            surface: PieceSurface::Triangle(self.tris[s]),
+            to_local: glam::DAffine3::IDENTITY,
+            flipped: false,
+        }
+    }
+
+    /// The slots of the triangles that may meet some octant (input order),
+    /// each with the octants it may meet (bit `i`: `octants[i]`), with the
+    /// test of `slots_in`: one traversal for the parent, whose triangles
+    /// are sorted among the octants. Every triangle that meets an octant
+    /// meets the parent (the tests never miss one), so each octant gets all
+    /// that `pieces` would give it.
+    fn octant_slots(&self, parent: &Aabb, octants: &[Aabb; 8]) -> (Vec<usize>, Vec<u8>) {
+        let mut slots = self.slots_in(parent);
+        let boxes = octants.map(|b| b.padded(self.margin));
+        // Octants that split the parent at one point (cube numbering: bit
+        // `a` of `c` set for the upper half along axis `a`) are told apart
+        // by each triangle's box against the two halves along each axis:
+        // exactly the box tests of the octants. A triangle that meets the
+        // parent and whose box meets one octant only meets that one (the
+        // padded octants cover the padded parent), without the exact test.
+        let (low, high) = (octants[0], octants[7]);
+        let split = low.min == parent.min
+            && high.max == parent.max
+            && low.max == high.min
+            && octants.iter().enumerate().all(|(c, o)| {
+                (0..3).all(|a| {
+                    let half = if c >> a & 1 == 1 { &high } else { &low };
+                    o.min[a] == half.min[a] && o.max[a] == half.max[a]
+                })
+            });
+        const LOWER: [u8; 3] = [0x55, 0x33, 0x0f];
+        let (lp, hp) = (low.padded(self.margin), high.padded(self.margin));
+        let mut masks = Vec::with_capacity(slots.len());
+        for &s in &slots {
+            let mut mask = 0u8;
+            if split {
+                let [lo, hi] = self.tri_boxes[s];
+                let mut boxed = 0xffu8;
+                for a in 0..3 {
+                    if !(lo[a] <= lp.max[a] && hi[a] >= lp.min[a]) {
+                        boxed &= !LOWER[a];
+                    }
+                    if !(lo[a] <= hp.max[a] && hi[a] >= hp.min[a]) {
+                        boxed &= LOWER[a];
+                    }
+                }
+                if boxed.count_ones() == 1 {
+                    mask = boxed;
+                } else {
+                    for (c, bb) in boxes.iter().enumerate() {
+                        if boxed >> c & 1 == 1 && self.slot_meets_exactly(s, bb) {
+                            mask |= 1 << c;
+                        }
+                    }
+                }
+            } else {
+                for (c, bb) in boxes.iter().enumerate() {
+                    if self.slot_meets(s, bb) {
+                        mask |= 1 << c;
+                    }
+                }
+            }
+            masks.push(mask);
+        }
+        let mut k = 0;
+        slots.retain(|_| {
+            k += 1;
+            masks[k - 1] != 0
+        });
+        masks.retain(|&m| m != 0);
+        (slots, masks)
+    }
+
     fn slots_in(&self, b: &Aabb) -> Vec<usize> {
         let bb = b.padded(self.margin);
         let mut out = Vec::new();
@@ -1437,70 +1514,26 @@ impl ScalarField for MeshSdf {
         octants: &[Aabb; 8],
         out: &mut [Vec<Piece>; 8],
     ) -> [bool; 8] {
-        // One traversal for the parent; its triangles (in input order)
-        // sorted among the octants with the test of `slots_in`. Every
-        // triangle that meets an octant meets the parent (the tests never
-        // miss one), so each list holds all that `pieces` would.
-        let slots = self.slots_in(parent);
-        let piece = |s: usize| Piece {
-            surface: PieceSurface::Triangle(self.tris[s]),
-            to_local: glam::DAffine3::IDENTITY,
-            flipped: false,
-        };
-        // Octants that split the parent at one point (cube numbering: bit
-        // `a` of `c` set for the upper half along axis `a`) are told apart
-        // by each triangle's box against the two halves along each axis:
-        // exactly the box tests of the octants. A triangle that meets the
-        // parent and whose box meets one octant only meets that one (the
-        // padded octants cover the padded parent), without the exact test.
-        let (low, high) = (octants[0], octants[7]);
-        let split = low.min == parent.min
-            && high.max == parent.max
-            && low.max == high.min
-            && octants.iter().enumerate().all(|(c, o)| {
-                (0..3).all(|a| {
-                    let half = if c >> a & 1 == 1 { &high } else { &low };
-                    o.min[a] == half.min[a] && o.max[a] == half.max[a]
-                })
-            });
-        if !split {
-            for (b, o) in octants.iter().zip(out.iter_mut()) {
-                let bb = b.padded(self.margin);
-                o.extend(
-                    slots
-                        .iter()
-                        .filter(|&&s| self.slot_meets(s, &bb))
-                        .map(|&s| piece(s)),
-                );
-            }
-            return [true; 8];
-        }
-        const LOWER: [u8; 3] = [0x55, 0x33, 0x0f];
-        let (lp, hp) = (low.padded(self.margin), high.padded(self.margin));
-        let boxes = octants.map(|b| b.padded(self.margin));
-        for &s in &slots {
-            let [lo, hi] = self.tri_boxes[s];
-            let mut mask = 0xffu8;
-            for a in 0..3 {
-                if !(lo[a] <= lp.max[a] && hi[a] >= lp.min[a]) {
-                    mask &= !LOWER[a];
-                }
-                if !(lo[a] <= hp.max[a] && hi[a] >= hp.min[a]) {
-                    mask &= LOWER[a];
-                }
-            }
-            if mask.count_ones() == 1 {
-                out[mask.trailing_zeros() as usize].push(piece(s));
-                continue;
-            }
-            while mask != 0 {
-                let c = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if self.slot_meets_exactly(s, &boxes[c]) {
-                    out[c].push(piece(s));
+        let (slots, masks) = self.octant_slots(parent, octants);
+        for (&s, &m) in slots.iter().zip(&masks) {
+            for (o, list) in out.iter_mut().enumerate() {
+                if m >> o & 1 == 1 {
+                    list.push(self.piece(s));
                 }
             }
         }
+        [true; 8]
+    }
+    fn pieces_of_octants_masked(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut Vec<Piece>,
+        masks: &mut Vec<u8>,
+    ) -> [bool; 8] {
+        let (slots, m) = self.octant_slots(parent, octants);
+        out.extend(slots.iter().map(|&s| self.piece(s)));
+        masks.extend(m);
         [true; 8]
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {

@@ -453,25 +453,44 @@ pub fn check(
         let octants: [Aabb; 8] = std::array::from_fn(|i| Aabb::new(c, b.corners()[i]));
         let mut lists: [Vec<Piece>; 8] = Default::default();
         let ok = field.pieces_of_octants(&b, &octants, &mut lists);
-        for ((o, list), ok) in octants.iter().zip(&lists).zip(ok) {
-            if !ok {
-                continue;
-            }
-            for _ in 0..5 {
-                let (a, e) = (rng.point_in(o), rng.point_in(o));
-                if (field.value(a) < 0.0) == (field.value(e) < 0.0) {
+        // And from the query that lists each piece once, with masks.
+        let (mut all, mut masks) = (Vec::new(), Vec::new());
+        let ok_masked = field.pieces_of_octants_masked(&b, &octants, &mut all, &mut masks);
+        if masks.len() != all.len() {
+            return Err(ConformanceError::MissingPiece {
+                a: b.min,
+                b: b.max,
+                pieces: all.len(),
+            });
+        }
+        for (i, o) in octants.iter().enumerate() {
+            let masked: Vec<&Piece> = all
+                .iter()
+                .zip(&masks)
+                .filter(|(_, &m)| m >> i & 1 == 1)
+                .map(|(p, _)| p)
+                .collect();
+            let listed: Vec<&Piece> = lists[i].iter().collect();
+            for (list, ok) in [(listed, ok[i]), (masked, ok_masked[i])] {
+                if !ok {
                     continue;
                 }
-                report.octant_crossings += 1;
-                if !list
-                    .iter()
-                    .any(|p| p.count_crossings(a, e) != RootCount::Exact(0))
-                {
-                    return Err(ConformanceError::MissingPiece {
-                        a,
-                        b: e,
-                        pieces: list.len(),
-                    });
+                for _ in 0..5 {
+                    let (a, e) = (rng.point_in(o), rng.point_in(o));
+                    if (field.value(a) < 0.0) == (field.value(e) < 0.0) {
+                        continue;
+                    }
+                    report.octant_crossings += 1;
+                    if !list
+                        .iter()
+                        .any(|p| p.count_crossings(a, e) != RootCount::Exact(0))
+                    {
+                        return Err(ConformanceError::MissingPiece {
+                            a,
+                            b: e,
+                            pieces: list.len(),
+                        });
+                    }
                 }
             }
         }

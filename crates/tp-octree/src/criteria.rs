@@ -52,10 +52,12 @@ pub(crate) enum Prep<'a> {
         /// Local plane for crossing parameters.
         local: [DVec3; 3],
         /// For a piece in world coordinates (identity frame) prepared for
-        /// a cell: the triangle for exact crossing tests, and the exact
-        /// sides of its plane (-1, 0, 1) of the cell's eight corners (cube
-        /// numbering), shared by the twelve edges.
-        corners: Option<(CrossingTriangle, [i8; 8])>,
+        /// a cell or a group of eight siblings: the triangle for exact
+        /// crossing tests, and the exact sides of its plane (-1, 0, 1) of
+        /// the lattice points of the cells it may meet (slots: a cell's
+        /// corners in cube numbering, or the group's 3 x 3 x 3 lattice,
+        /// [`group_slots`]), shared by the cells' edges and faces.
+        corners: Option<(CrossingTriangle, [i8; 27])>,
     },
     Alg {
         piece: &'a Piece,
@@ -79,13 +81,70 @@ fn local_box(m: &DAffine3, b: &Aabb) -> Aabb {
     bb.padded(mag * 4.0 * f64::EPSILON)
 }
 
+/// The slots of a cell's corners when it was prepared alone
+/// ([`prepare`]): its corners themselves.
+pub(crate) const CELL_SLOTS: [u8; 8] = [0, 1, 2, 3, 4, 5, 6, 7];
+
+/// The slots of the corners of octant `c` of a group of eight siblings in
+/// the group's 3 x 3 x 3 lattice (`x + 3 y + 9 z`).
+pub(crate) fn group_slots(c: usize) -> [u8; 8] {
+    std::array::from_fn(|k| {
+        let g = |a: usize| (c >> a & 1) + (k >> a & 1);
+        (g(0) + 3 * g(1) + 9 * g(2)) as u8
+    })
+}
+
 /// The pieces with their world-frame data; with `cell`, the triangles in
-/// world coordinates also get their planes' sides of its corners.
+/// world coordinates also get their planes' sides of its corners (slots
+/// [`CELL_SLOTS`]).
 pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<'a>> {
     let cell_corners = cell.map(Aabb::corners);
+    prepare_with(pieces, |k, tri, sides| {
+        let corners = cell_corners.as_ref()?;
+        let _ = k;
+        for (side, &c) in sides.iter_mut().zip(corners) {
+            *side = tri.side(c) as i8;
+        }
+        Some(())
+    })
+}
+
+/// The distinct pieces of a group of eight siblings with their masks (bit
+/// `c`: the piece may meet octant `c`), the triangles in world coordinates
+/// with their planes' sides of the lattice points of the octants they may
+/// meet (`lattice`: the group's 3 x 3 x 3 points, slots of
+/// [`group_slots`]).
+pub(crate) fn prepare_group<'a>(
+    pieces: &'a [Piece],
+    masks: &[u8],
+    lattice: &[DVec3; 27],
+) -> Vec<Prep<'a>> {
+    prepare_with(pieces, |k, tri, sides| {
+        let mut need = 0u32;
+        for c in 0..8 {
+            if masks[k] >> c & 1 == 1 {
+                need |= group_slots(c).iter().fold(0, |a, &g| a | 1 << g);
+            }
+        }
+        while need != 0 {
+            let g = need.trailing_zeros() as usize;
+            need &= need - 1;
+            sides[g] = tri.side(lattice[g]) as i8;
+        }
+        Some(())
+    })
+}
+
+/// [`prepare`] with `sides(k, triangle, out)` filling the sides of piece
+/// `k`'s plane (a triangle in world coordinates), or `None` for none.
+fn prepare_with<'a>(
+    pieces: &'a [Piece],
+    sides: impl Fn(usize, &CrossingTriangle, &mut [i8; 27]) -> Option<()>,
+) -> Vec<Prep<'a>> {
     pieces
         .iter()
-        .map(|piece| match &piece.surface {
+        .enumerate()
+        .map(|(k, piece)| match &piece.surface {
             PieceSurface::Triangle(t) => {
                 let m = &piece.to_local;
                 let identity = *m == DAffine3::IDENTITY;
@@ -107,10 +166,13 @@ pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<
                     let inv = m.inverse();
                     t.map(|p| inv.transform_point3(p))
                 };
-                let corners = cell_corners.as_ref().filter(|_| identity).map(|corners| {
-                    let tri = CrossingTriangle::new(t);
-                    (tri, std::array::from_fn(|c| tri.side(corners[c]) as i8))
-                });
+                let corners = identity
+                    .then(|| {
+                        let tri = CrossingTriangle::new(t);
+                        let mut out = [0i8; 27];
+                        sides(k, &tri, &mut out).map(|()| (tri, out))
+                    })
+                    .flatten();
                 Prep::Tri {
                     piece,
                     bbox: Aabb::from_points(&world),
@@ -364,6 +426,8 @@ fn radial_rec(poly: &Poly3, q: DVec3, b: &Aabb, want_positive: bool, depth: u32)
 pub(crate) struct CellEdge {
     /// Its ends as the cell's corners (cube numbering).
     pub ends: [usize; 2],
+    /// Their slots in the pieces' sides ([`Prep::Tri`]).
+    pub slots: [u8; 2],
     /// Whether [`EdgeCrossings::at`] is wanted.
     pub want_at: bool,
 }
@@ -399,7 +463,7 @@ pub(crate) struct EdgeCrossings {
 /// cut by the edge.
 pub(crate) fn edge_crossings(
     field: &dyn ScalarField,
-    preps: &[Prep<'_>],
+    preps: &[&Prep<'_>],
     a: DVec3,
     b: DVec3,
     neg_a: bool,
@@ -407,6 +471,7 @@ pub(crate) fn edge_crossings(
     edge: Option<CellEdge>,
 ) -> Option<EdgeCrossings> {
     let ends = edge.map(|e| e.ends);
+    let slots = edge.map(|e| e.slots.map(usize::from));
     let want_at = edge.is_some_and(|e| e.want_at);
     let seg = Aabb::new(a, b);
     let near = |p: &&Prep<'_>| match p {
@@ -418,7 +483,7 @@ pub(crate) fn edge_crossings(
     let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut raw = 0usize;
     let mut last = None;
-    for p in preps {
+    for &p in preps {
         if let (
             Prep::Tri {
                 corners: Some((tri, sides)),
@@ -426,7 +491,7 @@ pub(crate) fn edge_crossings(
                 ..
             },
             Some([i, j]),
-        ) = (p, ends)
+        ) = (p, slots)
         {
             // The plane's sides of the segment's ends, computed once per
             // cell corner (the common answer: no crossing), then the
@@ -489,7 +554,7 @@ pub(crate) fn edge_crossings(
     // Keep only crossings where the whole field can vanish.
     let mut kept: [[f64; 2]; 2] = [[0.0; 2]; 2];
     let mut n = 0usize;
-    for p in preps.iter().filter(near) {
+    for p in preps.iter().copied().filter(near) {
         for [t0, t1] in p.brackets(a, b)? {
             let sub = Aabb::new(a.lerp(b, t0), a.lerp(b, t1));
             if field.interval(&sub).contains_zero() {
@@ -535,7 +600,9 @@ pub(crate) fn segment_crossings(
     if !field.pieces(&Aabb::new(a, b), &mut pieces) {
         return None;
     }
-    edge_crossings(field, &prepare(&pieces, None), a, b, neg_a, neg_b, None)
+    let preps = prepare(&pieces, None);
+    let refs: Vec<&Prep<'_>> = preps.iter().collect();
+    edge_crossings(field, &refs, a, b, neg_a, neg_b, None)
 }
 
 /// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
@@ -826,7 +893,8 @@ enum FaceAnswer {
 #[allow(clippy::too_many_arguments)]
 fn face_answer<'p>(
     field: &dyn ScalarField,
-    preps: &'p [Prep<'_>],
+    preps: &[&'p Prep<'p>],
+    slots: &[u8; 8],
     b: &Aabb,
     vals: &[f64; 8],
     neg: &[bool; 8],
@@ -864,7 +932,7 @@ fn face_answer<'p>(
     }
     touching.clear();
     let face = FaceBox::new(fb);
-    touching.extend(preps.iter().filter(|p| {
+    touching.extend(preps.iter().copied().filter(|p| {
         // A triangle whose plane has all four corners of the face strictly
         // on one side cannot meet it.
         if let Prep::Tri {
@@ -872,8 +940,9 @@ fn face_answer<'p>(
             ..
         } = p
         {
-            let s0 = sides[cs[0]];
-            if s0 != 0 && cs[1..].iter().all(|&c| sides[c] == s0) {
+            let side = |c: usize| sides[usize::from(slots[c])];
+            let s0 = side(cs[0]);
+            if s0 != 0 && cs[1..].iter().all(|&c| side(c) == s0) {
                 return false;
             }
         }
@@ -909,11 +978,13 @@ fn face_answer<'p>(
 }
 
 /// Runs E, F and C on the cell `b` with corner values `vals` (cube
-/// numbering of `tp_mc::cube`) and the prepared pieces meeting it.
-/// Returns what the extraction needs, or the first criterion that fails.
+/// numbering of `tp_mc::cube`) and the prepared pieces meeting it, whose
+/// sides of the cell's corners are in `slots` ([`CELL_SLOTS`] for pieces
+/// prepared for the cell, [`group_slots`] for its group's). Returns what the extraction needs, or the first criterion that fails.
 pub(crate) fn check_cell(
     field: &dyn ScalarField,
-    preps: &[Prep<'_>],
+    preps: &[&Prep<'_>],
+    slots: &[u8; 8],
     b: &Aabb,
     vals: &[f64; 8],
     mut shared: Option<(&mut Shared, [usize; 3])>,
@@ -954,6 +1025,7 @@ pub(crate) fn check_cell(
                 neg[hi],
                 Some(CellEdge {
                     ends: [lo, hi],
+                    slots: [slots[lo], slots[hi]],
                     want_at,
                 }),
             )
@@ -994,6 +1066,7 @@ pub(crate) fn check_cell(
             face_answer(
                 field,
                 preps,
+                slots,
                 b,
                 vals,
                 &neg,
@@ -1036,9 +1109,8 @@ pub(crate) fn check_cell(
         [true, true] => None,
         [inside, _] => Some(inside),
     };
-    let all: Vec<&Prep<'_>> = preps.iter().collect();
-    if star_fast(&all, b, None, required, tau)
-        .or_else(|| star_ok(&all, b, None, required, tau))
+    if star_fast(preps, b, None, required, tau)
+        .or_else(|| star_ok(preps, b, None, required, tau))
         .is_none()
     {
         return Err(Criterion::Cell);
@@ -1196,7 +1268,9 @@ pub(crate) fn boundary_is_disks(
 
 #[cfg(test)]
 mod tests {
-    use super::{boundary_is_disks, check_cell, prepare, CellInfo};
+    use super::{
+        boundary_is_disks, check_cell, group_slots, prepare, prepare_group, CellInfo, CELL_SLOTS,
+    };
     use crate::Criterion;
     use std::sync::Arc;
     use tp_field::{
@@ -1212,7 +1286,9 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces, None), b, &vals, None).map(|_| ())
+        let preps = prepare(&pieces, None);
+        let refs: Vec<_> = preps.iter().collect();
+        check_cell(field, &refs, &CELL_SLOTS, b, &vals, None).map(|_| ())
     }
 
     /// The extraction data of a certified cell.
@@ -1220,18 +1296,23 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(field.pieces(b, &mut pieces));
         let vals = b.corners().map(|p| field.value(p));
-        check_cell(field, &prepare(&pieces, None), b, &vals, None)
+        let preps = prepare(&pieces, None);
+        let refs: Vec<_> = preps.iter().collect();
+        check_cell(field, &refs, &CELL_SLOTS, b, &vals, None)
     }
 
     /// Eight siblings sharing their answers on common edges and faces get
     /// exactly the answers each gets alone (mesh cells near the surface of
-    /// all sizes, most certified, some failing), and sharing happens.
+    /// all sizes, most certified, some failing), and sharing happens; and
+    /// with their pieces prepared once for the group (each listed once
+    /// with the octants it may meet, sides of the group's lattice points)
+    /// the same answers again.
     #[test]
     fn siblings_sharing_edges_and_faces_get_their_own_answers() {
         let mesh = tp_field::shapes::torus(1.0, 0.35, 48, 24);
         let sdf = tp_field::MeshSdf::new(&mesh).unwrap();
         let mut rng = tp_field::testing::Rng::new(3);
-        let (mut certified, mut failed, mut reused) = (0, 0, 0);
+        let (mut certified, mut failed, mut reused, mut multi) = (0, 0, 0, 0);
         let domain = Aabb::new(DVec3::new(-1.5, -1.5, -0.5), DVec3::new(1.5, 1.5, 0.5));
         while certified + failed < 800 {
             let c = rng.point_in(&domain);
@@ -1240,23 +1321,51 @@ mod tests {
             }
             let h = 10f64.powf(rng.range(-2.5, 0.0));
             let min = c - DVec3::splat(h);
-            let mut shared = super::Shared::default();
+            // The group's lattice, and its cells' boxes from it.
+            let lattice: [DVec3; 27] = std::array::from_fn(|g| {
+                let g = [g % 3, g / 3 % 3, g / 9].map(|x| x as f64);
+                min + DVec3::from_array(g) * h
+            });
+            let cell = |k: usize| {
+                let o = (k & 1) + 3 * (k >> 1 & 1) + 9 * (k >> 2 & 1);
+                Aabb::new(lattice[o], lattice[o + 13])
+            };
+            let octants: [Aabb; 8] = std::array::from_fn(cell);
+            let (mut all, mut masks) = (Vec::new(), Vec::new());
+            let parent = Aabb::new(lattice[0], lattice[26]);
+            assert_eq!(
+                sdf.pieces_of_octants_masked(&parent, &octants, &mut all, &mut masks),
+                [true; 8]
+            );
+            multi += masks.iter().filter(|m| m.count_ones() > 1).count();
+            let group = prepare_group(&all, &masks, &lattice);
+            let (mut shared, mut shared_group) =
+                (super::Shared::default(), super::Shared::default());
             for k in 0..8 {
-                let lo = DVec3::new(
-                    min.x + f64::from(k & 1) * h,
-                    min.y + f64::from(k >> 1 & 1) * h,
-                    min.z + f64::from(k >> 2 & 1) * h,
-                );
-                let b = Aabb::new(lo, lo + DVec3::splat(h));
+                let b = cell(k);
                 let mut pieces = Vec::new();
                 assert!(sdf.pieces(&b, &mut pieces));
                 let preps = prepare(&pieces, Some(&b));
+                let refs: Vec<_> = preps.iter().collect();
                 let vals = b.corners().map(|p| sdf.value(p));
                 let before = shared.edges.iter().flatten().count();
-                let o = [k & 1, k >> 1 & 1, k >> 2 & 1].map(|x| x as usize);
-                let with = check_cell(&sdf, &preps, &b, &vals, Some((&mut shared, o)));
-                let alone = check_cell(&sdf, &preps, &b, &vals, None);
+                let o = [k & 1, k >> 1 & 1, k >> 2 & 1];
+                let with = check_cell(&sdf, &refs, &CELL_SLOTS, &b, &vals, Some((&mut shared, o)));
+                let alone = check_cell(&sdf, &refs, &CELL_SLOTS, &b, &vals, None);
                 assert_eq!(with, alone, "cell {k} of {min} size {h}");
+                let mine: Vec<_> = group
+                    .iter()
+                    .zip(&masks)
+                    .filter(|(_, &m)| m >> k & 1 == 1)
+                    .map(|(p, _)| p)
+                    .collect();
+                let slots = group_slots(k);
+                let grouped =
+                    check_cell(&sdf, &mine, &slots, &b, &vals, Some((&mut shared_group, o)));
+                assert_eq!(
+                    grouped, alone,
+                    "cell {k} of {min} size {h}, prepared for the group"
+                );
                 let computed = shared.edges.iter().flatten().count() - before;
                 if with.is_ok() {
                     certified += 1;
@@ -1271,6 +1380,7 @@ mod tests {
             "{certified} certified, {failed} failed"
         );
         assert!(reused > certified, "{reused} edges reused");
+        assert!(multi > 1000, "{multi} pieces shared by octants");
     }
 
     fn cube(min: DVec3, size: f64) -> Aabb {
@@ -1364,7 +1474,8 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
         let preps = prepare(&pieces, None);
-        let x = super::edge_crossings(&u, &preps, p, q, true, true, None);
+        let refs: Vec<_> = preps.iter().collect();
+        let x = super::edge_crossings(&u, &refs, p, q, true, true, None);
         assert!(
             matches!(x, None | Some(super::EdgeCrossings { count: 0, .. })),
             "{x:?}"
@@ -1381,8 +1492,9 @@ mod tests {
         assert!(i.value(p) > 0.0 && i.value(q) > 0.0 && i.value(DVec3::new(0.6, 0.79, 0.0)) < 0.0);
         let mut pieces = Vec::new();
         assert!(i.pieces(&Aabb::new(p, q), &mut pieces));
-        let x =
-            super::edge_crossings(&i, &prepare(&pieces, None), p, q, false, false, None).unwrap();
+        let preps = prepare(&pieces, None);
+        let refs: Vec<_> = preps.iter().collect();
+        let x = super::edge_crossings(&i, &refs, p, q, false, false, None).unwrap();
         assert_eq!(x.count, 2);
         let w = p.lerp(q, x.split);
         assert!(i.value(w) < 0.0);
@@ -1414,8 +1526,9 @@ mod tests {
             })
             .sum();
         assert_eq!(raw, 2, "both spheres cross the edge");
+        let refs: Vec<_> = preps.iter().collect();
         assert_eq!(
-            super::edge_crossings(&u, &preps, p, q, true, true, None).map(|x| x.count),
+            super::edge_crossings(&u, &refs, p, q, true, true, None).map(|x| x.count),
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));

@@ -274,6 +274,24 @@ pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
     ]
 }
 
+/// The pieces of a group of up to eight cells from one query, each listed
+/// once with the cells it may meet (bit `c`: cell `c` of the group), and
+/// whether each cell's list is complete.
+struct GroupPieces {
+    ok: [bool; 8],
+    pieces: Vec<Piece>,
+    masks: Vec<u8>,
+    /// The cells that have any piece.
+    any: u8,
+}
+
+impl GroupPieces {
+    /// Whether cell `c` is known to meet no surface piece.
+    fn is_empty(&self, c: usize) -> bool {
+        self.ok[c] && self.any >> c & 1 == 0
+    }
+}
+
 /// The fields cells are evaluated with: the whole field first, then the
 /// restrictions of it found for boxes, each listed once (by address).
 struct Fields<'f> {
@@ -443,46 +461,37 @@ impl Octree {
                 for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
                     // Cells come in groups of eight siblings: one query for
                     // their parent, sorted among them by the field.
-                    let fetched: Vec<(bool, Vec<Piece>)> = chunk
+                    let fetched: Vec<GroupPieces> = chunk
                         .par_chunks(8)
                         .zip(owners.par_chunks(8))
-                        .flat_map_iter(|(group, ids)| {
-                            tree.fetch_pieces(&fields.list, group, ids, s)
-                        })
+                        .map(|(group, ids)| tree.fetch_pieces(&fields.list, group, ids, s))
                         .collect();
                     let (needed, needed_by): (Vec<[u32; 3]>, Vec<u32>) = chunk
-                        .iter()
-                        .zip(owners)
+                        .chunks(8)
+                        .zip(owners.chunks(8))
                         .zip(&fetched)
-                        .filter(|(_, (ok, p))| !(*ok && p.is_empty()))
-                        .map(|((&m, &id), _)| (m, id))
+                        .flat_map(|((group, ids), got)| {
+                            group
+                                .iter()
+                                .zip(ids)
+                                .enumerate()
+                                .filter(|&(c, _)| !got.is_empty(c))
+                                .map(|(_, (&m, &id))| (m, id))
+                        })
                         .unzip();
                     tree.sample_corners(&fields.list, &needed, &needed_by, s);
                     // Classified by groups of eight siblings, which share
-                    // their answers on common edges and faces.
-                    let mut fetched = fetched;
+                    // their pieces' preparation and their answers on common
+                    // edges and faces.
                     let (tree, list) = (&tree, &fields.list);
                     let part: Option<Vec<Outcome>> = chunk
                         .par_chunks(8)
                         .zip(owners.par_chunks(8))
-                        .zip(fetched.par_chunks_mut(8))
-                        .flat_map_iter(|((group, ids), got)| {
-                            let siblings = tree.is_sibling_group(group, ids, s);
-                            let mut shared = criteria::Shared::default();
-                            group.iter().zip(ids).zip(got.iter_mut()).map(
-                                move |((&m, &id), (ok, pieces))| {
-                                    (!cancelled()).then(|| {
-                                        if *ok && pieces.is_empty() {
-                                            Outcome::Leaf(LeafKind::NoSurface)
-                                        } else {
-                                            let f = list[id as usize];
-                                            let sh = siblings.then_some(&mut shared);
-                                            tree.classify(f, m, level, pieces, Some(*ok), sh)
-                                        }
-                                    })
-                                },
-                            )
+                        .zip(&fetched)
+                        .map_init(Vec::new, |scratch, ((group, ids), got)| {
+                            tree.classify_group(list, group, ids, level, got, scratch, &cancelled)
                         })
+                        .flatten_iter()
                         .collect();
                     outcomes.extend(part.ok_or(OctreeError::Cancelled)?);
                 }
@@ -543,7 +552,7 @@ impl Octree {
                             .map_init(Vec::new, |pieces, (&m, &id)| {
                                 (!cancelled()).then(|| {
                                     let f = fields.list[id as usize];
-                                    tree.classify(f, m, level, pieces, None, None)
+                                    tree.classify(f, m, level, None, pieces, None)
                                 })
                             })
                             .collect();
@@ -725,23 +734,101 @@ impl Octree {
         group: &[[u32; 3]],
         ids: &[u32],
         s: u32,
-    ) -> Vec<(bool, Vec<Piece>)> {
-        if !self.is_sibling_group(group, ids, s) {
-            return group
-                .iter()
-                .zip(ids)
-                .map(|(&m, &id)| {
-                    let mut pieces = Vec::new();
-                    let ok = fields[id as usize].pieces(&self.cell_box(m, s), &mut pieces);
-                    (ok, pieces)
-                })
-                .collect();
+    ) -> GroupPieces {
+        let mut got = GroupPieces {
+            ok: [true; 8],
+            pieces: Vec::new(),
+            masks: Vec::new(),
+            any: 0,
+        };
+        if self.is_sibling_group(group, ids, s) {
+            let field = fields[ids[0] as usize];
+            let octants: [Aabb; 8] = std::array::from_fn(|c| self.cell_box(group[c], s));
+            let parent = self.cell_box(group[0], 2 * s);
+            got.ok =
+                field.pieces_of_octants_masked(&parent, &octants, &mut got.pieces, &mut got.masks);
+        } else {
+            for (c, (&m, &id)) in group.iter().zip(ids).enumerate() {
+                got.ok[c] = fields[id as usize].pieces(&self.cell_box(m, s), &mut got.pieces);
+                got.masks.resize(got.pieces.len(), 1 << c);
+            }
         }
-        let field = fields[ids[0] as usize];
-        let octants: [Aabb; 8] = std::array::from_fn(|c| self.cell_box(group[c], s));
-        let mut out: [Vec<Piece>; 8] = Default::default();
-        let ok = field.pieces_of_octants(&self.cell_box(group[0], 2 * s), &octants, &mut out);
-        ok.into_iter().zip(out).collect()
+        got.any = got.masks.iter().fold(0, |a, &m| a | m);
+        got
+    }
+
+    /// The world points of the 3 x 3 x 3 lattice of the group of eight
+    /// siblings of size `s` at `min` (slots of [`criteria::group_slots`]).
+    fn group_lattice(&self, min: [u32; 3], s: u32) -> [DVec3; 27] {
+        std::array::from_fn(|g| {
+            let g = [g as u32 % 3, g as u32 / 3 % 3, g as u32 / 9];
+            self.point(std::array::from_fn(|k| min[k] + g[k] * s))
+        })
+    }
+
+    /// Classifies the cells of `group` at an eps level or below with the
+    /// pieces fetched for them: eight siblings' pieces are prepared once
+    /// for the group and they share their answers on common edges and
+    /// faces; other cells are prepared one by one. `None` for a cell when
+    /// cancelled.
+    #[allow(clippy::too_many_arguments)]
+    fn classify_group(
+        &self,
+        fields: &[&dyn ScalarField],
+        group: &[[u32; 3]],
+        ids: &[u32],
+        level: u32,
+        got: &GroupPieces,
+        scratch: &mut Vec<Piece>,
+        cancelled: &dyn Fn() -> bool,
+    ) -> Vec<Option<Outcome>> {
+        let s = self.lattice_size(level);
+        let siblings = self.is_sibling_group(group, ids, s);
+        let mut shared = criteria::Shared::default();
+        let group_preps = if siblings && got.any != 0 {
+            let lattice = self.group_lattice(group[0], s);
+            criteria::prepare_group(&got.pieces, &got.masks, &lattice)
+        } else {
+            Vec::new()
+        };
+        let mut cell: Vec<&criteria::Prep<'_>> = Vec::with_capacity(group_preps.len());
+        let mut out = Vec::with_capacity(group.len());
+        for (c, (&m, &id)) in group.iter().zip(ids).enumerate() {
+            if cancelled() {
+                out.push(None);
+                continue;
+            }
+            if got.is_empty(c) {
+                out.push(Some(Outcome::Leaf(LeafKind::NoSurface)));
+                continue;
+            }
+            let f = fields[id as usize];
+            let outcome = if siblings {
+                cell.clear();
+                cell.extend(
+                    group_preps
+                        .iter()
+                        .zip(&got.masks)
+                        .filter(|(_, &mk)| mk >> c & 1 == 1)
+                        .map(|(p, _)| p),
+                );
+                let slots = criteria::group_slots(c);
+                let fetched = Some((got.ok[c], &cell[..], &slots));
+                self.classify(f, m, level, fetched, scratch, Some(&mut shared))
+            } else {
+                // The cell's pieces are one run of the list.
+                let mine: Vec<usize> = (0..got.masks.len())
+                    .filter(|&k| got.masks[k] >> c & 1 == 1)
+                    .collect();
+                let run = mine.first().map_or(0..0, |&a| a..a + mine.len());
+                let preps = criteria::prepare(&got.pieces[run], Some(&self.cell_box(m, s)));
+                let refs: Vec<&criteria::Prep<'_>> = preps.iter().collect();
+                let fetched = Some((got.ok[c], &refs[..], &criteria::CELL_SLOTS));
+                self.classify(f, m, level, fetched, scratch, None)
+            };
+            out.push(Some(outcome));
+        }
+        out
     }
 
     /// Evaluates the field once at every corner of `cells` not sampled
@@ -827,16 +914,17 @@ impl Octree {
         self.corners.extend(sampled);
     }
 
-    /// Classifies one cell; `pieces` is a scratch buffer reused between
-    /// cells of one worker, or holds the cell's pieces already fetched
-    /// (`fetched` then says whether the field gave surface access).
+    /// Classifies one cell, with its pieces already fetched and prepared
+    /// (`fetched`: whether the field gave surface access, the pieces, the
+    /// slots of the cell's corners in their sides), or else fetched into
+    /// `scratch`, a buffer reused between cells of one worker.
     fn classify(
         &self,
         field: &dyn ScalarField,
         m: [u32; 3],
         level: u32,
-        pieces: &mut Vec<Piece>,
-        fetched: Option<bool>,
+        fetched: Option<(bool, &[&criteria::Prep<'_>], &[u8; 8])>,
+        scratch: &mut Vec<Piece>,
         shared: Option<&mut criteria::Shared>,
     ) -> Outcome {
         let s = 1u32 << (self.depth - level);
@@ -861,10 +949,10 @@ impl Octree {
         // answers "none here" for sign-definite boxes itself, which saves
         // the separate interval evaluation.
         let access = match fetched {
-            Some(ok) => small && ok,
+            Some((ok, _, _)) => small && ok,
             None => {
-                pieces.clear();
-                small && field.pieces(&b, pieces)
+                scratch.clear();
+                small && field.pieces(&b, scratch)
             }
         };
         // An enclosure can only prove a cell empty when its corners agree
@@ -900,17 +988,26 @@ impl Octree {
         if !access {
             return Outcome::Leaf(LeafKind::Uncertified(Criterion::NoSurfaceAccess));
         }
-        if pieces.is_empty() {
+        let owned: Vec<criteria::Prep<'_>>;
+        let refs: Vec<&criteria::Prep<'_>>;
+        let (preps, slots) = match fetched {
+            Some((_, preps, slots)) => (preps, slots),
+            None => {
+                owned = criteria::prepare(scratch, Some(&b));
+                refs = owned.iter().collect();
+                (&refs[..], &criteria::CELL_SLOTS)
+            }
+        };
+        if preps.is_empty() {
             return if case == 0 || case == 255 {
                 Outcome::Leaf(LeafKind::NoSurface)
             } else {
                 fail(Criterion::Edge)
             };
         }
-        let preps = criteria::prepare(pieces, Some(&b));
         // The cell's place among its siblings, for answers they share.
         let shared = shared.map(|sh| (sh, m.map(|x| (x / s % 2) as usize)));
-        match criteria::check_cell(field, &preps, &b, &vals, shared) {
+        match criteria::check_cell(field, preps, slots, &b, &vals, shared) {
             Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
             Ok(info) => Outcome::Surface(info),
             Err(c) => fail(c),

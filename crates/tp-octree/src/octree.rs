@@ -160,7 +160,7 @@ pub struct Octree {
     eps: f64,
     /// The first level whose cells are at most `eps` on a side.
     eps_level: u32,
-    corners: FxHashMap<u64, f64>,
+    corners: Samples,
     /// The samples taken below the eps level again, in a map small enough
     /// to stay in cache: the extraction asks for many lattice points of
     /// those levels (face centres, edge midpoints of leaves) that were
@@ -272,6 +272,63 @@ pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
         min[1] + (c as u32 >> 1 & 1) * s,
         min[2] + (c as u32 >> 2 & 1) * s,
     ]
+}
+
+/// The field's samples by lattice point ([`pack`]), in maps by a hash of
+/// the key, so that a batch of new samples is inserted in parallel (one
+/// map's inserts were a serial 0.09 s of the armadillo union at 1/512).
+#[derive(Clone)]
+struct Samples {
+    shards: Vec<FxHashMap<u64, f64>>,
+}
+
+impl Default for Samples {
+    fn default() -> Self {
+        Samples {
+            shards: vec![FxHashMap::default(); 1 << Samples::BITS],
+        }
+    }
+}
+
+impl Samples {
+    const BITS: u32 = 6;
+
+    #[inline]
+    fn shard(k: u64) -> usize {
+        (k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - Samples::BITS)) as usize
+    }
+
+    #[inline]
+    fn get(&self, k: u64) -> Option<f64> {
+        self.shards[Samples::shard(k)].get(&k).copied()
+    }
+
+    fn contains_key(&self, k: u64) -> bool {
+        self.shards[Samples::shard(k)].contains_key(&k)
+    }
+
+    fn len(&self) -> usize {
+        self.shards.iter().map(FxHashMap::len).sum()
+    }
+
+    /// Inserts (or overwrites) the samples of `batch`, in parallel for
+    /// large batches.
+    fn insert_all(&mut self, batch: &[(u64, f64)]) {
+        if batch.len() < 4096 {
+            for &(k, v) in batch {
+                self.shards[Samples::shard(k)].insert(k, v);
+            }
+            return;
+        }
+        let mut by_shard: Vec<Vec<(u64, f64)>> = vec![Vec::new(); self.shards.len()];
+        for &(k, v) in batch {
+            by_shard[Samples::shard(k)].push((k, v));
+        }
+        self.shards
+            .par_iter_mut()
+            .zip(by_shard)
+            .for_each(|(map, part)| map.extend(part));
+    }
 }
 
 /// The pieces of a group of up to eight cells from one query, each listed
@@ -419,7 +476,7 @@ impl Octree {
             depth,
             eps,
             eps_level,
-            corners: FxHashMap::default(),
+            corners: Samples::default(),
             deep: FxHashMap::default(),
             leaves: Vec::new(),
             cases: Vec::new(),
@@ -454,9 +511,6 @@ impl Octree {
             let small = level >= tree.eps_level;
             let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
             if small {
-                // About one new sample per cell at the eps level: room for
-                // them at once rather than growing the map chunk by chunk.
-                tree.corners.reserve(active.len());
                 const CHUNK: usize = 1 << 13;
                 for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
                     // Cells come in groups of eight siblings: one query for
@@ -882,7 +936,7 @@ impl Octree {
         keys.dedup_by_key(|k| k.0);
         let keys: Vec<(u64, u64, u32)> = keys
             .into_par_iter()
-            .filter(|k| !self.corners.contains_key(&k.1))
+            .filter(|k| !self.corners.contains_key(k.1))
             .collect();
         let points: Vec<DVec3> = keys
             .par_iter()
@@ -906,12 +960,15 @@ impl Octree {
         batches
             .into_par_iter()
             .for_each(|(id, a, out)| fields[id as usize].values(&points[a..a + out.len()], out));
-        let sampled = keys.iter().zip(values).map(|(&(_, k, _), v)| (k, v));
+        let sampled: Vec<(u64, f64)> = keys
+            .iter()
+            .zip(values)
+            .map(|(&(_, k, _), v)| (k, v))
+            .collect();
         if self.below_eps(s) {
-            self.deep.extend(sampled.clone());
+            self.deep.extend(sampled.iter().copied());
         }
-        self.corners.reserve(keys.len());
-        self.corners.extend(sampled);
+        self.corners.insert_all(&sampled);
     }
 
     /// Classifies one cell, with its pieces already fetched and prepared
@@ -929,7 +986,11 @@ impl Octree {
     ) -> Outcome {
         let s = 1u32 << (self.depth - level);
         let b = self.cell_box(m, s);
-        let vals: [f64; 8] = std::array::from_fn(|c| self.corners[&pack(corner(m, c, s))]);
+        let vals: [f64; 8] = std::array::from_fn(|c| {
+            self.corners
+                .get(pack(corner(m, c, s)))
+                .expect("sampled corner")
+        });
         let case = (0..8).fold(0u8, |acc, c| acc | (u8::from(vals[c] < 0.0) << c));
         // With a Lipschitz bound L, a corner value v has the sign of v on
         // the ball of radius |v| / L; every point of the cube is within half
@@ -1018,14 +1079,16 @@ impl Octree {
     /// extraction on hand-made configurations).
     #[cfg(test)]
     pub(crate) fn from_parts(depth: u32, leaves: Vec<Leaf>, samples: &[([u32; 3], f64)]) -> Self {
-        let corners: FxHashMap<u64, f64> = samples.iter().map(|&(p, v)| (pack(p), v)).collect();
+        let deep: FxHashMap<u64, f64> = samples.iter().map(|&(p, v)| (pack(p), v)).collect();
+        let mut corners = Samples::default();
+        corners.insert_all(&deep.iter().map(|(&k, &v)| (k, v)).collect::<Vec<_>>());
         let n = leaves.len();
         let cases = leaves
             .iter()
             .map(|l| {
                 let s = 1 << (depth - l.level);
                 (0..8).fold(0u8, |acc, c| {
-                    let v = corners.get(&pack(corner(l.min, c, s))).copied();
+                    let v = corners.get(pack(corner(l.min, c, s)));
                     acc | u8::from(v.is_some_and(|v| v < 0.0)) << c
                 })
             })
@@ -1036,7 +1099,7 @@ impl Octree {
             depth,
             eps: 1.0,
             eps_level: depth,
-            deep: corners.clone(),
+            deep,
             corners,
             plain: vec![NOT_PLAIN; n],
             beside_split: FxHashSet::default(),
@@ -1064,7 +1127,7 @@ impl Octree {
     /// The sampled field value at a lattice point, if it was sampled.
     #[must_use]
     pub fn value_at(&self, p: [u32; 3]) -> Option<f64> {
-        self.corners.get(&pack(p)).copied()
+        self.corners.get(pack(p))
     }
 
     /// Whether cells of lattice size `s` (a power of two) are below the eps
@@ -1143,7 +1206,7 @@ impl Octree {
             min: [0; 3],
             kind: LeafKind::Surface,
         };
-        let corners: FxHashMap<u64, f64> = (0..8)
+        let corners: Vec<(u64, f64)> = (0..8)
             .map(|c| {
                 (
                     pack(corner([0; 3], c, 2)),
@@ -1165,7 +1228,11 @@ impl Octree {
             depth: 1,
             eps: 2.0,
             eps_level: 0,
-            corners,
+            corners: {
+                let mut samples = Samples::default();
+                samples.insert_all(&corners);
+                samples
+            },
             deep: FxHashMap::default(),
             leaves: vec![leaf],
             cases: vec![case],
@@ -1227,5 +1294,37 @@ impl Octree {
     #[must_use]
     pub fn restricted_leaves(&self) -> usize {
         self.owners.iter().filter(|&&o| o != 0).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sharded samples hold what one map holds after the same batches
+    /// (small ones inserted one by one, large ones in parallel), later
+    /// values overwriting earlier ones.
+    #[test]
+    fn samples_hold_what_one_map_holds() {
+        let mut rng = tp_field::testing::Rng::new(5);
+        let (mut samples, mut map) = (Samples::default(), FxHashMap::default());
+        for n in [10, 5000, 3, 20000, 4095, 4096] {
+            let batch: Vec<(u64, f64)> = (0..n)
+                .map(|_| {
+                    let p = [0; 3].map(|_: u32| (rng.f64() * 64.0) as u32);
+                    (pack(p), rng.f64())
+                })
+                .collect();
+            // Within a batch keys are distinct, as the octree's are.
+            let mut seen = FxHashSet::default();
+            let batch: Vec<_> = batch.into_iter().filter(|e| seen.insert(e.0)).collect();
+            samples.insert_all(&batch);
+            map.extend(batch.iter().copied());
+            assert_eq!(samples.len(), map.len());
+        }
+        assert!(map.iter().all(|(&k, &v)| samples.get(k) == Some(v)));
+        assert!(samples.shards.iter().filter(|s| !s.is_empty()).count() > 32);
+        assert_eq!(samples.get(pack([100, 0, 0])), None);
+        assert!(!samples.contains_key(pack([100, 0, 0])));
     }
 }

@@ -619,10 +619,10 @@ impl Octree {
             // level. Past the cap the failing cells of a level are reported
             // instead of split.
             let refine = outcomes
-                .iter()
+                .par_iter()
                 .filter(|o| matches!(o, Outcome::Refine(_)))
                 .count();
-            if refine_base == 0 && !outcomes.iter().any(|o| matches!(o, Outcome::Split)) {
+            if refine_base == 0 && !outcomes.par_iter().any(|o| matches!(o, Outcome::Split)) {
                 // The eps level: every cell is now at most eps.
                 refine_base = tree.leaves.len() + active.len();
             }
@@ -642,8 +642,24 @@ impl Octree {
                     };
                     (0..3).filter_map(move |axis| at[axis].map(|t| (edge_key(m, axis, log), t)))
                 }));
-            let mut next = Vec::new();
-            let mut next_owner = Vec::new();
+            // Room for this level's leaves and the next level's cells at
+            // once (growing the lists cost 0.02 s of the armadillo union's
+            // 660 k cells at its eps level).
+            let splits = outcomes
+                .par_iter()
+                .filter(|o| match o {
+                    Outcome::Split => true,
+                    Outcome::Refine(_) => !stop_refining,
+                    _ => false,
+                })
+                .count();
+            let mut next = Vec::with_capacity(8 * splits);
+            let mut next_owner = Vec::with_capacity(8 * splits);
+            let leaves = active.len() - splits;
+            tree.leaves.reserve(leaves);
+            tree.cases.reserve(leaves);
+            tree.plain.reserve(leaves);
+            tree.owners.reserve(leaves);
             for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {
                 let (mut case, mut plain) = (0, NOT_PLAIN);
                 let kind = match out {

@@ -553,6 +553,7 @@ pub(crate) fn edge_crossings(
     }
     // Keep only crossings where the whole field can vanish.
     let mut kept: [[f64; 2]; 2] = [[0.0; 2]; 2];
+    let mut kept_piece = None;
     let mut n = 0usize;
     for p in preps.iter().copied().filter(near) {
         for [t0, t1] in p.brackets(a, b)? {
@@ -562,12 +563,19 @@ pub(crate) fn edge_crossings(
                     return None;
                 }
                 kept[n] = [t0, t1];
+                kept_piece = Some(p);
                 n += 1;
             }
         }
     }
     if n == usize::from(differ) {
-        return Some(single);
+        // One kept crossing of a triangle with a sign change: the field's
+        // crossing is in its bracket, which holds the triangle's.
+        let at = match kept_piece {
+            Some(p) if n == 1 && want_at => p.crossing_parameter(a, b),
+            _ => None,
+        };
+        return Some(EdgeCrossings { at, ..single });
     }
     if n != 2 || differ == 1 {
         return None;
@@ -1532,6 +1540,50 @@ mod tests {
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));
+    }
+
+    /// An edge crossing two mesh operands of a union, one crossing inside
+    /// the other operand: the kept crossing's parameter is the triangle's,
+    /// a point of the union's surface, as for a single operand.
+    #[test]
+    fn one_kept_crossing_of_a_union_gets_its_triangles_parameter() {
+        let ball = |c: DVec3| -> Field {
+            let m = tp_field::shapes::uv_sphere(1.0, 48, 24);
+            let p = m.positions().iter().map(|&p| p + c).collect();
+            let m = tp_field::Mesh::new(p, m.triangles().to_vec()).unwrap();
+            Arc::new(tp_field::MeshSdf::new(&m).unwrap())
+        };
+        let u = Union::new(vec![ball(DVec3::ZERO), ball(DVec3::new(1.2, 0.0, 0.0))]).unwrap();
+        let (p, q) = (DVec3::new(0.6, 0.3, 0.1), DVec3::new(2.5, 0.3, 0.1));
+        assert!(u.value(p) < 0.0 && u.value(q) > 0.0);
+        let mut pieces = Vec::new();
+        assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
+        let preps = prepare(&pieces, None);
+        let refs: Vec<_> = preps.iter().collect();
+        let raw: usize = refs
+            .iter()
+            .map(|pr| match pr.piece().count_crossings(p, q) {
+                tp_field::RootCount::Exact(n) => n,
+                _ => 99,
+            })
+            .sum();
+        assert_eq!(raw, 2, "both spheres cross the edge");
+        let edge = super::CellEdge {
+            ends: [0, 1],
+            slots: [0, 1],
+            want_at: true,
+        };
+        // Without the cell's sides (prepared alone), the general path.
+        let x = super::edge_crossings(&u, &refs, p, q, true, false, Some(edge)).unwrap();
+        assert_eq!(x.count, 1);
+        let t = x.at.expect("the kept crossing's parameter");
+        let on = p.lerp(q, t);
+        assert!(on.x > 2.0, "the second sphere's crossing, at {on}");
+        assert!(
+            u.value(on).abs() < 1e-12,
+            "on the union's surface: {}",
+            u.value(on)
+        );
     }
 
     #[test]

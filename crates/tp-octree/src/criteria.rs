@@ -1526,20 +1526,25 @@ mod tests {
         let mut pieces = Vec::new();
         assert!(u.pieces(&b, &mut pieces));
         let preps = prepare(&pieces, None);
-        let raw: usize = preps
-            .iter()
-            .map(|pr| match pr.piece().count_crossings(p, q) {
-                tp_field::RootCount::Exact(n) => n,
-                _ => 99,
-            })
-            .sum();
-        assert_eq!(raw, 2, "both spheres cross the edge");
         let refs: Vec<_> = preps.iter().collect();
+        assert_eq!(raw_crossings(&refs, p, q), 2, "both spheres cross the edge");
         assert_eq!(
             super::edge_crossings(&u, &refs, p, q, true, true, None).map(|x| x.count),
             Some(0)
         );
         assert_eq!(check(&u, &b), Ok(()));
+    }
+
+    /// The pieces' crossings of the segment `p -> q`, each counted on its
+    /// own (99 for one that cannot be counted).
+    fn raw_crossings(preps: &[&super::Prep<'_>], p: DVec3, q: DVec3) -> usize {
+        preps
+            .iter()
+            .map(|pr| match pr.piece().count_crossings(p, q) {
+                tp_field::RootCount::Exact(n) => n,
+                _ => 99,
+            })
+            .sum()
     }
 
     /// An edge crossing two mesh operands of a union, one crossing inside
@@ -1560,14 +1565,7 @@ mod tests {
         assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
         let preps = prepare(&pieces, None);
         let refs: Vec<_> = preps.iter().collect();
-        let raw: usize = refs
-            .iter()
-            .map(|pr| match pr.piece().count_crossings(p, q) {
-                tp_field::RootCount::Exact(n) => n,
-                _ => 99,
-            })
-            .sum();
-        assert_eq!(raw, 2, "both spheres cross the edge");
+        assert_eq!(raw_crossings(&refs, p, q), 2, "both spheres cross the edge");
         let edge = super::CellEdge {
             ends: [0, 1],
             slots: [0, 1],

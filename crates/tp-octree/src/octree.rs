@@ -886,11 +886,13 @@ impl Octree {
                 let fetched = Some((got.ok[c], &cell[..], &slots));
                 self.classify(f, m, level, fetched, scratch, Some(&mut shared))
             } else {
-                // The cell's pieces are one run of the list.
-                let mine: Vec<usize> = (0..got.masks.len())
-                    .filter(|&k| got.masks[k] >> c & 1 == 1)
-                    .collect();
-                let run = mine.first().map_or(0..0, |&a| a..a + mine.len());
+                // The cell's pieces are one run of the list (fetched cell
+                // after cell).
+                let has = |mk: &u8| mk >> c & 1 == 1;
+                let run = match got.masks.iter().position(has) {
+                    Some(a) => a..got.masks.iter().rposition(has).map_or(a, |z| z + 1),
+                    None => 0..0,
+                };
                 let preps = criteria::prepare(&got.pieces[run], Some(&self.cell_box(m, s)));
                 let refs: Vec<&criteria::Prep<'_>> = preps.iter().collect();
                 let fetched = Some((got.ok[c], &refs[..], &criteria::CELL_SLOTS));

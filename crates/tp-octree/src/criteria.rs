@@ -99,9 +99,8 @@ pub(crate) fn group_slots(c: usize) -> [u8; 8] {
 /// [`CELL_SLOTS`]).
 pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<'a>> {
     let cell_corners = cell.map(Aabb::corners);
-    prepare_with(pieces, |k, tri, sides| {
+    prepare_with(pieces, |_, tri, sides| {
         let corners = cell_corners.as_ref()?;
-        let _ = k;
         for (side, &c) in sides.iter_mut().zip(corners) {
             *side = tri.side(c) as i8;
         }
@@ -119,11 +118,14 @@ pub(crate) fn prepare_group<'a>(
     masks: &[u8],
     lattice: &[DVec3; 27],
 ) -> Vec<Prep<'a>> {
+    // The lattice points of each octant's corners, as a mask.
+    let corners: [u32; 8] =
+        std::array::from_fn(|c| group_slots(c).iter().fold(0, |a, &g| a | 1 << g));
     prepare_with(pieces, |k, tri, sides| {
         let mut need = 0u32;
-        for c in 0..8 {
+        for (c, &points) in corners.iter().enumerate() {
             if masks[k] >> c & 1 == 1 {
-                need |= group_slots(c).iter().fold(0, |a, &g| a | 1 << g);
+                need |= points;
             }
         }
         while need != 0 {

@@ -1033,15 +1033,13 @@ mod tests {
         let sphere = shapes::uv_sphere(1.0, 48, 24);
         let bar = shapes::cuboid(DVec3::new(0.6, 0.5, 2.0));
         let tilt = DQuat::from_axis_angle(DVec3::new(0.3, 1.0, 0.2).normalize(), 0.7);
+        // Two unit balls at -a and b.
+        let pair = |a: DVec3, b: DVec3| -> Field {
+            Arc::new(Union::new(vec![ball(-a), ball(b)]).unwrap())
+        };
         let fields: Vec<(Field, f64)> = vec![
             (
-                Arc::new(
-                    Union::new(vec![
-                        ball(-axis * 1.003),
-                        ball(axis * 1.003 + DVec3::Y * 0.01),
-                    ])
-                    .unwrap(),
-                ),
+                pair(axis * 1.003, axis * 1.003 + DVec3::Y * 0.01),
                 1.0 / 16.0,
             ),
             (
@@ -1064,13 +1062,7 @@ mod tests {
             // Overlapping a little: a thin neck, which crosses some faces
             // four times with the inside connected across them.
             (
-                Arc::new(
-                    Union::new(vec![
-                        ball(-axis * 0.995),
-                        ball(axis * 0.995 + DVec3::Z * 0.013),
-                    ])
-                    .unwrap(),
-                ),
+                pair(axis * 0.995, axis * 0.995 + DVec3::Z * 0.013),
                 1.0 / 16.0,
             ),
             // A plate 0.8 cells thick at 45 degrees to x and y: on most

@@ -375,6 +375,12 @@ impl ScalarField for Union {
     fn value(&self, p: DVec3) -> f64 {
         self.children.min_at(p).0
     }
+    /// A union of one child (an operand alone, as a restriction of a
+    /// larger union is) has its sign: the clamp by the child's padded
+    /// bounds is positive only outside them, where the child is too.
+    fn sign_is_crossing_parity(&self) -> bool {
+        self.children.fields.len() == 1 && self.children.fields[0].sign_is_crossing_parity()
+    }
     fn values(&self, points: &[DVec3], out: &mut [f64]) {
         let c = &self.children;
         if c.fields.len() > BATCH_CHILDREN {

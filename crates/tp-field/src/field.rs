@@ -146,6 +146,21 @@ pub trait ScalarField: Send + Sync {
         let _ = (a, b);
         None
     }
+
+    /// Whether this field's sign is the parity of its surface crossings:
+    /// along any segment whose ends are off the surface, the sign changes
+    /// exactly when the segment crosses the [`ScalarField::pieces`] that
+    /// meet it an odd number of times, counted exactly (every piece a
+    /// triangle in world coordinates, crossings by exact predicates with a
+    /// consistent rule for segments through shared edges and vertices).
+    /// Then the sign at one point and the crossing counts give the signs
+    /// of its neighbours without evaluating the field: an octree derives
+    /// most of its corners' signs that way. True for the distance to a
+    /// mesh verified to be a closed oriented manifold without
+    /// self-intersections (the boundary of a solid); the default is false.
+    fn sign_is_crossing_parity(&self) -> bool {
+        false
+    }
 }
 
 /// The geometry of a [`Piece`].
@@ -265,6 +280,9 @@ macro_rules! forward {
                 masks: &mut Vec<u8>,
             ) -> [bool; 8] {
                 (**self).pieces_of_octants_masked(parent, octants, out, masks)
+            }
+            fn sign_is_crossing_parity(&self) -> bool {
+                (**self).sign_is_crossing_parity()
             }
         }
     )*};

@@ -244,6 +244,10 @@ pub struct MeshSdf {
     warning: Option<String>,
     skipped: usize,
     margin: f64,
+    /// The mesh was verified to bound a solid (a closed oriented manifold
+    /// without degenerate triangles or self-intersections, `SignMode::Auto`):
+    /// its sign is the parity of exact triangle crossings.
+    solid: bool,
 }
 
 /// Normals of a mesh's kept triangles (zero for the others), by input
@@ -430,6 +434,7 @@ impl MeshSdf {
             warning,
             skipped,
             margin: 0.0,
+            solid: false,
         };
         sdf.flatten(&bvh, mesh, &keep);
         sdf.tri_boxes32 = sdf
@@ -464,6 +469,7 @@ impl MeshSdf {
             // boundary of a solid: pseudonormal signs are inconsistent
             // there, the winding number is not.
             let pairs = sdf.self_intersections();
+            sdf.solid = pairs.is_empty() && skipped == 0;
             if let Some(&(a, b)) = pairs.first() {
                 sdf.method = SignMethod::WindingNumber;
                 sdf.warning = Some(format!(
@@ -1485,6 +1491,9 @@ impl ScalarField for MeshSdf {
     }
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bounds.padded(self.margin))
+    }
+    fn sign_is_crossing_parity(&self) -> bool {
+        self.solid
     }
     fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
         // The one triangle the open segment crosses (exact count, as in

@@ -199,6 +199,68 @@ fn self_intersecting_meshes_use_the_winding_number_with_a_warning() {
     )
     .unwrap();
     assert_eq!(forced.sign_method(), SignMethod::Pseudonormal);
+    // Only a mesh verified to bound a solid claims that its sign is the
+    // parity of its crossings.
+    assert!(!sdf.sign_is_crossing_parity());
+    assert!(!forced.sign_is_crossing_parity());
+}
+
+/// A verified solid's sign is the parity of its crossings: along random
+/// segments, the brute-force count of crossed triangles (exact
+/// predicates) is odd exactly when the ends' signs differ; meshes that are
+/// not verified solids do not claim it.
+#[test]
+fn verified_solids_sign_by_crossing_parity() {
+    let mut rng = Rng::new(23);
+    for (name, m) in closed_meshes() {
+        let sdf = MeshSdf::new(&m).unwrap();
+        assert!(sdf.sign_is_crossing_parity(), "{name}");
+        let b = m.bounds().padded(0.3);
+        let (mut odd, mut checked) = (0, 0);
+        for _ in 0..300 {
+            let point = |rng: &mut Rng| {
+                DVec3::new(
+                    b.min.x + rng.f64() * b.size().x,
+                    b.min.y + rng.f64() * b.size().y,
+                    b.min.z + rng.f64() * b.size().z,
+                )
+            };
+            let (a, c) = (point(&mut rng), point(&mut rng));
+            let mut count = 0;
+            let mut resolved = true;
+            for t in m.triangles() {
+                let t = t.map(|i| m.positions()[i as usize]);
+                match segment_crosses_triangle(a, c, &t) {
+                    Some(true) => count += 1,
+                    Some(false) => {}
+                    None => resolved = false,
+                }
+            }
+            if !resolved {
+                continue;
+            }
+            checked += 1;
+            odd += count % 2;
+            assert_eq!(
+                count % 2 == 1,
+                (sdf.value(a) < 0.0) != (sdf.value(c) < 0.0),
+                "{name}: {a} -> {c}"
+            );
+        }
+        assert!(checked > 250 && odd > 20, "{name}: {odd} of {checked}");
+    }
+    for sign in [SignMode::Pseudonormal, SignMode::WindingNumber] {
+        let m = shapes::torus(1.0, 0.3, 32, 16);
+        let sdf = MeshSdf::with_options(
+            &m,
+            &SdfOptions {
+                sign,
+                ..SdfOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(!sdf.sign_is_crossing_parity(), "{sign:?}");
+    }
 }
 
 #[test]
@@ -208,6 +270,7 @@ fn open_meshes_use_the_winding_number_with_a_warning() {
     let holed = Mesh::new(p, t[3..].to_vec()).unwrap();
     let sdf = MeshSdf::new(&holed).unwrap();
     assert_eq!(sdf.sign_method(), SignMethod::WindingNumber);
+    assert!(!sdf.sign_is_crossing_parity());
     assert!(
         sdf.warning().unwrap().contains("boundary"),
         "{:?}",

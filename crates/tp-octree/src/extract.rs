@@ -708,7 +708,21 @@ impl Leaves<'_> {
         if let (Some(EdgeMark::Crossing(t)), 0) = (mark, kind) {
             return pa.lerp(pb, t);
         }
-        let (fa, fb) = (self.value(lo), self.value(hi));
+        // Root refinement starts from the ends' values: a corner whose
+        // sign was derived from crossings has only its sign, and gets the
+        // field's magnitude there.
+        let valued = |v: f64, p: DVec3| {
+            if v.abs() != crate::criteria::SIGN_ONLY {
+                return v;
+            }
+            let f = field.value(p).abs();
+            if f.is_finite() {
+                v.signum() * f.max(crate::criteria::SIGN_ONLY)
+            } else {
+                v
+            }
+        };
+        let (fa, fb) = (valued(self.value(lo), pa), valued(self.value(hi), pb));
         if (fa < 0.0) != (fb < 0.0) {
             if let Some(p) = field.crossing_point(pa, pb) {
                 return p;

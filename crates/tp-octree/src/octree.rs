@@ -311,6 +311,58 @@ impl Samples {
         self.shards.iter().map(FxHashMap::len).sum()
     }
 
+    /// Inserts the derived signs of `results` ([`Octree::classify_group`]):
+    /// a point not held yet gets its value and its key is appended to
+    /// `inserted`; a point held keeps its value, which must have the same
+    /// sign. Returns false if some sign differs. (All derived values of a
+    /// point are equal when their signs are, so the order of insertion
+    /// does not matter.)
+    fn insert_derived(&mut self, results: &[Classified], inserted: &mut Vec<u64>) -> bool {
+        use std::collections::hash_map::Entry;
+        let n = self.shards.len();
+        let buckets: Vec<Vec<Vec<(u64, f64)>>> = results
+            .par_chunks(64)
+            .map(|run| {
+                let mut b = vec![Vec::new(); n];
+                for &(k, v) in run.iter().flat_map(Classified::derived) {
+                    b[Samples::shard(k)].push((k, v));
+                }
+                b
+            })
+            .collect();
+        let parts: Vec<(bool, Vec<u64>)> = self
+            .shards
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, map)| {
+                let (mut agree, mut new) = (true, Vec::new());
+                for &(k, v) in buckets.iter().flat_map(|b| &b[i]) {
+                    match map.entry(k) {
+                        Entry::Occupied(e) => agree &= (*e.get() < 0.0) == (v < 0.0),
+                        Entry::Vacant(e) => {
+                            e.insert(v);
+                            new.push(k);
+                        }
+                    }
+                }
+                (agree, new)
+            })
+            .collect();
+        let mut agree = true;
+        for (a, new) in parts {
+            agree &= a;
+            inserted.extend(new);
+        }
+        agree
+    }
+
+    /// Removes the points `keys`.
+    fn remove_all(&mut self, keys: &[u64]) {
+        for &k in keys {
+            self.shards[Samples::shard(k)].remove(&k);
+        }
+    }
+
     /// Inserts (or overwrites) the samples of `batch`, in parallel for
     /// large batches.
     fn insert_all(&mut self, batch: &[(u64, f64)]) {
@@ -390,6 +442,45 @@ impl<'f> Fields<'f> {
     }
 }
 
+/// What [`Octree::classify_group`] found for a group (fixed-size, so a
+/// chunk's groups take one allocation).
+struct Classified {
+    /// Per cell (the first `cells`), `None` when cancelled.
+    outcomes: [Option<Outcome>; 8],
+    cells: u8,
+    /// The corners whose signs were derived from crossing parities (the
+    /// first `derived_len`), with their values ([`criteria::SIGN_ONLY`]
+    /// magnitudes but the centre's).
+    derived: [(u64, f64); 27],
+    derived_len: u8,
+    /// The signs could not be derived: the group is to be sampled and
+    /// classified again.
+    fallback: bool,
+}
+
+impl Default for Classified {
+    fn default() -> Self {
+        Classified {
+            outcomes: [const { None }; 8],
+            cells: 0,
+            derived: [(0, 0.0); 27],
+            derived_len: 0,
+            fallback: false,
+        }
+    }
+}
+
+impl Classified {
+    fn derived(&self) -> &[(u64, f64)] {
+        &self.derived[..usize::from(self.derived_len)]
+    }
+
+    fn push(&mut self, outcome: Option<Outcome>) {
+        self.outcomes[usize::from(self.cells)] = outcome;
+        self.cells += 1;
+    }
+}
+
 enum Outcome {
     Leaf(LeafKind),
     /// A certified surface cell.
@@ -398,6 +489,30 @@ enum Outcome {
     Split,
     /// Failing a criterion below `max_depth`.
     Refine(Criterion),
+}
+
+/// Evaluates `points` (each with the index in `fields` of its field) into
+/// `out`, in parallel batches of up to 256 consecutive points of one field
+/// (points in Morton order make coherent batches, which mesh distances
+/// evaluate in packets of eight).
+fn evaluate_batches(fields: &[&dyn ScalarField], points: &[(u32, DVec3)], out: &mut [f64]) {
+    let mut batches: Vec<(u32, usize, &mut [f64])> = Vec::with_capacity(points.len() / 256 + 1);
+    let (mut rest, mut a) = (out, 0);
+    while a < points.len() {
+        let id = points[a].0;
+        let mut z = a + 1;
+        while z < points.len() && z - a < 256 && points[z].0 == id {
+            z += 1;
+        }
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(z - a);
+        batches.push((id, a, head));
+        rest = tail;
+        a = z;
+    }
+    batches.into_par_iter().for_each(|(id, a, out)| {
+        let pts: Vec<DVec3> = points[a..a + out.len()].iter().map(|p| p.1).collect();
+        fields[id as usize].values(&pts, out);
+    });
 }
 
 impl Octree {
@@ -511,43 +626,32 @@ impl Octree {
             let small = level >= tree.eps_level;
             let mut outcomes: Vec<Outcome> = Vec::with_capacity(active.len());
             if small {
-                const CHUNK: usize = 1 << 13;
-                for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
-                    // Cells come in groups of eight siblings: one query for
-                    // their parent, sorted among them by the field.
-                    let fetched: Vec<GroupPieces> = chunk
-                        .par_chunks(8)
-                        .zip(owners.par_chunks(8))
-                        .map(|(group, ids)| tree.fetch_pieces(&fields.list, group, ids, s))
-                        .collect();
-                    let (needed, needed_by): (Vec<[u32; 3]>, Vec<u32>) = chunk
-                        .chunks(8)
-                        .zip(owners.chunks(8))
-                        .zip(&fetched)
-                        .flat_map(|((group, ids), got)| {
-                            group
-                                .iter()
-                                .zip(ids)
-                                .enumerate()
-                                .filter(|&(c, _)| !got.is_empty(c))
-                                .map(|(_, (&m, &id))| (m, id))
-                        })
-                        .unzip();
-                    tree.sample_corners(&fields.list, &needed, &needed_by, s);
-                    // Classified by groups of eight siblings, which share
-                    // their pieces' preparation and their answers on common
-                    // edges and faces.
-                    let (tree, list) = (&tree, &fields.list);
-                    let part: Option<Vec<Outcome>> = chunk
-                        .par_chunks(8)
-                        .zip(owners.par_chunks(8))
-                        .zip(&fetched)
-                        .map_init(Vec::new, |scratch, ((group, ids), got)| {
-                            tree.classify_group(list, group, ids, level, got, scratch, &cancelled)
-                        })
-                        .flatten_iter()
-                        .collect();
-                    outcomes.extend(part.ok_or(OctreeError::Cancelled)?);
+                // At the eps level, the groups of a field whose sign is the
+                // parity of its crossings take their corners' signs from
+                // their centres and the lattice edges' crossings instead of
+                // sampling them. Two answers for one lattice point that
+                // disagree in sign (a rounding error somewhere) would make
+                // cells disagree: the level is then evaluated again with
+                // samples only.
+                let mut parity = level == tree.eps_level;
+                loop {
+                    outcomes.clear();
+                    let mut derived_keys = Vec::new();
+                    let agreed = tree.classify_small(
+                        &fields.list,
+                        &active,
+                        &owner,
+                        level,
+                        parity,
+                        &mut derived_keys,
+                        &mut outcomes,
+                        &cancelled,
+                    )?;
+                    if agreed {
+                        break;
+                    }
+                    tree.corners.remove_all(&derived_keys);
+                    parity = false;
                 }
             } else {
                 // Above the eps level (and above the deepest level, whose
@@ -606,7 +710,7 @@ impl Octree {
                             .map_init(Vec::new, |pieces, (&m, &id)| {
                                 (!cancelled()).then(|| {
                                     let f = fields.list[id as usize];
-                                    tree.classify(f, m, level, None, pieces, None)
+                                    tree.classify(f, m, level, None, pieces, None, None)
                                 })
                             })
                             .collect();
@@ -712,6 +816,137 @@ impl Octree {
         tree.crossings.par_sort_unstable_by_key(|c| c.0);
         tree.restrictions = fields.found;
         Ok(tree)
+    }
+
+    /// Classifies the cells `active` (with their fields' indices `owner`)
+    /// of a level at or below the eps level, appending to `outcomes`, in
+    /// chunks (to bound the memory the piece lists take: 8192 cells' lists
+    /// stay in cache until they are classified, 1.2x faster than 32768 on
+    /// the armadillo at 1/512, and larger batches of samples gain little).
+    /// A cell that no surface piece meets is a leaf whatever its corners
+    /// are: its pieces are asked first, and only the corners of the others
+    /// are sampled, or with `parity` derived where the field allows it (the
+    /// keys inserted so are appended to `derived_keys`). Returns false if
+    /// a derived sign disagreed with another answer for its point.
+    #[allow(clippy::too_many_arguments)]
+    fn classify_small(
+        &mut self,
+        fields: &[&dyn ScalarField],
+        active: &[[u32; 3]],
+        owner: &[u32],
+        level: u32,
+        parity: bool,
+        derived_keys: &mut Vec<u64>,
+        outcomes: &mut Vec<Outcome>,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<bool, OctreeError> {
+        const CHUNK: usize = 1 << 13;
+        let s = self.lattice_size(level);
+        // The corners of the cells with pieces of the groups `which` says.
+        let with_pieces = |chunk: &[[u32; 3]],
+                           owners: &[u32],
+                           fetched: &[GroupPieces],
+                           which: &dyn Fn(usize) -> bool| {
+            chunk
+                .chunks(8)
+                .zip(owners.chunks(8))
+                .zip(fetched)
+                .enumerate()
+                .filter(|&(g, _)| which(g))
+                .flat_map(|(_, ((group, ids), got))| {
+                    group
+                        .iter()
+                        .zip(ids)
+                        .enumerate()
+                        .filter(|&(c, _)| !got.is_empty(c))
+                        .map(|(_, (&m, &id))| (m, id))
+                })
+                .unzip::<_, _, Vec<[u32; 3]>, Vec<u32>>()
+        };
+        for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
+            // Cells come in groups of eight siblings: one query for their
+            // parent, sorted among them by the field.
+            let fetched: Vec<GroupPieces> = chunk
+                .par_chunks(8)
+                .zip(owners.par_chunks(8))
+                .map(|(group, ids)| self.fetch_pieces(fields, group, ids, s))
+                .collect();
+            let by_parity: Vec<bool> = chunk
+                .par_chunks(8)
+                .zip(owners.par_chunks(8))
+                .zip(&fetched)
+                .map(|((group, ids), got)| parity && self.parity_group(fields, group, ids, s, got))
+                .collect();
+            // The parity groups' centres, evaluated in one batch per field.
+            let centres: Vec<(u32, DVec3)> = (0..fetched.len())
+                .filter(|&g| by_parity[g])
+                .map(|g| {
+                    let min = chunk[8 * g];
+                    (owners[8 * g], self.point(min.map(|x| x + s)))
+                })
+                .collect();
+            let mut centre_values = vec![0.0; centres.len()];
+            evaluate_batches(fields, &centres, &mut centre_values);
+            let mut centre_of = vec![None; fetched.len()];
+            for (g, &v) in (0..fetched.len())
+                .filter(|&g| by_parity[g])
+                .zip(&centre_values)
+            {
+                centre_of[g] = Some(v);
+            }
+            let (needed, needed_by) = with_pieces(chunk, owners, &fetched, &|g| !by_parity[g]);
+            self.sample_corners(fields, &needed, &needed_by, s);
+            // Classified by groups of eight siblings, which share their
+            // pieces' preparation and their answers on common edges and
+            // faces.
+            let classify =
+                |tree: &Octree,
+                 groups: &[usize],
+                 centre: &(dyn Fn(usize) -> Option<f64> + Sync)| {
+                    groups
+                        .par_iter()
+                        .map_init(Vec::new, |scratch, &g| {
+                            let cells = g * 8..(g * 8 + 8).min(chunk.len());
+                            tree.classify_group(
+                                fields,
+                                &chunk[cells.clone()],
+                                &owners[cells],
+                                level,
+                                &fetched[g],
+                                centre(g),
+                                scratch,
+                                cancelled,
+                            )
+                        })
+                        .collect::<Vec<Classified>>()
+                };
+            let all: Vec<usize> = (0..fetched.len()).collect();
+            let mut results = classify(self, &all, &|g| centre_of[g]);
+            if !self.corners.insert_derived(&results, derived_keys) {
+                return Ok(false);
+            }
+            // Groups whose signs could not be derived: sampled (after the
+            // derived signs went in, which they then share) and classified
+            // again.
+            let again: Vec<usize> = (0..results.len())
+                .filter(|&g| results[g].fallback)
+                .collect();
+            if !again.is_empty() {
+                let (needed, needed_by) =
+                    with_pieces(chunk, owners, &fetched, &|g| results[g].fallback);
+                self.sample_corners(fields, &needed, &needed_by, s);
+                for (g, r) in again.iter().zip(classify(self, &again, &|_| None)) {
+                    results[*g] = r;
+                }
+            }
+            outcomes.reserve(chunk.len());
+            for r in results {
+                for o in r.outcomes.into_iter().take(usize::from(r.cells)) {
+                    outcomes.push(o.ok_or(OctreeError::Cancelled)?);
+                }
+            }
+        }
+        Ok(true)
     }
 
     /// Records the cells of `level` that share a face or an edge with the
@@ -836,11 +1071,34 @@ impl Octree {
         })
     }
 
+    /// Whether the cells of `group` can take their corners' signs from
+    /// crossing parities ([`criteria::group_signs_by_parity`]): eight
+    /// siblings with complete lists, some pieces, and a field whose sign is
+    /// the parity of its crossings.
+    fn parity_group(
+        &self,
+        fields: &[&dyn ScalarField],
+        group: &[[u32; 3]],
+        ids: &[u32],
+        s: u32,
+        got: &GroupPieces,
+    ) -> bool {
+        got.any != 0
+            && got.ok.iter().all(|&ok| ok)
+            && self.is_sibling_group(group, ids, s)
+            && fields[ids[0] as usize].sign_is_crossing_parity()
+    }
+
     /// Classifies the cells of `group` at an eps level or below with the
     /// pieces fetched for them: eight siblings' pieces are prepared once
     /// for the group and they share their answers on common edges and
-    /// faces; other cells are prepared one by one. `None` for a cell when
-    /// cancelled.
+    /// faces; other cells are prepared one by one. With `centre` (the
+    /// field's value at the group's centre), the corners' signs come from
+    /// the centre's and the crossings of the lattice edges, not from
+    /// samples, and are returned in [`Classified::derived`] (the corners
+    /// of the cells with pieces); the group is marked
+    /// [`Classified::fallback`], unclassified, where they cannot be
+    /// derived. `None` for a cell when cancelled.
     #[allow(clippy::too_many_arguments)]
     fn classify_group(
         &self,
@@ -849,27 +1107,79 @@ impl Octree {
         ids: &[u32],
         level: u32,
         got: &GroupPieces,
+        centre: Option<f64>,
         scratch: &mut Vec<Piece>,
         cancelled: &dyn Fn() -> bool,
-    ) -> Vec<Option<Outcome>> {
+    ) -> Classified {
         let s = self.lattice_size(level);
         let siblings = self.is_sibling_group(group, ids, s);
         let mut shared = criteria::Shared::default();
-        let group_preps = if siblings && got.any != 0 {
-            let lattice = self.group_lattice(group[0], s);
-            criteria::prepare_group(&got.pieces, &got.masks, &lattice)
-        } else {
-            Vec::new()
+        let lattice = siblings.then(|| self.group_lattice(group[0], s));
+        let group_preps = match &lattice {
+            Some(lattice) if got.any != 0 => {
+                criteria::prepare_group(&got.pieces, &got.masks, lattice)
+            }
+            _ => Vec::new(),
         };
+        let mut done = Classified::default();
+        // The lattice points' values: the centre's sampled, the others'
+        // signs from the parities of the edges' crossings.
+        let mut derived = None;
+        if let Some(centre) = centre {
+            let (Some(lattice), true) = (&lattice, siblings) else {
+                done.fallback = true;
+                return done;
+            };
+            // A centre (nearly) on the surface has no certain sign.
+            let trusted = centre.is_finite() && centre.abs() > 1e-7 * self.eps;
+            let neg = trusted
+                .then(|| {
+                    criteria::group_signs_by_parity(
+                        &group_preps,
+                        &got.masks,
+                        lattice,
+                        centre < 0.0,
+                        &mut shared,
+                    )
+                })
+                .flatten();
+            let Some(neg) = neg else {
+                done.fallback = true;
+                return done;
+            };
+            let values: [f64; 27] = std::array::from_fn(|g| match (g, neg >> g & 1 == 1) {
+                (13, _) => centre,
+                (_, true) => -criteria::SIGN_ONLY,
+                (_, false) => criteria::SIGN_ONLY,
+            });
+            let mut used = 0u32;
+            for c in (0..8).filter(|&c| !got.is_empty(c)) {
+                used |= criteria::group_slots(c)
+                    .iter()
+                    .fold(0, |acc, &g| acc | 1 << g);
+            }
+            let min = group[0];
+            while used != 0 {
+                let g = used.trailing_zeros();
+                used &= used - 1;
+                let p = [
+                    min[0] + g % 3 * s,
+                    min[1] + g / 3 % 3 * s,
+                    min[2] + g / 9 * s,
+                ];
+                done.derived[usize::from(done.derived_len)] = (pack(p), values[g as usize]);
+                done.derived_len += 1;
+            }
+            derived = Some(values);
+        }
         let mut cell: Vec<&criteria::Prep<'_>> = Vec::with_capacity(group_preps.len());
-        let mut out = Vec::with_capacity(group.len());
         for (c, (&m, &id)) in group.iter().zip(ids).enumerate() {
             if cancelled() {
-                out.push(None);
+                done.push(None);
                 continue;
             }
             if got.is_empty(c) {
-                out.push(Some(Outcome::Leaf(LeafKind::NoSurface)));
+                done.push(Some(Outcome::Leaf(LeafKind::NoSurface)));
                 continue;
             }
             let f = fields[id as usize];
@@ -883,8 +1193,17 @@ impl Octree {
                         .map(|(p, _)| p),
                 );
                 let slots = criteria::group_slots(c);
+                let vals = derived.map(|v| slots.map(|g| v[usize::from(g)]));
                 let fetched = Some((got.ok[c], &cell[..], &slots));
-                self.classify(f, m, level, fetched, scratch, Some(&mut shared))
+                self.classify(
+                    f,
+                    m,
+                    level,
+                    fetched,
+                    scratch,
+                    Some(&mut shared),
+                    vals.as_ref(),
+                )
             } else {
                 // The cell's pieces are one run of the list (fetched cell
                 // after cell).
@@ -896,11 +1215,11 @@ impl Octree {
                 let preps = criteria::prepare(&got.pieces[run], Some(&self.cell_box(m, s)));
                 let refs: Vec<&criteria::Prep<'_>> = preps.iter().collect();
                 let fetched = Some((got.ok[c], &refs[..], &criteria::CELL_SLOTS));
-                self.classify(f, m, level, fetched, scratch, None)
+                self.classify(f, m, level, fetched, scratch, None, None)
             };
-            out.push(Some(outcome));
+            done.push(Some(outcome));
         }
-        out
+        done
     }
 
     /// Evaluates the field once at every corner of `cells` not sampled
@@ -956,28 +1275,12 @@ impl Octree {
             .into_par_iter()
             .filter(|k| !self.corners.contains_key(k.1))
             .collect();
-        let points: Vec<DVec3> = keys
+        let points: Vec<(u32, DVec3)> = keys
             .par_iter()
-            .map(|&(_, k, _)| self.point(unpack(k)))
+            .map(|&(_, k, id)| (id, self.point(unpack(k))))
             .collect();
         let mut values = vec![0.0; points.len()];
-        // Batches of up to 256 consecutive points of one field.
-        let mut batches: Vec<(u32, usize, &mut [f64])> = Vec::with_capacity(keys.len() / 256 + 1);
-        let (mut rest, mut a) = (values.as_mut_slice(), 0);
-        while a < keys.len() {
-            let id = keys[a].2;
-            let mut z = a + 1;
-            while z < keys.len() && z - a < 256 && keys[z].2 == id {
-                z += 1;
-            }
-            let (head, tail) = std::mem::take(&mut rest).split_at_mut(z - a);
-            batches.push((id, a, head));
-            rest = tail;
-            a = z;
-        }
-        batches
-            .into_par_iter()
-            .for_each(|(id, a, out)| fields[id as usize].values(&points[a..a + out.len()], out));
+        evaluate_batches(fields, &points, &mut values);
         let sampled: Vec<(u64, f64)> = keys
             .iter()
             .zip(values)
@@ -992,7 +1295,10 @@ impl Octree {
     /// Classifies one cell, with its pieces already fetched and prepared
     /// (`fetched`: whether the field gave surface access, the pieces, the
     /// slots of the cell's corners in their sides), or else fetched into
-    /// `scratch`, a buffer reused between cells of one worker.
+    /// `scratch`, a buffer reused between cells of one worker; with the
+    /// corners' values `given` (signs derived from crossings), or else
+    /// their samples.
+    #[allow(clippy::too_many_arguments)]
     fn classify(
         &self,
         field: &dyn ScalarField,
@@ -1001,14 +1307,18 @@ impl Octree {
         fetched: Option<(bool, &[&criteria::Prep<'_>], &[u8; 8])>,
         scratch: &mut Vec<Piece>,
         shared: Option<&mut criteria::Shared>,
+        given: Option<&[f64; 8]>,
     ) -> Outcome {
         let s = 1u32 << (self.depth - level);
         let b = self.cell_box(m, s);
-        let vals: [f64; 8] = std::array::from_fn(|c| {
-            self.corners
-                .get(pack(corner(m, c, s)))
-                .expect("sampled corner")
-        });
+        let vals: [f64; 8] = match given {
+            Some(v) => *v,
+            None => std::array::from_fn(|c| {
+                self.corners
+                    .get(pack(corner(m, c, s)))
+                    .expect("sampled corner")
+            }),
+        };
         let case = (0..8).fold(0u8, |acc, c| acc | (u8::from(vals[c] < 0.0) << c));
         // With a Lipschitz bound L, a corner value v has the sign of v on
         // the ball of radius |v| / L; every point of the cube is within half

@@ -530,8 +530,18 @@ fn restricted_cells_extract_the_same_mesh() {
             let s = 1u32 << (restricted.depth() - l.level);
             for c in 0..8u32 {
                 let p = [0, 1, 2].map(|k| l.min[k] + (c >> k & 1) * s);
+                // The same value, or (a sign derived from crossings, in
+                // the restricted tree, whose operand is a closed mesh) the
+                // same sign with the smallest magnitude.
                 let (x, y) = (restricted.value_at(p), whole.value_at(p));
-                assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits), "{name} at {p:?}");
+                let same = match (x, y) {
+                    (Some(x), Some(y)) => {
+                        x.to_bits() == y.to_bits()
+                            || (x.abs() == f64::MIN_POSITIVE && (x < 0.0) == (y < 0.0))
+                    }
+                    (x, y) => x.is_none() && y.is_none(),
+                };
+                assert!(same, "{name} at {p:?}: {x:?} and {y:?}");
             }
         }
         let (a, b) = (
@@ -557,4 +567,175 @@ fn restricted_cells_extract_the_same_mesh() {
             "{name}: {used} restricted, {surface} surface leaves"
         );
     }
+}
+
+/// A field forwarded to another with its own claim of
+/// [`ScalarField::sign_is_crossing_parity`], and optionally its sign
+/// flipped where `x > flip_x` (a field whose claim is false).
+struct Claim<'a> {
+    inner: &'a dyn ScalarField,
+    parity: bool,
+    flip_x: f64,
+}
+
+impl Claim<'_> {
+    fn sign(&self, p: DVec3) -> f64 {
+        if p.x > self.flip_x {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+}
+
+impl ScalarField for Claim<'_> {
+    fn value(&self, p: DVec3) -> f64 {
+        self.sign(p) * self.inner.value(p)
+    }
+    fn interval(&self, b: &tp_field::Aabb) -> tp_field::Interval {
+        let iv = self.inner.interval(b);
+        if b.max.x <= self.flip_x {
+            iv
+        } else if b.min.x > self.flip_x {
+            -iv
+        } else {
+            iv.hull(&-iv)
+        }
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.sign(p) * self.inner.gradient(p)
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        self.inner.values(points, out);
+        for (v, p) in out.iter_mut().zip(points) {
+            *v *= self.sign(*p);
+        }
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        self.inner.lipschitz()
+    }
+    fn bounds(&self) -> Option<tp_field::Aabb> {
+        self.inner.bounds()
+    }
+    fn pieces(&self, b: &tp_field::Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
+        self.inner.pieces(b, out)
+    }
+    fn pieces_of_octants_masked(
+        &self,
+        parent: &tp_field::Aabb,
+        octants: &[tp_field::Aabb; 8],
+        out: &mut Vec<tp_field::Piece>,
+        masks: &mut Vec<u8>,
+    ) -> [bool; 8] {
+        self.inner
+            .pieces_of_octants_masked(parent, octants, out, masks)
+    }
+    fn meets_surface(&self, b: &tp_field::Aabb) -> Option<bool> {
+        self.inner.meets_surface(b)
+    }
+    fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        self.inner.crossing_point(a, b)
+    }
+    fn sign_is_crossing_parity(&self) -> bool {
+        self.parity
+    }
+}
+
+/// Corners whose signs are derived from crossing parities give the tree
+/// and mesh that sampling them gives (a closed torus mesh and the union
+/// of two linked ones), and a false claim of parity (the sign flipped
+/// across a plane) is caught: the derived signs disagree with each other
+/// and the level is sampled instead, as if nothing had been claimed.
+#[test]
+fn signs_from_crossings_give_the_sampled_tree() {
+    let torus = Arc::new(MeshSdf::new(&shapes::torus(1.0, 0.35, 48, 24)).unwrap()) as Field;
+    assert!(torus.sign_is_crossing_parity());
+    let linked = {
+        let q = DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2);
+        let m = shapes::torus(1.0, 0.35, 48, 24);
+        let p = m.positions().iter().map(|&p| q * p + DVec3::X).collect();
+        let m = tp_field::Mesh::new(p, m.triangles().to_vec()).unwrap();
+        Union::new(vec![
+            torus.clone(),
+            Arc::new(MeshSdf::new(&m).unwrap()) as Field,
+        ])
+        .unwrap()
+    };
+    let apart = {
+        let m = shapes::torus(1.0, 0.35, 48, 24);
+        let p = m
+            .positions()
+            .iter()
+            .map(|&p| p + DVec3::new(1.5, 1.5, 0.7))
+            .collect();
+        let m = tp_field::Mesh::new(p, m.triangles().to_vec()).unwrap();
+        Union::new(vec![
+            torus.clone(),
+            Arc::new(MeshSdf::new(&m).unwrap()) as Field,
+        ])
+        .unwrap()
+    };
+    let o = Options {
+        eps: Eps::Relative(1.0 / 40.0),
+        max_depth: Some(8),
+        ..Options::default()
+    };
+    // Points holding a sign without a magnitude.
+    let signs_only = |t: &Octree| {
+        t.leaves()
+            .iter()
+            .flat_map(|l| {
+                let s = 1u32 << (t.depth() - l.level);
+                (0..8u32).map(move |c| [0, 1, 2].map(|k| l.min[k] + (c >> k & 1) * s))
+            })
+            .filter(|&p| t.value_at(p).is_some_and(|v| v.abs() == f64::MIN_POSITIVE))
+            .count()
+    };
+    let same = |a: &dyn ScalarField, b: &dyn ScalarField, name: &str| {
+        let (ta, tb) = (Octree::build(a, &o).unwrap(), Octree::build(b, &o).unwrap());
+        // A cell with pieces whose corners are all far from the surface is
+        // proved empty by their distances when sampled, free of surface by
+        // the criteria when its corners have signs only.
+        let kind = |k: LeafKind| match k {
+            LeafKind::Empty => LeafKind::NoSurface,
+            k => k,
+        };
+        let leaves = |t: &Octree| -> Vec<(u32, [u32; 3], LeafKind)> {
+            t.leaves()
+                .iter()
+                .map(|l| (l.level, l.min, kind(l.kind)))
+                .collect()
+        };
+        assert_eq!(leaves(&ta), leaves(&tb), "{name}");
+        assert_eq!(ta.samples(), tb.samples(), "{name}");
+        assert_eq!(signs_only(&tb), 0, "{name}");
+        let derived = signs_only(&ta);
+        let (ea, eb) = (extract(a, &o).unwrap(), extract(b, &o).unwrap());
+        assert_eq!(ea.mesh.positions(), eb.mesh.positions(), "{name}");
+        assert_eq!(ea.mesh.triangles(), eb.mesh.triangles(), "{name}");
+        assert_eq!(ea.certificate.certified, eb.certificate.certified, "{name}");
+        (ea, derived)
+    };
+    for (name, f) in [
+        ("torus", &torus as &dyn ScalarField),
+        ("linked tori", &linked),
+        ("tori apart", &apart),
+    ] {
+        let hidden = Claim {
+            inner: f,
+            parity: false,
+            flip_x: f64::INFINITY,
+        };
+        let (out, derived) = same(f, &hidden, name);
+        assert!(out.certificate.certified, "{name}");
+        assert!(derived > 100, "{name}: {derived} derived signs");
+    }
+    // The false claim: both trees are built by sampling in the end.
+    let liar = |parity| Claim {
+        inner: &*torus,
+        parity,
+        flip_x: 0.31,
+    };
+    let (_, derived) = same(&liar(true), &liar(false), "a false claim");
+    assert_eq!(derived, 0, "the level was sampled again");
 }

@@ -1452,7 +1452,10 @@ impl Octree {
         Aabb::new(self.point(m), self.point([m[0] + s, m[1] + s, m[2] + s]))
     }
 
-    /// The sampled field value at a lattice point, if it was sampled.
+    /// The sampled field value at a lattice point, if it was sampled; for
+    /// a point whose sign was derived from exact crossing counts instead
+    /// (a verified closed mesh at the eps level, ADR 0009), that sign times
+    /// `f64::MIN_POSITIVE` (no magnitude was computed).
     #[must_use]
     pub fn value_at(&self, p: [u32; 3]) -> Option<f64> {
         self.corners.get(pack(p))

@@ -312,55 +312,43 @@ impl Samples {
     }
 
     /// Inserts the derived signs of `results` ([`Octree::classify_group`]):
-    /// a point not held yet gets its value and its key is appended to
-    /// `inserted`; a point held keeps its value, which must have the same
-    /// sign. Returns false if some sign differs. (All derived values of a
-    /// point are equal when their signs are, so the order of insertion
-    /// does not matter.)
-    fn insert_derived(&mut self, results: &[Classified], inserted: &mut Vec<u64>) -> bool {
-        use std::collections::hash_map::Entry;
+    /// a point not held yet gets its value; a point held keeps its value,
+    /// which must have the same sign. Returns false if some sign differs.
+    /// (All derived values of a point are equal when their signs are, so
+    /// the order of insertion does not matter.)
+    fn insert_derived(&mut self, results: &[Classified]) -> bool {
         let n = self.shards.len();
         let buckets: Vec<Vec<Vec<(u64, f64)>>> = results
             .par_chunks(64)
             .map(|run| {
-                let mut b = vec![Vec::new(); n];
+                let mut b = vec![Vec::with_capacity(32); n];
                 for &(k, v) in run.iter().flat_map(Classified::derived) {
                     b[Samples::shard(k)].push((k, v));
                 }
                 b
             })
             .collect();
-        let parts: Vec<(bool, Vec<u64>)> = self
-            .shards
+        self.shards
             .par_iter_mut()
             .enumerate()
             .map(|(i, map)| {
-                let (mut agree, mut new) = (true, Vec::new());
+                map.reserve(buckets.iter().map(|b| b[i].len()).sum::<usize>() / 2);
+                let mut agree = true;
                 for &(k, v) in buckets.iter().flat_map(|b| &b[i]) {
-                    match map.entry(k) {
-                        Entry::Occupied(e) => agree &= (*e.get() < 0.0) == (v < 0.0),
-                        Entry::Vacant(e) => {
-                            e.insert(v);
-                            new.push(k);
-                        }
-                    }
+                    let held = *map.entry(k).or_insert(v);
+                    agree &= (held < 0.0) == (v < 0.0);
                 }
-                (agree, new)
+                agree
             })
-            .collect();
-        let mut agree = true;
-        for (a, new) in parts {
-            agree &= a;
-            inserted.extend(new);
-        }
-        agree
+            .reduce(|| true, |a, b| a && b)
     }
 
-    /// Removes the points `keys`.
-    fn remove_all(&mut self, keys: &[u64]) {
-        for &k in keys {
-            self.shards[Samples::shard(k)].remove(&k);
-        }
+    /// Removes the derived signs (the values of magnitude
+    /// [`criteria::SIGN_ONLY`]).
+    fn remove_derived(&mut self) {
+        self.shards
+            .par_iter_mut()
+            .for_each(|map| map.retain(|_, v| v.abs() != criteria::SIGN_ONLY));
     }
 
     /// Inserts (or overwrites) the samples of `batch`, in parallel for
@@ -636,21 +624,19 @@ impl Octree {
                 let mut parity = level == tree.eps_level;
                 loop {
                     outcomes.clear();
-                    let mut derived_keys = Vec::new();
                     let agreed = tree.classify_small(
                         &fields.list,
                         &active,
                         &owner,
                         level,
                         parity,
-                        &mut derived_keys,
                         &mut outcomes,
                         &cancelled,
                     )?;
                     if agreed {
                         break;
                     }
-                    tree.corners.remove_all(&derived_keys);
+                    tree.corners.remove_derived();
                     parity = false;
                 }
             } else {
@@ -826,7 +812,7 @@ impl Octree {
     /// A cell that no surface piece meets is a leaf whatever its corners
     /// are: its pieces are asked first, and only the corners of the others
     /// are sampled, or with `parity` derived where the field allows it (the
-    /// keys inserted so are appended to `derived_keys`). Returns false if
+    /// centres' values are kept as samples). Returns false if
     /// a derived sign disagreed with another answer for its point.
     #[allow(clippy::too_many_arguments)]
     fn classify_small(
@@ -836,7 +822,6 @@ impl Octree {
         owner: &[u32],
         level: u32,
         parity: bool,
-        derived_keys: &mut Vec<u64>,
         outcomes: &mut Vec<Outcome>,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<bool, OctreeError> {
@@ -922,7 +907,7 @@ impl Octree {
                 };
             let all: Vec<usize> = (0..fetched.len()).collect();
             let mut results = classify(self, &all, &|g| centre_of[g]);
-            if !self.corners.insert_derived(&results, derived_keys) {
+            if !self.corners.insert_derived(&results) {
                 return Ok(false);
             }
             // Groups whose signs could not be derived: sampled (after the

@@ -743,13 +743,13 @@ impl Octree {
                     _ => false,
                 })
                 .count();
-            let mut next = Vec::with_capacity(8 * splits);
-            let mut next_owner = Vec::with_capacity(8 * splits);
             let leaves = active.len() - splits;
             tree.leaves.reserve(leaves);
             tree.cases.reserve(leaves);
             tree.plain.reserve(leaves);
             tree.owners.reserve(leaves);
+            let mut next = Vec::with_capacity(8 * splits);
+            let mut next_owner = Vec::with_capacity(8 * splits);
             for ((&m, &id), out) in active.iter().zip(&owner).zip(outcomes) {
                 let (mut case, mut plain) = (0, NOT_PLAIN);
                 let kind = match out {
@@ -827,18 +827,14 @@ impl Octree {
     ) -> Result<bool, OctreeError> {
         const CHUNK: usize = 1 << 13;
         let s = self.lattice_size(level);
-        // The corners of the cells with pieces of the groups `which` says.
-        let with_pieces = |chunk: &[[u32; 3]],
-                           owners: &[u32],
-                           fetched: &[GroupPieces],
-                           which: &dyn Fn(usize) -> bool| {
+        // The corners of the cells with pieces of the groups still pending.
+        let with_pieces = |chunk: &[[u32; 3]], owners: &[u32], pending: &[Option<GroupPieces>]| {
             chunk
                 .chunks(8)
                 .zip(owners.chunks(8))
-                .zip(fetched)
-                .enumerate()
-                .filter(|&(g, _)| which(g))
-                .flat_map(|(_, ((group, ids), got))| {
+                .zip(pending)
+                .filter_map(|(cells, got)| got.as_ref().map(|got| (cells, got)))
+                .flat_map(|((group, ids), got)| {
                     group
                         .iter()
                         .zip(ids)
@@ -850,78 +846,70 @@ impl Octree {
         };
         for (chunk, owners) in active.chunks(CHUNK).zip(owner.chunks(CHUNK)) {
             // Cells come in groups of eight siblings: one query for their
-            // parent, sorted among them by the field.
-            let fetched: Vec<GroupPieces> = chunk
+            // parent, sorted among them by the field. A group that can take
+            // its signs from crossings is classified at once, with its
+            // pieces still in cache; the others keep their pieces until
+            // their corners are sampled.
+            let tree = &*self;
+            let first: Vec<(Classified, Option<GroupPieces>)> = chunk
                 .par_chunks(8)
                 .zip(owners.par_chunks(8))
-                .map(|(group, ids)| self.fetch_pieces(fields, group, ids, s))
-                .collect();
-            let by_parity: Vec<bool> = chunk
-                .par_chunks(8)
-                .zip(owners.par_chunks(8))
-                .zip(&fetched)
-                .map(|((group, ids), got)| parity && self.parity_group(fields, group, ids, s, got))
-                .collect();
-            // The parity groups' centres, evaluated in one batch per field.
-            let centres: Vec<(u32, DVec3)> = (0..fetched.len())
-                .filter(|&g| by_parity[g])
-                .map(|g| {
-                    let min = chunk[8 * g];
-                    (owners[8 * g], self.point(min.map(|x| x + s)))
+                .map_init(Vec::new, |scratch, (group, ids)| {
+                    let got = tree.fetch_pieces(fields, group, ids, s);
+                    if parity && tree.parity_group(fields, group, ids, s, &got) {
+                        let f = fields[ids[0] as usize];
+                        let centre = f.value(tree.point(group[0].map(|x| x + s)));
+                        let done = tree.classify_group(
+                            fields,
+                            group,
+                            ids,
+                            level,
+                            &got,
+                            Some(centre),
+                            scratch,
+                            cancelled,
+                        );
+                        if !done.fallback {
+                            return (done, None);
+                        }
+                    }
+                    (Classified::default(), Some(got))
                 })
                 .collect();
-            let mut centre_values = vec![0.0; centres.len()];
-            evaluate_batches(fields, &centres, &mut centre_values);
-            let mut centre_of = vec![None; fetched.len()];
-            for (g, &v) in (0..fetched.len())
-                .filter(|&g| by_parity[g])
-                .zip(&centre_values)
-            {
-                centre_of[g] = Some(v);
-            }
-            let (needed, needed_by) = with_pieces(chunk, owners, &fetched, &|g| !by_parity[g]);
-            self.sample_corners(fields, &needed, &needed_by, s);
-            // Classified by groups of eight siblings, which share their
-            // pieces' preparation and their answers on common edges and
-            // faces.
-            let classify =
-                |tree: &Octree,
-                 groups: &[usize],
-                 centre: &(dyn Fn(usize) -> Option<f64> + Sync)| {
-                    groups
-                        .par_iter()
-                        .map_init(Vec::new, |scratch, &g| {
-                            let cells = g * 8..(g * 8 + 8).min(chunk.len());
-                            tree.classify_group(
-                                fields,
-                                &chunk[cells.clone()],
-                                &owners[cells],
-                                level,
-                                &fetched[g],
-                                centre(g),
-                                scratch,
-                                cancelled,
-                            )
-                        })
-                        .collect::<Vec<Classified>>()
-                };
-            let all: Vec<usize> = (0..fetched.len()).collect();
-            let mut results = classify(self, &all, &|g| centre_of[g]);
+            let (mut results, pending): (Vec<Classified>, Vec<Option<GroupPieces>>) =
+                first.into_iter().unzip();
             if !self.corners.insert_derived(&results) {
                 return Ok(false);
             }
-            // Groups whose signs could not be derived: sampled (after the
-            // derived signs went in, which they then share) and classified
-            // again.
-            let again: Vec<usize> = (0..results.len())
-                .filter(|&g| results[g].fallback)
+            // The other groups (and those whose signs could not be
+            // derived): sampled, after the derived signs went in (which
+            // they then share), and classified.
+            let again: Vec<usize> = (0..pending.len())
+                .filter(|&g| pending[g].is_some())
                 .collect();
             if !again.is_empty() {
-                let (needed, needed_by) =
-                    with_pieces(chunk, owners, &fetched, &|g| results[g].fallback);
+                let (needed, needed_by) = with_pieces(chunk, owners, &pending);
                 self.sample_corners(fields, &needed, &needed_by, s);
-                for (g, r) in again.iter().zip(classify(self, &again, &|_| None)) {
-                    results[*g] = r;
+                let tree = &*self;
+                let redone: Vec<Classified> = again
+                    .par_iter()
+                    .map_init(Vec::new, |scratch, &g| {
+                        let cells = g * 8..(g * 8 + 8).min(chunk.len());
+                        let got = pending[g].as_ref().expect("pending group");
+                        tree.classify_group(
+                            fields,
+                            &chunk[cells.clone()],
+                            &owners[cells],
+                            level,
+                            got,
+                            None,
+                            scratch,
+                            cancelled,
+                        )
+                    })
+                    .collect();
+                for (&g, r) in again.iter().zip(redone) {
+                    results[g] = r;
                 }
             }
             outcomes.reserve(chunk.len());

@@ -81,6 +81,10 @@ pub struct ConformanceReport {
     pub lipschitz_pairs: usize,
     /// Sign changes along segments checked against the surface pieces.
     pub piece_crossings: usize,
+    /// Segments checked for a sign change exactly when their pieces'
+    /// crossings are odd (fields that claim
+    /// [`ScalarField::sign_is_crossing_parity`]).
+    pub parity_segments: usize,
     /// Sign changes along segments in one octant of a box checked against
     /// that octant's pieces from [`ScalarField::pieces_of_octants`].
     pub octant_crossings: usize,
@@ -169,6 +173,20 @@ pub enum ConformanceError {
         b: DVec3,
         /// Pieces offered for the box.
         pieces: usize,
+    },
+    /// A field claiming [`ScalarField::sign_is_crossing_parity`] whose
+    /// sign change along a segment disagrees with the parity of its
+    /// pieces' crossings.
+    #[error("sign change {changes} on segment {a}..{b}, but {crossings} piece crossings")]
+    Parity {
+        /// Segment start.
+        a: DVec3,
+        /// Segment end.
+        b: DVec3,
+        /// Whether the sign changes.
+        changes: bool,
+        /// Exact crossings of the box's pieces.
+        crossings: usize,
     },
     /// `meets_surface` said no surface meets a box where the field changes
     /// sign.
@@ -433,6 +451,27 @@ pub fn check(
         for _ in 0..20 {
             let (a, e) = (rng.point_in(&b), rng.point_in(&b));
             let (fa, fe) = (field.value(a), field.value(e));
+            if field.sign_is_crossing_parity() {
+                let mut crossings = Some(0usize);
+                for p in &pieces {
+                    crossings = match (crossings, p.count_crossings(a, e)) {
+                        (Some(n), RootCount::Exact(k)) => Some(n + k),
+                        _ => None,
+                    };
+                }
+                if let Some(crossings) = crossings {
+                    report.parity_segments += 1;
+                    let changes = (fa < 0.0) != (fe < 0.0);
+                    if changes != (crossings % 2 == 1) {
+                        return Err(ConformanceError::Parity {
+                            a,
+                            b: e,
+                            changes,
+                            crossings,
+                        });
+                    }
+                }
+            }
             if (fa < 0.0) == (fe < 0.0) {
                 continue;
             }

@@ -300,11 +300,18 @@ fn conformance_suite() {
     let r = check(&sdf, &c).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         r.piece_crossings > 0
+            && r.parity_segments > 1000
             && r.octant_crossings > 0
             && r.gradients > 100
             && r.surfaceless_boxes > 0,
         "{r:?}"
     );
+    // A union of the mesh alone (a union's restriction to one operand)
+    // claims parity too, and honours it.
+    let alone = tp_field::Union::new(vec![std::sync::Arc::new(sdf) as tp_field::Field]).unwrap();
+    assert!(alone.sign_is_crossing_parity());
+    let r = check(&alone, &c).unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.parity_segments > 1000, "{r:?}");
 }
 
 /// Number of points where the segment's line enters or leaves a convex

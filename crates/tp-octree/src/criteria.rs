@@ -152,6 +152,35 @@ static PARITY_TREE: std::sync::LazyLock<[[u8; 6]; 26]> = std::sync::LazyLock::ne
     out
 });
 
+/// Whether the lattice edge `a -> b` along `axis` crosses the prepared
+/// triangle `tri` (box `bbox`) whose plane has the sides `sides` of its
+/// ends: the plane's sides first (computed once per lattice point; the
+/// common answer is no crossing), then the edge's line against the
+/// triangle's box across the axis (exact comparisons: the line meets the
+/// triangle only inside that rectangle), then the exact test. `None` when
+/// unresolved. E and the sign derivation both count with it, so they
+/// count alike.
+fn axis_edge_crosses(
+    tri: &CrossingTriangle,
+    bbox: &Aabb,
+    sides: [i8; 2],
+    a: DVec3,
+    b: DVec3,
+    axis: usize,
+) -> Option<bool> {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let [si, sj] = sides;
+    if si * sj > 0
+        || a[u] < bbox.min[u]
+        || a[u] > bbox.max[u]
+        || a[v] < bbox.min[v]
+        || a[v] > bbox.max[v]
+    {
+        return Some(false);
+    }
+    tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj))
+}
+
 /// The signs of the 27 lattice points of a group of eight siblings (bit
 /// `g`: point `g` negative), for a field whose sign is the parity of its
 /// crossings ([`ScalarField::sign_is_crossing_parity`]): from the centre's
@@ -173,7 +202,6 @@ pub(crate) fn group_signs_by_parity(
     for &[from, to, lo, hi, axis, oct] in PARITY_TREE.iter() {
         let (lo, hi, axis) = (usize::from(lo), usize::from(hi), usize::from(axis));
         let (a, b) = (lattice[lo], lattice[hi]);
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
         let (mut count, mut last) = (0u32, None);
         for (p, &m) in preps.iter().zip(masks) {
             if m >> oct & 1 == 0 {
@@ -187,16 +215,7 @@ pub(crate) fn group_signs_by_parity(
             else {
                 return None;
             };
-            let (si, sj) = (sides[lo], sides[hi]);
-            if si * sj > 0
-                || a[u] < bbox.min[u]
-                || a[u] > bbox.max[u]
-                || a[v] < bbox.min[v]
-                || a[v] > bbox.max[v]
-            {
-                continue;
-            }
-            if tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj))? {
+            if axis_edge_crosses(tri, bbox, [sides[lo], sides[hi]], a, b, axis)? {
                 count += 1;
                 last = Some(p);
             }
@@ -588,7 +607,6 @@ pub(crate) fn edge_crossings(
     };
     // Cell edges run along an axis, from corner `i` to corner `j`.
     let axis = ends.map_or(0, |[i, j]| (j ^ i).trailing_zeros() as usize);
-    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let mut raw = 0usize;
     let mut last = None;
     for &p in preps {
@@ -601,21 +619,7 @@ pub(crate) fn edge_crossings(
             Some([i, j]),
         ) = (p, slots)
         {
-            // The plane's sides of the segment's ends, computed once per
-            // cell corner (the common answer: no crossing), then the
-            // segment's line against the triangle's box across the axis
-            // (exact comparisons: the line meets the triangle only inside
-            // that rectangle).
-            let (si, sj) = (sides[i], sides[j]);
-            if si * sj > 0
-                || a[u] < bbox.min[u]
-                || a[u] > bbox.max[u]
-                || a[v] < bbox.min[v]
-                || a[v] > bbox.max[v]
-            {
-                continue;
-            }
-            match tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj)) {
+            match axis_edge_crosses(tri, bbox, [sides[i], sides[j]], a, b, axis) {
                 Some(true) => {
                     last = Some(p);
                     raw += 1;

@@ -1099,7 +1099,7 @@ impl Octree {
         // signs from the parities of the edges' crossings.
         let mut derived = None;
         if let Some(centre) = centre {
-            let (Some(lattice), true) = (&lattice, siblings) else {
+            let Some(lattice) = &lattice else {
                 done.fallback = true;
                 return done;
             };

@@ -71,7 +71,8 @@ pub struct Certificate {
     /// lattice (only possible next to uncertified cells; their polygons are
     /// left out and the result is not certified).
     pub patch_failures: usize,
-    /// Distinct lattice points where the field was sampled.
+    /// Distinct lattice points whose field sign the tree holds: sampled,
+    /// or derived from exact crossing counts (ADR 0009).
     pub samples: usize,
     /// Topology of the output mesh.
     pub topology: TopologyReport,

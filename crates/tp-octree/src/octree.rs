@@ -1586,7 +1586,9 @@ impl Octree {
         self.eps
     }
 
-    /// Number of distinct lattice points where the field was evaluated.
+    /// Number of distinct lattice points whose field sign the tree holds:
+    /// evaluated, or derived from exact crossing counts (see
+    /// [`Octree::value_at`]).
     #[must_use]
     pub fn samples(&self) -> usize {
         self.corners.len()

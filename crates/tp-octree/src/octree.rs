@@ -459,6 +459,11 @@ impl Default for Classified {
 }
 
 impl Classified {
+    /// The cells' outcomes, `None` where cancelled.
+    fn cells(&self) -> &[Option<Outcome>] {
+        &self.outcomes[..usize::from(self.cells)]
+    }
+
     fn derived(&self) -> &[(u64, f64)] {
         &self.derived[..usize::from(self.derived_len)]
     }
@@ -469,6 +474,7 @@ impl Classified {
     }
 }
 
+#[derive(Clone, Copy)]
 enum Outcome {
     Leaf(LeafKind),
     /// A certified surface cell.
@@ -912,12 +918,17 @@ impl Octree {
                     results[g] = r;
                 }
             }
-            outcomes.reserve(chunk.len());
-            for r in results {
-                for o in r.outcomes.into_iter().take(usize::from(r.cells)) {
-                    outcomes.push(o.ok_or(OctreeError::Cancelled)?);
-                }
+            if results
+                .iter()
+                .any(|r| r.cells().iter().any(Option::is_none))
+            {
+                return Err(OctreeError::Cancelled);
             }
+            outcomes.par_extend(
+                results
+                    .par_iter()
+                    .flat_map_iter(|r| r.cells().iter().flatten().copied()),
+            );
         }
         Ok(true)
     }

@@ -485,30 +485,6 @@ enum Outcome {
     Refine(Criterion),
 }
 
-/// Evaluates `points` (each with the index in `fields` of its field) into
-/// `out`, in parallel batches of up to 256 consecutive points of one field
-/// (points in Morton order make coherent batches, which mesh distances
-/// evaluate in packets of eight).
-fn evaluate_batches(fields: &[&dyn ScalarField], points: &[(u32, DVec3)], out: &mut [f64]) {
-    let mut batches: Vec<(u32, usize, &mut [f64])> = Vec::with_capacity(points.len() / 256 + 1);
-    let (mut rest, mut a) = (out, 0);
-    while a < points.len() {
-        let id = points[a].0;
-        let mut z = a + 1;
-        while z < points.len() && z - a < 256 && points[z].0 == id {
-            z += 1;
-        }
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(z - a);
-        batches.push((id, a, head));
-        rest = tail;
-        a = z;
-    }
-    batches.into_par_iter().for_each(|(id, a, out)| {
-        let pts: Vec<DVec3> = points[a..a + out.len()].iter().map(|p| p.1).collect();
-        fields[id as usize].values(&pts, out);
-    });
-}
-
 impl Octree {
     /// Subdivides the domain until every leaf is empty, proved free of
     /// surface, certified by E, F, C and H, or still failing at the maximum
@@ -1259,12 +1235,28 @@ impl Octree {
             .into_par_iter()
             .filter(|k| !self.corners.contains_key(k.1))
             .collect();
-        let points: Vec<(u32, DVec3)> = keys
+        let points: Vec<DVec3> = keys
             .par_iter()
-            .map(|&(_, k, id)| (id, self.point(unpack(k))))
+            .map(|&(_, k, _)| self.point(unpack(k)))
             .collect();
         let mut values = vec![0.0; points.len()];
-        evaluate_batches(fields, &points, &mut values);
+        // Batches of up to 256 consecutive points of one field.
+        let mut batches: Vec<(u32, usize, &mut [f64])> = Vec::with_capacity(keys.len() / 256 + 1);
+        let (mut rest, mut a) = (values.as_mut_slice(), 0);
+        while a < keys.len() {
+            let id = keys[a].2;
+            let mut z = a + 1;
+            while z < keys.len() && z - a < 256 && keys[z].2 == id {
+                z += 1;
+            }
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(z - a);
+            batches.push((id, a, head));
+            rest = tail;
+            a = z;
+        }
+        batches
+            .into_par_iter()
+            .for_each(|(id, a, out)| fields[id as usize].values(&points[a..a + out.len()], out));
         let sampled: Vec<(u64, f64)> = keys
             .iter()
             .zip(values)

@@ -4,5 +4,5 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     // No base directory: the fuzzer must not reach the file system.
-    tp_fuzz::check(tp_field::io::read_gltf(data, None));
+    tp_fuzz::check(tp_mesh::io::read_gltf(data, None));
 });

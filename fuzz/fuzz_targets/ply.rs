@@ -3,5 +3,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    tp_fuzz::check(tp_field::io::read_ply(data));
+    tp_fuzz::check(tp_mesh::io::read_ply(data));
 });

@@ -1,7 +1,7 @@
 //! Checks shared by the fuzz targets.
 
-use tp_field::io::{read_mesh_bytes, write_mesh_to, Encoding, Format};
-use tp_field::Mesh;
+use tp_mesh::io::{read_mesh_bytes, write_mesh_to, Encoding, Format};
+use tp_mesh::Mesh;
 
 /// Checks what a reader returned, independently of [`Mesh::new`]: a mesh
 /// that was read has at least one triangle, finite coordinates and in-range
@@ -9,7 +9,7 @@ use tp_field::Mesh;
 ///
 /// # Panics
 /// On any violation: that is the crash the fuzzer reports.
-pub fn check(result: Result<Mesh, tp_field::io::ReadError>) {
+pub fn check(result: Result<Mesh, tp_mesh::io::ReadError>) {
     let mesh = match result {
         Ok(mesh) => mesh,
         Err(err) => {

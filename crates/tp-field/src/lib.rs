@@ -1,14 +1,19 @@
-//! Geometry types, triangle meshes and their topology, mesh I/O and (soon)
-//! scalar fields for **tp**, the topology-preserving isosurface extractor.
+//! Scalar fields for **tp**, the topology-preserving isosurface extractor:
+//! the [`ScalarField`] contract, conservative [`Interval`] arithmetic,
+//! algebraic primitives with certified root counts ([`Poly3`]), CSG,
+//! transforms, scene files (feature `io`) and the exact signed distance to
+//! a triangle mesh ([`MeshSdf`]). The meshes themselves come from
+//! [`tp_mesh`], re-exported here (`tp_field::Mesh`, `tp_field::io`, ...).
 //!
 //! ```
-//! use tp_field::shapes;
+//! use tp_field::{Aabb, DVec3, ScalarField, Sphere};
 //!
-//! // A torus built by the crate itself: one closed component of genus 1.
-//! let torus = shapes::torus(2.0, 0.5, 32, 16);
-//! let report = torus.report();
-//! assert!(report.closed && report.manifold && report.oriented);
-//! assert_eq!((report.components.len(), report.euler, report.genus), (1, 0, Some(1)));
+//! let ball = Sphere { radius: 1.0 };
+//! assert_eq!(ball.value(DVec3::new(3.0, 0.0, 0.0)), 2.0);
+//! // The interval over a box encloses every value in it.
+//! let b = Aabb::new(DVec3::splat(0.5), DVec3::splat(0.6));
+//! let i = ball.interval(&b);
+//! assert!(i.contains(ball.value(DVec3::splat(0.55))));
 //! ```
 //!
 //! # Conventions
@@ -17,51 +22,45 @@
 //! inside.
 //!
 //! # What is guaranteed
-//! - Every [`Mesh`] has finite coordinates and in-range indices.
-//! - The [`TopologyReport`] is computed from the mesh's combinatorics alone
-//!   (plus exact predicates for degenerate triangles); it makes no repairs.
-//! - A [`ClosedManifold`] exists only if every edge has exactly two
-//!   oppositely oriented triangles, every vertex is a single disk, and no
-//!   triangle is degenerate.
-//! - Readers never panic on malformed input: they return [`io::ReadError`]
-//!   naming the file and, where the format has them, the line or element.
+//! - [`ScalarField::interval`] encloses every value over its box (outward
+//!   rounding); the conformance suite [`testing::check`] verifies it and the
+//!   rest of the contract on any field.
+//! - Root counts of the algebraic pieces are exact or reported unresolved
+//!   ([`RootCount`]), never guessed.
+//! - [`MeshSdf`]'s distance is exact up to rounding; its sign is the
+//!   pseudonormal sign on closed oriented manifolds and the generalized
+//!   winding number elsewhere (with a warning).
 
-mod aabb;
 mod csg;
-mod exact;
 mod field;
 mod interval;
-mod manifold;
-mod mesh;
 pub mod mesh_sdf;
 mod num;
 pub mod poly;
 mod primitives;
-pub mod selfx;
-pub mod shapes;
 pub mod testing;
-mod topology;
 mod transform;
-mod weld;
 
-#[cfg(feature = "io")]
-pub mod io;
 #[cfg(feature = "io")]
 pub mod scene;
 
-pub use aabb::Aabb;
 pub use csg::{CsgError, Difference, Field, Intersection, Union};
 pub use field::{Piece, PieceSurface, ScalarField};
 pub use interval::Interval;
-pub use manifold::{ClosedManifold, ManifoldError, TopologyError};
-pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
 pub use poly::{Poly3, RootCount};
 pub use primitives::{
     Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
 };
-pub use topology::{ComponentReport, TopologyReport};
+pub use tp_mesh;
+use tp_mesh::exact;
+#[cfg(feature = "io")]
+pub use tp_mesh::io;
+pub use tp_mesh::{selfx, shapes};
+pub use tp_mesh::{
+    Aabb, ClosedManifold, ComponentReport, EdgeId, EdgeMap, ManifoldError, Mesh, MeshError, Side,
+    TopologyError, TopologyReport, TriangleId, UnionFind, VertexId, WeldReport, Welded,
+};
 pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};
-pub use weld::{WeldReport, Welded};
 
 pub use glam::{DAffine3, DMat3, DQuat, DVec3};

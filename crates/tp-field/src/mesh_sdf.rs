@@ -283,24 +283,9 @@ fn normals(mesh: &Mesh, keep: &[u32], pseudo: bool, only_if_manifold: bool) -> N
             (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
         })
         .collect();
-    // Half-edges sorted by undirected edge, then by triangle:
-    // `(edge, (3 t + k) << 1 | forward)`.
-    let mut half = vec![(0u64, 0u32); 3 * keep.len()];
-    half.par_chunks_mut(3)
-        .zip(keep.par_iter())
-        .for_each(|(h, &t)| {
-            let tri = tris[t as usize];
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                h[k] = (key, ((3 * t + k as u32) << 1) | u32::from(a < b));
-            }
-        });
-    crate::topology::sort_by_vertex(&mut half, mesh.vertex_count(), |h| (h.0 >> 32) as u32);
-    let groups = || half.chunk_by(|x, y| x.0 == y.0);
-    let forward = |g: &[(u64, u32)]| g.iter().filter(|h| h.1 & 1 == 1).count();
-    let cycle = groups().all(|g| 2 * forward(g) == g.len());
-    let pseudo = pseudo && (!only_if_manifold || groups().all(|g| g.len() == 2 && forward(g) == 1));
+    let edges = tp_mesh::EdgeMap::of_triangles(mesh, keep);
+    let cycle = edges.is_balanced();
+    let pseudo = pseudo && (!only_if_manifold || edges.is_oriented_manifold());
     let mut normals = Normals {
         face,
         edge: Vec::new(),
@@ -329,13 +314,13 @@ fn normals(mesh: &Mesh, keep: &[u32], pseudo: bool, only_if_manifold: bool) -> N
         }
     }
     let mut edge = vec![[DVec3::ZERO; 3]; tris.len()];
-    for g in groups() {
-        let sum = g.iter().fold(DVec3::ZERO, |acc, &(_, h)| {
-            acc + face[(h >> 1) as usize / 3]
-        });
-        for &(_, h) in g {
-            let c = (h >> 1) as usize;
-            edge[c / 3][c % 3] = sum;
+    for e in edges.iter() {
+        let sides = edges.sides(e);
+        let sum = sides
+            .iter()
+            .fold(DVec3::ZERO, |acc, h| acc + face[h.triangle as usize]);
+        for h in sides {
+            edge[h.triangle as usize][h.slot as usize] = sum;
         }
     }
     normals.edge = edge;
@@ -1235,7 +1220,7 @@ pub fn segment_crosses_triangle(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> Option<bo
 #[derive(Clone, Copy)]
 pub struct CrossingTriangle {
     t: [DVec3; 3],
-    quick: crate::selfx::QuickPlane,
+    quick: crate::exact::QuickPlane,
 }
 
 impl std::fmt::Debug for CrossingTriangle {
@@ -1253,7 +1238,7 @@ impl CrossingTriangle {
     pub fn new(t: &[DVec3; 3]) -> Self {
         CrossingTriangle {
             t: *t,
-            quick: crate::selfx::QuickPlane::new(t),
+            quick: crate::exact::QuickPlane::new(t),
         }
     }
 

@@ -8,10 +8,10 @@
 use std::path::PathBuf;
 
 use serde_json::Value;
-use tp_field::io;
+use tp_mesh::io;
 
 fn corpus() -> Option<PathBuf> {
-    tp_field::testing::corpus_dir()
+    tp_mesh::testing::corpus_dir()
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! [`ReadErrorKind`] and, where the format has lines, name the line.
 #![cfg(feature = "io")]
 
-use tp_field::io::{
+use tp_mesh::io::{
     read_gltf, read_mesh, read_mesh_bytes, read_obj, read_ply, read_stl, Format, Location,
     ReadError, ReadErrorKind,
 };
@@ -11,7 +11,7 @@ use tp_field::io::{
 /// message must contain `says`.
 struct Case {
     name: &'static str,
-    result: Result<tp_field::Mesh, ReadError>,
+    result: Result<tp_mesh::Mesh, ReadError>,
     kind: fn(&ReadErrorKind) -> bool,
     says: &'static str,
 }

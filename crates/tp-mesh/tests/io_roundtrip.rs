@@ -5,11 +5,11 @@
 
 use std::path::PathBuf;
 
-use tp_field::io::{
+use tp_mesh::io::{
     self, read_mesh, read_mesh_as, read_mesh_bytes, write_mesh, write_mesh_to, write_mesh_with,
     Encoding, Format, ReadErrorKind, WriteError, WriteOptions,
 };
-use tp_field::{DVec3, Mesh};
+use tp_mesh::{DVec3, Mesh};
 
 fn temp_path(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tp-io-roundtrip-{}", std::process::id()));

@@ -3,10 +3,10 @@
 //! `fuzz/README.md`.
 #![cfg(feature = "io")]
 
-use tp_field::io::{read_gltf, read_obj, read_ply, read_stl, Format, ReadErrorKind};
+use tp_mesh::io::{read_gltf, read_obj, read_ply, read_stl, Format, ReadErrorKind};
 
 /// Asserts the reader returned an error, and that the error displays.
-fn assert_error(result: Result<tp_field::Mesh, tp_field::io::ReadError>) -> ReadErrorKind {
+fn assert_error(result: Result<tp_mesh::Mesh, tp_mesh::io::ReadError>) -> ReadErrorKind {
     match result {
         Ok(m) => panic!("read {} triangles, expected an error", m.triangle_count()),
         Err(e) => {
@@ -83,7 +83,7 @@ fn obj_partial_vertex_colours() {
     let input = b"v 0 0 0\nv 1 0 0 1 0 0\nv 0 1 0\nf 1 2 3\n";
     let mesh = read_obj(input).unwrap();
     assert_eq!(mesh.triangle_count(), 1);
-    assert_eq!(mesh.positions()[1], tp_field::DVec3::X);
+    assert_eq!(mesh.positions()[1], tp_mesh::DVec3::X);
 }
 
 /// A PLY list count of 2^32 - 1 must not reserve 32 GiB before the data is

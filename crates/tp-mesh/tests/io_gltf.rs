@@ -3,9 +3,9 @@
 #![cfg(feature = "io")]
 
 use std::f64::consts::FRAC_1_SQRT_2;
-use tp_field::io::{read_gltf, read_mesh, read_mesh_bytes, Format, ReadErrorKind};
+use tp_mesh::io::{read_gltf, read_mesh, read_mesh_bytes, Format, ReadErrorKind};
 
-use tp_field::{DVec3, Mesh};
+use tp_mesh::{DVec3, Mesh};
 
 const TETRA_POSITIONS: [[f32; 3]; 4] = [
     [0.0, 0.0, 0.0],
@@ -209,11 +209,11 @@ fn gltf_crate_reads_what_we_write() {
     )
     .unwrap();
     let mut bytes = Vec::new();
-    tp_field::io::write_mesh_to(
+    tp_mesh::io::write_mesh_to(
         &mut bytes,
         &mesh,
         Format::Glb,
-        tp_field::io::Encoding::Binary,
+        tp_mesh::io::Encoding::Binary,
     )
     .unwrap();
     let gltf = gltf::Gltf::from_slice(&bytes).unwrap();

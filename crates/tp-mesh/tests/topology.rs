@@ -2,7 +2,7 @@
 //! cubical-complex oracle.
 
 use proptest::prelude::*;
-use tp_field::{shapes, ClosedManifold, DVec3, Mesh, TopologyError, TriangleId};
+use tp_mesh::{shapes, ClosedManifold, DVec3, Mesh, TopologyError, TriangleId};
 
 #[test]
 fn uv_sphere_is_a_closed_genus_0_surface() {
@@ -76,7 +76,7 @@ fn bowtie_vertex_is_non_manifold() {
     // Two cubes sharing one corner: closed edges, but a pinch vertex.
     let mut m = shapes::cuboid(DVec3::ONE);
     let other = m
-        .transformed(&tp_field::DAffine3::from_translation(DVec3::ONE))
+        .transformed(&tp_mesh::DAffine3::from_translation(DVec3::ONE))
         .unwrap();
     m.append(&other).unwrap();
     let m = m.weld(0.0).unwrap().mesh;

@@ -2,8 +2,8 @@
 //! (ASCII and binary) and glTF 2.0 (`.gltf` and `.glb`).
 //!
 //! ```
-//! use tp_field::io::{self, Encoding, Format};
-//! use tp_field::{DVec3, Mesh};
+//! use tp_mesh::io::{self, Encoding, Format};
+//! use tp_mesh::{DVec3, Mesh};
 //!
 //! let tetra = Mesh::new(
 //!     vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],

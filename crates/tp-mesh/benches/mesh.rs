@@ -1,7 +1,7 @@
 //! Topology report and welding throughput on generated tori, sizes swept.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use tp_field::{shapes, Mesh};
+use tp_mesh::{shapes, Mesh};
 
 fn soup(m: &Mesh) -> Mesh {
     let mut p = Vec::new();

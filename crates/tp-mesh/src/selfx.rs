@@ -4,9 +4,11 @@
 //!
 //! Pseudonormal signs are correct only for meshes without them; a mesh that
 //! is a closed oriented manifold combinatorially but self-intersects gets
-//! the winding-number sign instead (see [`crate::MeshSdf`]).
+//! the winding-number sign instead (see `tp_field::MeshSdf`).
 
 use glam::DVec3;
+
+use crate::exact::QuickPlane;
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
 fn c3(p: DVec3) -> Coord3D<f64> {
@@ -81,57 +83,6 @@ fn segment_meets(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
     }
     let s: [f64; 3] = std::array::from_fn(|i| o3(p, q, t[i], t[(i + 1) % 3]));
     s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0)
-}
-
-/// The sides of points with respect to a triangle's plane in plain floating
-/// point, with Shewchuk's static error bound for the same expression: the
-/// sign of `(q - a) . ((b - a) x (c - a))` where it is certain.
-#[derive(Clone, Copy)]
-pub(crate) struct QuickPlane {
-    a: DVec3,
-    n: DVec3,
-    /// Componentwise sums of the absolute cross-product terms.
-    perm: DVec3,
-}
-
-impl QuickPlane {
-    #[inline]
-    pub(crate) fn new(t: &[DVec3; 3]) -> Self {
-        let (u, v) = (t[1] - t[0], t[2] - t[0]);
-        QuickPlane {
-            a: t[0],
-            n: u.cross(v),
-            perm: DVec3::new(
-                (u.y * v.z).abs() + (u.z * v.y).abs(),
-                (u.z * v.x).abs() + (u.x * v.z).abs(),
-                (u.x * v.y).abs() + (u.y * v.x).abs(),
-            ),
-        }
-    }
-
-    /// `Some(+-1)` when the side of `q` is certain (nonzero), else `None`.
-    #[inline]
-    pub(crate) fn side(&self, q: DVec3) -> Option<f64> {
-        let d = q - self.a;
-        let x = d.dot(self.n);
-        // o3derrboundA is (7 + 56 eps) eps < 7.8e-16 of the permanent.
-        let bound = 2e-15 * d.abs().dot(self.perm);
-        (x.abs() > bound).then(|| x.signum())
-    }
-
-    /// Whether all of `qs` are certainly strictly on one side.
-    fn one_side(&self, qs: &[DVec3]) -> bool {
-        let mut first = None;
-        for &q in qs {
-            match (self.side(q), first) {
-                (None, _) => return false,
-                (Some(x), None) => first = Some(x),
-                (Some(x), Some(f)) if x != f => return false,
-                _ => {}
-            }
-        }
-        true
-    }
 }
 
 /// Whether triangles `t` and `s` (non-degenerate) intersect other than in

@@ -3,7 +3,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::{Aabb, Mesh, TriangleId};
+use crate::{Aabb, Mesh, TriangleId, UnionFind};
 
 /// Facts about one connected component (triangles connected through shared
 /// vertices).
@@ -115,43 +115,6 @@ pub(crate) struct Analysis {
     pub component_count: usize,
     /// Component of each edge, in the same order as edges were counted.
     pub edge_components: Vec<u32>,
-}
-
-struct UnionFind {
-    parent: Vec<u32>,
-}
-
-impl UnionFind {
-    fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-        }
-    }
-
-    /// Makes it `n` singletons again, keeping the buffer.
-    fn reset(&mut self, n: usize) {
-        self.parent.clear();
-        self.parent.extend(0..n as u32);
-    }
-
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            self.parent[x as usize] = self.parent[p as usize];
-            x = p;
-        }
-        x
-    }
-
-    fn union(&mut self, a: u32, b: u32) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        // Keep the smaller index as root: deterministic and cheap.
-        match ra.cmp(&rb) {
-            std::cmp::Ordering::Less => self.parent[rb as usize] = ra,
-            std::cmp::Ordering::Greater => self.parent[ra as usize] = rb,
-            std::cmp::Ordering::Equal => {}
-        }
-    }
 }
 
 /// Position bits with `-0.0` folded into `0.0`, for exact equality hashing.
@@ -595,22 +558,12 @@ mod tests {
         t.iter().position(|&x| x == v).unwrap_or(0) as u32
     }
 
-    /// [`edges_and_fans`] the other way: every half-edge sorted by edge,
+    /// [`edges_and_fans`] the other way: the [`crate::EdgeMap`]'s edges,
     /// and one union-find over all corners.
     fn edges_and_fans_by_sort(tris: &[[u32; 3]], nv: usize) -> (Edges, Vec<u32>) {
-        // Half-edges sorted by undirected edge, then triangle: deterministic runs.
-        let mut half: Vec<(u64, u32, bool)> = Vec::with_capacity(tris.len() * 3);
-        for (ti, t) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a == b {
-                    continue; // a collapsed side is no edge
-                }
-                let (lo, hi) = (a.min(b), a.max(b));
-                half.push(((u64::from(lo) << 32) | u64::from(hi), ti as u32, a < b));
-            }
-        }
-        sort_by_vertex(&mut half, nv, |h| (h.0 >> 32) as u32);
+        // Any positions do: the edges depend on the indices alone.
+        let mesh = Mesh::new(vec![DVec3::ZERO; nv], tris.to_vec()).unwrap();
+        let map = crate::EdgeMap::new(&mesh);
 
         let mut corner_uf = UnionFind::new(tris.len() * 3);
 
@@ -619,25 +572,23 @@ mod tests {
         let mut misoriented = Vec::new();
         let mut on_nonmanifold_edge = vec![false; nv];
         let mut edge_roots = Vec::new();
-        let mut i = 0;
-        while i < half.len() {
-            let key = half[i].0;
-            let mut j = i;
-            while j < half.len() && half[j].0 == key {
-                j += 1;
-            }
-            let run = &half[i..j];
-            let edge = [(key >> 32) as u32, key as u32];
+        for e in map.iter() {
+            let run: Vec<(u32, bool)> = map
+                .sides(e)
+                .iter()
+                .map(|h| (h.triangle, h.forward))
+                .collect();
+            let edge = map.vertices(e);
             edge_roots.push(edge[0]);
-            let forward = run.iter().filter(|h| h.2).count();
+            let forward = run.iter().filter(|h| h.1).count();
             let backward = run.len() - forward;
             match run.len() {
-                1 => boundary.push((edge, run[0].1)),
+                1 => boundary.push((edge, run[0].0)),
                 2 => {
                     if forward != 1 {
-                        misoriented.push((edge, vec![run[0].1, run[1].1]));
+                        misoriented.push((edge, vec![run[0].0, run[1].0]));
                     }
-                    let (t1, t2) = (run[0].1, run[1].1);
+                    let (t1, t2) = (run[0].0, run[1].0);
                     for v in edge {
                         let c1 = 3 * t1 + slot(tris[t1 as usize], v);
                         let c2 = 3 * t2 + slot(tris[t2 as usize], v);
@@ -645,7 +596,7 @@ mod tests {
                     }
                 }
                 _ => {
-                    let ts: Vec<u32> = run.iter().map(|h| h.1).collect();
+                    let ts: Vec<u32> = run.iter().map(|h| h.0).collect();
                     if forward.abs_diff(backward) > 1 {
                         misoriented.push((edge, ts.clone()));
                     }
@@ -654,7 +605,6 @@ mod tests {
                     nonmanifold.push((edge, ts));
                 }
             }
-            i = j;
         }
 
         // Fans around each vertex: a vertex has more than one when two of its

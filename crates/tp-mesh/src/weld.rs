@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use glam::DVec3;
 
 use crate::topology::position_key;
-use crate::{Mesh, MeshError};
+use crate::{Mesh, MeshError, UnionFind};
 
 /// What [`Mesh::weld`] changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -102,14 +102,7 @@ fn cluster(p: &[DVec3], tol: f64) -> Vec<u32> {
     for (i, &q) in p.iter().enumerate() {
         grid.entry(cell(q)).or_default().push(i as u32);
     }
-    let mut parent: Vec<u32> = (0..p.len() as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            parent[x as usize] = parent[parent[x as usize] as usize];
-            x = parent[x as usize];
-        }
-        x
-    }
+    let mut sets = UnionFind::new(p.len());
     let tol2 = tol * tol;
     for (i, &q) in p.iter().enumerate() {
         let c = cell(q);
@@ -126,16 +119,14 @@ fn cluster(p: &[DVec3], tol: f64) -> Vec<u32> {
                     };
                     for &j in others {
                         if (j as usize) < i && q.distance_squared(p[j as usize]) <= tol2 {
-                            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
-                            let (lo, hi) = (a.min(b), a.max(b));
-                            parent[hi as usize] = lo;
+                            sets.union(i as u32, j);
                         }
                     }
                 }
             }
         }
     }
-    (0..p.len() as u32).map(|i| find(&mut parent, i)).collect()
+    (0..p.len() as u32).map(|i| sets.find(i)).collect()
 }
 
 #[cfg(test)]

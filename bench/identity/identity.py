@@ -19,11 +19,13 @@ only, so the inputs are not numpy's but are the same for both binaries),
 `tp csg` on a scene of primitives and a mesh, `tp demo`, `tp sdf` and
 `tp mc` on fixed inputs, `tp info --json`, and the writers (OBJ, STL, PLY,
 GLB). Standard library only. Exit status 1 when `diff` finds a difference.
+Reports are compared with the record's folder name and wall-clock times
+(`0.24 s`) masked; everything else, meshes included, byte for byte.
 
 Env: TP_MODELS (../shared/models), MODELS (comma list, default: every
 closed model of inventory.json), PAIRS (eight,fertility,armadillo-igl).
 """
-import hashlib, json, math, os, subprocess, sys
+import hashlib, json, math, os, re, subprocess, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MODELS_DIR = os.environ.get("TP_MODELS", os.path.join(HERE, "../../../shared/models"))
@@ -168,8 +170,17 @@ def record(out, tp):
     run(tp, ["info", model("tray-bottom"), model("chair"), "@torus"], out, "info-text")
 
 
-def digest(path):
-    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+TIMING = re.compile(r"\b\d+(\.\d+)? s\b")
+
+
+def digest(path, top):
+    """The file's hash; for the stored outputs, after replacing the record's
+    own folder by OUT and wall-clock times (`0.24 s`) by `T s`."""
+    data = open(path, "rb").read()
+    if path.endswith(".out"):
+        text = data.decode().replace(os.path.abspath(top), "OUT")
+        data = TIMING.sub("T s", text).encode()
+    return hashlib.sha256(data).hexdigest()
 
 
 def files(top):
@@ -187,7 +198,7 @@ def diff(a, b):
         print(f"only in {'old' if n in fa else 'new'}: {n}")
     same = 0
     for n in sorted(fa & fb):
-        if digest(os.path.join(a, n)) == digest(os.path.join(b, n)):
+        if digest(os.path.join(a, n), a) == digest(os.path.join(b, n), b):
             same += 1
         else:
             print(f"differs: {n}")

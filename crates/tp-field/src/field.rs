@@ -22,6 +22,20 @@ use crate::{Aabb, Interval};
 ///   conformance suite checks it.
 /// - [`lipschitz`](ScalarField::lipschitz), when `Some(L)`, bounds
 ///   `|f(p) - f(q)| <= L |p - q|`. Signed distance fields have `L = 1`.
+///
+/// # What certification needs
+/// `value` and `interval` are enough to evaluate and to extract on a
+/// uniform grid, but the certified octree (tp-octree) also needs:
+/// - **surface access**: [`pieces`](ScalarField::pieces) returning `true`,
+///   with every piece of the boundary that may meet a box (algebraic
+///   patches of degree at most 4, or mesh triangles), oriented against the
+///   whole solid; without it every surface cell is reported uncertified;
+/// - **a domain**: [`bounds`](ScalarField::bounds), a box the solid lies
+///   in (or the `domain` of tp-octree's `Options`); without one the extraction is refused
+///   as unbounded.
+///
+/// The conformance suite [`crate::testing::check`] checks all of it,
+/// including the orientation of the pieces.
 pub trait ScalarField: Send + Sync {
     /// The field at `p`.
     fn value(&self, p: DVec3) -> f64;

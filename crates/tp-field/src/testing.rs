@@ -11,7 +11,9 @@
 //! - **Lipschitz**: if claimed, `|f(p) - f(q)| <= L |p - q|` on random pairs;
 //! - **bounds**: if claimed, the field is positive outside them;
 //! - **surface access**: if offered, every sign change of the field along a
-//!   random segment in a box is seen by at least one piece.
+//!   random segment in a box is seen by at least one piece, and the pieces
+//!   crossing at the sign change are oriented as the solid (negative on the
+//!   inside).
 //!
 //! ```
 //! use tp_field::{testing, Aabb, DVec3, Sphere};
@@ -82,6 +84,10 @@ pub struct ConformanceReport {
     pub lipschitz_pairs: usize,
     /// Sign changes along segments checked against the surface pieces.
     pub piece_crossings: usize,
+    /// Sign changes located on a tiny segment that some piece crosses,
+    /// checked for the orientation of the pieces there (one must be
+    /// negative on the field's inside).
+    pub oriented_crossings: usize,
     /// Segments checked for a sign change exactly when their pieces'
     /// crossings are odd (fields that claim
     /// [`ScalarField::sign_is_crossing_parity`]).
@@ -174,6 +180,20 @@ pub enum ConformanceError {
         b: DVec3,
         /// Pieces offered for the box.
         pieces: usize,
+    },
+    /// Every piece crossing where the field changes sign is negative on the
+    /// field's outside: the one carrying the surface is oriented against
+    /// the whole solid.
+    #[error("piece {piece} is oriented against the solid at {point} (field {field}, piece {value} just inside)")]
+    MisorientedPiece {
+        /// Where the field changes sign.
+        point: DVec3,
+        /// The piece's index in the box's list.
+        piece: usize,
+        /// The field just on the inner side.
+        field: f64,
+        /// The piece there.
+        value: f64,
     },
     /// A field claiming [`ScalarField::sign_is_crossing_parity`] whose
     /// sign change along a segment disagrees with the parity of its
@@ -451,6 +471,7 @@ pub fn check(
                     pieces: pieces.len(),
                 });
             }
+            check_orientation(field, &pieces, (a, fa), e, &mut report)?;
         }
         // The same for each octant's list from one query for the box.
         let c = b.center();
@@ -506,6 +527,49 @@ pub fn check(
 /// [`ScalarField::meets_surface`], and a restriction offered must have the
 /// field's values bit for bit at the box's corners and at random points of
 /// it, one at a time and in a batch.
+/// Bisects the segment `a -> e` (whose ends have opposite signs) down to a
+/// tiny segment across the sign change. The pieces that change sign on it
+/// include the one carrying the surface there (several when planes
+/// coincide or at a crease); if every one of them is positive on the
+/// field's negative side, that piece is oriented against the solid.
+fn check_orientation(
+    field: &dyn ScalarField,
+    pieces: &[Piece],
+    (a, fa): (DVec3, f64),
+    e: DVec3,
+    report: &mut ConformanceReport,
+) -> Result<(), ConformanceError> {
+    let (mut lo, mut hi) = (a, e);
+    let lo_inside = fa < 0.0;
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if (field.value(mid) < 0.0) == lo_inside {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (inner, outer) = if lo_inside { (lo, hi) } else { (hi, lo) };
+    let mut crossing = pieces
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| (p.value(inner) < 0.0) != (p.value(outer) < 0.0))
+        .peekable();
+    let Some(&(i, first)) = crossing.peek() else {
+        return Ok(());
+    };
+    report.oriented_crossings += 1;
+    if crossing.any(|(_, p)| p.value(inner) < 0.0) {
+        return Ok(());
+    }
+    Err(ConformanceError::MisorientedPiece {
+        point: inner,
+        piece: i,
+        field: field.value(inner),
+        value: first.value(inner),
+    })
+}
+
 fn check_restriction(
     field: &dyn ScalarField,
     b: &Aabb,

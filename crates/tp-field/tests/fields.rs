@@ -572,3 +572,74 @@ fn union_restrictions_are_the_union_on_their_boxes() {
         "{offered} restricted, {far} far"
     );
 }
+
+/// A field whose pieces are turned inside out: the conformance suite must
+/// refuse it (and accept the same field with its pieces as they are).
+struct Pieces<F> {
+    field: F,
+    flip: bool,
+}
+
+impl<F: ScalarField> ScalarField for Pieces<F> {
+    fn value(&self, p: DVec3) -> f64 {
+        self.field.value(p)
+    }
+    fn interval(&self, b: &Aabb) -> tp_field::Interval {
+        self.field.interval(b)
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        self.field.bounds()
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
+        let start = out.len();
+        let ok = self.field.pieces(b, out);
+        for p in &mut out[start..] {
+            p.flipped ^= self.flip;
+        }
+        ok
+    }
+}
+
+#[test]
+fn misoriented_pieces_are_caught() {
+    let c = with_points(1.5, &[DVec3::new(0.8, 0.0, 0.0)], &[DVec3::ZERO]);
+    let torus = || Torus {
+        major: 0.8,
+        minor: 0.3,
+    };
+    let right = check(
+        &Pieces {
+            field: torus(),
+            flip: false,
+        },
+        &c,
+    )
+    .unwrap();
+    assert!(right.oriented_crossings > 20, "{right:?}");
+    let mesh = tp_field::MeshSdf::new(&tp_field::shapes::torus(0.8, 0.3, 24, 12)).unwrap();
+    let wrong = [
+        check(
+            &Pieces {
+                field: torus(),
+                flip: true,
+            },
+            &c,
+        ),
+        check(
+            &Pieces {
+                field: mesh,
+                flip: true,
+            },
+            &c,
+        ),
+    ];
+    for w in wrong {
+        assert!(
+            matches!(
+                w,
+                Err(tp_field::testing::ConformanceError::MisorientedPiece { .. })
+            ),
+            "{w:?}"
+        );
+    }
+}

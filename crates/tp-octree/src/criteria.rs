@@ -10,6 +10,7 @@ use tp_field::mesh_sdf::{triangle_box_overlap, CrossingTriangle};
 use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, Poly3, RootCount, ScalarField};
 
 use crate::lp::{max_margin_2d, max_margin_3d, HalfPlane, HalfSpace};
+use crate::octree::lattice::{Corner, GroupSlot};
 use crate::{Criterion, DVec2};
 
 /// A box for [`Prep::meets`], with what every piece's test needs computed
@@ -88,10 +89,7 @@ pub(crate) const CELL_SLOTS: [u8; 8] = [0, 1, 2, 3, 4, 5, 6, 7];
 /// The slots of the corners of octant `c` of a group of eight siblings in
 /// the group's 3 x 3 x 3 lattice (`x + 3 y + 9 z`).
 pub(crate) fn group_slots(c: usize) -> [u8; 8] {
-    std::array::from_fn(|k| {
-        let g = |a: usize| (c >> a & 1) + (k >> a & 1);
-        (g(0) + 3 * g(1) + 9 * g(2)) as u8
-    })
+    std::array::from_fn(|k| GroupSlot::of_corner(Corner::new(c), Corner::new(k)).index() as u8)
 }
 
 /// The pieces with their world-frame data; with `cell`, the triangles in
@@ -121,7 +119,7 @@ pub(crate) const SIGN_ONLY: f64 = f64::MIN_POSITIVE;
 /// octant]`, `lo -> hi` the edge in increasing coordinate (as E orients
 /// a cell's edges) and `octant` one of the group's octants that holds it.
 static PARITY_TREE: std::sync::LazyLock<[[u8; 6]; 26]> = std::sync::LazyLock::new(|| {
-    let slot = |g: [u8; 3]| g[0] + 3 * g[1] + 9 * g[2];
+    let slot = |g: [u8; 3]| GroupSlot::new(g.map(u32::from)).index() as u8;
     let mut out = [[0u8; 6]; 26];
     let mut n = 0;
     // x from the centre, then y from the x line, then z from the y = 1
@@ -223,11 +221,12 @@ pub(crate) fn group_signs_by_parity(
         let from_neg = neg >> from & 1 == 1;
         neg |= u32::from(from_neg != (count % 2 == 1)) << to;
         if count <= 1 {
-            shared.edges[axis * 27 + lo] = Some(Some(EdgeCrossings {
-                count: count as u8,
-                split: 0.5,
-                at: last.and_then(|p| p.crossing_parameter(a, b)),
-            }));
+            shared.edges[Shared::index(axis, GroupSlot::from_index(lo))] =
+                Some(Some(EdgeCrossings {
+                    count: count as u8,
+                    split: 0.5,
+                    at: last.and_then(|p| p.crossing_parameter(a, b)),
+                }));
         }
     }
     Some(neg)
@@ -988,6 +987,15 @@ pub(crate) struct Shared {
     faces: [Option<FaceAnswer>; 81],
 }
 
+impl Shared {
+    /// The slot of the lattice edge along (or face normal to) `axis` at
+    /// the group's lattice point `lo`.
+    #[inline]
+    fn index(axis: usize, lo: GroupSlot) -> usize {
+        axis * 27 + lo.index()
+    }
+}
+
 impl Default for Shared {
     fn default() -> Self {
         Shared {
@@ -1107,21 +1115,15 @@ pub(crate) fn check_cell(
     slots: &[u8; 8],
     b: &Aabb,
     vals: &[f64; 8],
-    mut shared: Option<(&mut Shared, [usize; 3])>,
+    mut shared: Option<(&mut Shared, Corner)>,
 ) -> Result<CellInfo, Criterion> {
     use tp_mc::cube::{EDGES, FACES, FACE_EDGES};
-    // A point of the group's 3x3x3 lattice as a slot index, with an axis.
-    let slot = |o: [usize; 3], c: usize, axis: usize| {
-        let g = [o[0] + (c & 1), o[1] + (c >> 1 & 1), o[2] + (c >> 2 & 1)];
-        axis * 27 + g[0] + 3 * g[1] + 9 * g[2]
+    // Corner `c` of the octant `o` of the group's 3x3x3 lattice as a slot
+    // index, with an axis.
+    let slot = |o: Corner, c: usize, axis: usize| {
+        Shared::index(axis, GroupSlot::of_corner(o, Corner::new(c)))
     };
-    let corner = |c: usize| {
-        DVec3::new(
-            if c & 1 == 1 { b.max.x } else { b.min.x },
-            if c & 2 == 2 { b.max.y } else { b.min.y },
-            if c & 4 == 4 { b.max.z } else { b.min.z },
-        )
-    };
+    let corner = |c: usize| Corner::new(c).of_box(b);
     let neg: [bool; 8] = std::array::from_fn(|c| vals[c] < 0.0);
     let case = (0..8).fold(0u8, |acc, c| acc | u8::from(neg[c]) << c);
     if vals.iter().any(|&v| v == 0.0 || !v.is_finite()) {
@@ -1469,7 +1471,7 @@ mod tests {
                 let refs: Vec<_> = preps.iter().collect();
                 let vals = b.corners().map(|p| sdf.value(p));
                 let before = shared.edges.iter().flatten().count();
-                let o = [k & 1, k >> 1 & 1, k >> 2 & 1];
+                let o = crate::octree::lattice::Corner::new(k);
                 let with = check_cell(&sdf, &refs, &CELL_SLOTS, &b, &vals, Some((&mut shared, o)));
                 let alone = check_cell(&sdf, &refs, &CELL_SLOTS, &b, &vals, None);
                 assert_eq!(with, alone, "cell {k} of {min} size {h}");

@@ -28,40 +28,12 @@ use rayon::prelude::*;
 use tp_field::{DVec3, Mesh, ScalarField};
 
 use crate::criteria::{face_chords, segment_crossings, EdgeMark};
-use crate::octree::{corner, decode_edge, edge_key, Leaf, LeafKind, Octree};
+use crate::octree::lattice::{Corner, EdgeKey, FaceKey, OwnedKey, VertexKey, VertexKind};
+use crate::octree::{Leaf, LeafKind, Octree};
 use crate::OctreeError;
 
-/// A mesh vertex: the edge key of a lattice edge and a kind: 0 or 1 for
-/// the first or second crossing on that (finest) edge, `2 + 2 * axis +
-/// dir` for the middle vertex of the chord that joins the two crossings of
-/// that (square side) edge on the square with normal `axis` lying on the
-/// `dir` (1: upper) side of it.
-type Key = u128;
-
-fn vkey(edge: u64, kind: u8) -> Key {
-    u128::from(edge) | u128::from(kind) << 64
-}
-
-fn split_key(k: Key) -> (u64, u8) {
-    (k as u64, (k >> 64) as u8)
-}
-
-/// Bits of [`owned_key`] that hold the field index.
-const OWNER_BITS: u32 = 32;
-
-/// A vertex key with the index of the field of a leaf that has it, ordered
-/// as the keys are and, for one key, the last field first.
-fn owned_key(k: Key, owner: u32) -> u128 {
-    let (edge, kind) = split_key(k);
-    u128::from(kind) << 120 | u128::from(edge) << 56 | u128::from(u32::MAX - owner)
-}
-
-/// Inverse of [`owned_key`].
-fn split_owned(x: u128) -> (Key, u32) {
-    let edge = (x >> 56) as u64;
-    let kind = (x >> 120) as u8;
-    (vkey(edge, kind), u32::MAX - (x as u32))
-}
+/// A mesh vertex.
+type Key = VertexKey;
 
 /// One square of a face's quadtree: lower corner (3D lattice, the face
 /// axis fixed) and size.
@@ -101,15 +73,17 @@ impl Loops {
 /// The faces (bit `2 * axis + side`) of the cell at `min` of size `s` that
 /// hold the vertex `key`.
 fn faces_of(key: Key, min: [u32; 3], s: u32) -> u8 {
-    let (edge, kind) = split_key(key);
-    let (lo, axis, _) = decode_edge(edge);
+    let edge = key.edge();
+    let lo = edge.lo();
     let on = |k: usize| {
         u8::from(lo[k] == min[k]) << (2 * k) | u8::from(lo[k] == min[k] + s) << (2 * k + 1)
     };
-    if kind >= 2 {
-        on(usize::from((kind - 2) / 2))
-    } else {
-        (0..3).filter(|&k| k != axis).map(on).fold(0, |a, b| a | b)
+    match key.kind() {
+        VertexKind::Middle { normal, .. } => on(normal),
+        VertexKind::Crossing(_) => (0..3)
+            .filter(|&k| k != edge.axis())
+            .map(on)
+            .fold(0, |a, b| a | b),
     }
 }
 
@@ -195,12 +169,9 @@ fn plain_loops(case: u8, face_neg: u8) -> Option<Plain> {
         n_loops: out.loops.len() as u8,
     };
     for (slot, &k) in plain.edges.iter_mut().zip(&out.keys) {
-        let (edge, kind) = split_key(k);
-        let (lo, axis, _) = decode_edge(edge);
-        let e = (0..12).find(|&e| {
-            e / 4 == axis && corner([0; 3], usize::from(tp_mc::cube::EDGES[e][0]), 2) == lo
-        })?;
-        if kind != 0 {
+        let (lo, axis) = (k.edge().lo(), k.edge().axis());
+        let e = (0..12).find(|&e| e / 4 == axis && EdgeKey::of_cell([0; 3], e, 2).lo() == lo)?;
+        if k.kind() != VertexKind::Crossing(0) {
             return None;
         }
         *slot = e as u8;
@@ -293,7 +264,10 @@ impl Leaves<'_> {
     fn case_of(&self, l: &Leaf) -> u8 {
         let s = self.tree.lattice_size(l.level);
         (0..8).fold(0u8, |acc, c| {
-            let v = self.tree.value_at(corner(l.min, c, s)).unwrap_or(1.0);
+            let v = self
+                .tree
+                .value_at(Corner::new(c).of(l.min, s))
+                .unwrap_or(1.0);
             acc | (u8::from(v < 0.0) << c)
         })
     }
@@ -353,37 +327,41 @@ impl Leaves<'_> {
         // (neighbouring cells share most crossings), then all of them; a
         // key of leaves certified with different fields is placed with the
         // last of them.
-        let mut owned: Vec<u128> = parts
+        let mut owned: Vec<OwnedKey> = parts
             .par_iter()
             .flat_map_iter(|p| {
-                let mut own: Vec<u128> = Vec::with_capacity(p.keys.len());
+                let mut own: Vec<OwnedKey> = Vec::with_capacity(p.keys.len());
                 let mut at = 0;
                 for &(o, n) in &p.owners {
-                    own.extend(p.keys[at..at + n as usize].iter().map(|&k| owned_key(k, o)));
+                    own.extend(
+                        p.keys[at..at + n as usize]
+                            .iter()
+                            .map(|&k| OwnedKey::new(k, o)),
+                    );
                     at += n as usize;
                 }
                 own.sort_unstable();
-                own.dedup_by_key(|x| *x >> OWNER_BITS);
+                own.dedup_by_key(|x| x.vertex_bits());
                 own
             })
             .collect();
         owned.par_sort_unstable();
-        owned.dedup_by_key(|x| *x >> OWNER_BITS);
-        let keys: Vec<Key> = owned.par_iter().map(|&x| split_owned(x).0).collect();
+        owned.dedup_by_key(|x| x.vertex_bits());
+        let keys: Vec<Key> = owned.par_iter().map(|&x| x.key()).collect();
         // The keys of each kind come by edge, as E's records of the edges:
         // each run of keys of one kind walks them once.
         let marks = self.tree.marks();
         let mut positions: Vec<DVec3> = owned
             .par_chunks(1024)
             .flat_map_iter(|run| {
-                let (mut c, mut of_kind) = (0, u8::MAX);
+                let (mut c, mut of_kind) = (0, None);
                 run.iter().map(move |&x| {
-                    let (k, o) = split_owned(x);
-                    let (edge, kind) = split_key(k);
+                    let (k, o) = (x.key(), x.owner());
+                    let edge = k.edge();
                     let mut mark = None;
-                    if kind < 2 {
-                        if kind != of_kind {
-                            (c, of_kind) = (marks.partition_point(|x| x.0 < edge), kind);
+                    if let VertexKind::Crossing(j) = k.kind() {
+                        if Some(j) != of_kind {
+                            (c, of_kind) = (marks.partition_point(|x| x.0 < edge), Some(j));
                         }
                         while c < marks.len() && marks[c].0 < edge {
                             c += 1;
@@ -453,15 +431,13 @@ impl Leaves<'_> {
         };
         let leaf = &self.tree.leaves()[i];
         let s = self.tree.lattice_size(leaf.level);
-        let log = s.trailing_zeros();
         let mut at = 0;
         for &(n, apex) in &plain.loops[..usize::from(plain.n_loops)] {
-            out.keys
-                .extend(plain.edges[at..at + usize::from(n)].iter().map(|&e| {
-                    let e = usize::from(e);
-                    let lo = corner(leaf.min, usize::from(tp_mc::cube::EDGES[e][0]), s);
-                    vkey(edge_key(lo, e / 4, log), 0)
-                }));
+            out.keys.extend(
+                plain.edges[at..at + usize::from(n)].iter().map(|&e| {
+                    VertexKey::crossing(EdgeKey::of_cell(leaf.min, usize::from(e), s), 0)
+                }),
+            );
             out.loops
                 .push((u32::from(n), (apex != NO_APEX).then_some(u32::from(apex))));
             at += usize::from(n);
@@ -597,7 +573,7 @@ impl Leaves<'_> {
         for (i, &(lo, a, forward)) in sides.iter().enumerate() {
             let count = if neg[i] != neg[(i + 1) % 4] {
                 1
-            } else if self.tree.is_double(edge_key(lo, a, log)) {
+            } else if self.tree.is_double(EdgeKey::new(lo, a, log)) {
                 2
             } else {
                 0
@@ -620,7 +596,7 @@ impl Leaves<'_> {
         let star_neg = n >= 4
             && self
                 .tree
-                .face_star_neg(edge_key(sq.o, axis, log))
+                .face_star_neg(FaceKey::new(sq.o, axis, log))
                 .unwrap_or(false);
         let (keys, side_of, after, chords) = (&sc.keys, &sc.side_of, &sc.after, &mut sc.chords);
         face_chords(
@@ -633,8 +609,8 @@ impl Leaves<'_> {
                     // The square lies on the upper side of this side along the
                     // third axis if the side is at the square's lower bound.
                     let w = 3 - axis - a;
-                    let dir = u8::from(lo[w] == sq.o[w]);
-                    vkey(edge_key(lo, a, log), 2 + 2 * axis as u8 + dir)
+                    let upper = lo[w] == sq.o[w];
+                    VertexKey::middle(EdgeKey::new(lo, a, log), axis, upper)
                 });
                 chords.push((keys[i], keys[j], mid));
             },
@@ -664,9 +640,9 @@ impl Leaves<'_> {
                 }
                 // Both crossings in one half: which one is recorded by the
                 // certified leaf that has it as an edge, or counted again.
-                let lower = if self.tree.is_double(edge_key(lo, axis, h)) {
+                let lower = if self.tree.is_double(EdgeKey::new(lo, axis, h)) {
                     Some(true)
-                } else if self.tree.is_double(edge_key(mid, axis, h)) {
+                } else if self.tree.is_double(EdgeKey::new(mid, axis, h)) {
                     Some(false)
                 } else {
                     let (pa, pm) = (self.tree.point(lo), self.tree.point(mid));
@@ -679,31 +655,28 @@ impl Leaves<'_> {
                 }
             }
         }
-        let e = edge_key(lo, axis, log);
-        out.extend((0..count).map(|j| vkey(e, j)));
+        let e = EdgeKey::new(lo, axis, log);
+        out.extend((0..count).map(|j| VertexKey::crossing(e, j)));
     }
 
     /// The position of the vertex `key`, placed with `field` (the whole
     /// field on a leaf that has it).
     fn position(&self, field: &dyn ScalarField, key: Key) -> DVec3 {
-        let (edge, kind) = split_key(key);
-        let mark = if kind < 2 {
-            self.tree.mark_at(edge)
-        } else {
-            None
+        let mark = match key.kind() {
+            VertexKind::Crossing(_) => self.tree.mark_at(key.edge()),
+            VertexKind::Middle { .. } => None,
         };
         self.position_at(field, key, mark)
     }
 
     /// [`Leaves::position`], given what E recorded of the key's edge.
     fn position_at(&self, field: &dyn ScalarField, key: Key, mark: Option<EdgeMark>) -> DVec3 {
-        let (edge, kind) = split_key(key);
-        let (lo, axis, log) = decode_edge(edge);
-        if kind >= 2 {
-            return self.middle(field, lo, axis, log, kind - 2);
-        }
-        let mut hi = lo;
-        hi[axis] += 1 << log;
+        let edge = key.edge();
+        let kind = match key.kind() {
+            VertexKind::Middle { normal, upper } => return self.middle(field, edge, normal, upper),
+            VertexKind::Crossing(j) => j,
+        };
+        let (lo, hi) = (edge.lo(), edge.hi());
         let (pa, pb) = (self.tree.point(lo), self.tree.point(hi));
         if let (Some(EdgeMark::Crossing(t)), 0) = (mark, kind) {
             return pa.lerp(pb, t);
@@ -754,32 +727,21 @@ impl Leaves<'_> {
     }
 
     /// The middle vertex of the chord joining the two crossings of the
-    /// square side `(lo, axis, log)` on the square with normal
-    /// `hp / 2` on side `hp % 2` of it: between the crossings, a quarter of
-    /// their distance into the square.
-    fn middle(
-        &self,
-        field: &dyn ScalarField,
-        lo: [u32; 3],
-        axis: usize,
-        log: u32,
-        hp: u8,
-    ) -> DVec3 {
+    /// square side `edge` on the square with normal `normal` on the
+    /// `upper` side of it: between the crossings, a quarter of their
+    /// distance into the square.
+    fn middle(&self, field: &dyn ScalarField, edge: EdgeKey, normal: usize, upper: bool) -> DVec3 {
+        let (lo, axis) = (edge.lo(), edge.axis());
         let mut ends = Vec::with_capacity(2);
-        self.side_crossings(lo, axis, log, 2, &mut ends);
+        self.side_crossings(lo, axis, edge.log(), 2, &mut ends);
         let p: Vec<DVec3> = ends.iter().map(|&k| self.position(field, k)).collect();
         let (a, b) = match p.as_slice() {
             [a, b] => (*a, *b),
-            _ => {
-                let mut hi = lo;
-                hi[axis] += 1 << log;
-                (self.tree.point(lo), self.tree.point(hi))
-            }
+            _ => (self.tree.point(lo), self.tree.point(edge.hi())),
         };
-        let normal = usize::from(hp / 2);
         let w = 3 - normal - axis;
         let mut d = DVec3::ZERO;
-        d[w] = if hp % 2 == 1 { 1.0 } else { -1.0 };
+        d[w] = if upper { 1.0 } else { -1.0 };
         0.5 * (a + b) + 0.25 * a.distance(b) * d
     }
 }
@@ -875,7 +837,7 @@ mod tests {
         let mut samples: Vec<([u32; 3], f64)> = Vec::new();
         let mut value = std::collections::HashMap::new();
         for c in 0..8 {
-            let p = corner(a_min, c, 2);
+            let p = Corner::new(c).of(a_min, 2);
             let v = signed(rng, case >> c & 1 == 1);
             value.insert(p, v);
         }
@@ -939,7 +901,7 @@ mod tests {
         }];
         leaves.extend((0..8).map(|c| Leaf {
             level: 3,
-            min: corner(b_min, c, 1),
+            min: Corner::new(c).of(b_min, 1),
             kind: LeafKind::Surface,
         }));
         let tree = Octree::from_parts(3, leaves, &samples);
@@ -1159,18 +1121,5 @@ mod tests {
              crossed twice {doubled}, next to split cells {beside}"
         );
         assert!(plain > 1000 && inside > 0 && multi > inside && doubled > 0 && beside > 0);
-    }
-
-    #[test]
-    fn edge_keys_round_trip() {
-        for (p, axis, log) in [
-            ([0, 0, 0], 0, 0),
-            ([262_144, 5, 7], 2, 18),
-            ([3, 262_143, 1], 1, 9),
-        ] {
-            let k = vkey(edge_key(p, axis, log), 7);
-            assert_eq!(split_key(k), (edge_key(p, axis, log), 7));
-            assert_eq!(decode_edge(split_key(k).0), (p, axis, log));
-        }
     }
 }

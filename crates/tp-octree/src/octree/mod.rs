@@ -9,6 +9,10 @@ use tp_field::{Aabb, DVec3, Piece, ScalarField};
 use crate::criteria;
 use crate::error::OctreeError;
 
+pub(crate) mod lattice;
+
+use lattice::{morton, CellKey, Corner, EdgeKey, FaceKey, GroupSlot, PointKey};
+
 /// The deepest supported subdivision level (lattice coordinates and edge
 /// keys are packed into 64 bits).
 pub const MAX_DEPTH: u32 = 18;
@@ -165,7 +169,7 @@ pub struct Octree {
     /// to stay in cache: the extraction asks for many lattice points of
     /// those levels (face centres, edge midpoints of leaves) that were
     /// mostly never sampled.
-    deep: FxHashMap<u64, f64>,
+    deep: FxHashMap<PointKey, f64>,
     leaves: Vec<Leaf>,
     /// The corner signs of each leaf (bit `c`: corner `c` negative) where
     /// the criteria read them (certified surface leaves), else 0: the
@@ -178,21 +182,21 @@ pub struct Octree {
     /// [`NOT_PLAIN`]. Away from split cells (`beside_split`), such a leaf's
     /// loops depend on these bits and its case alone.
     pub(crate) plain: Vec<u8>,
-    /// The cells ([`cell_key`]) at or below the eps level that share a
+    /// The cells at or below the eps level that share a
     /// face or an edge with a split cell of their level: the only ones
     /// there that can have sampled points inside their faces and edges.
-    beside_split: FxHashSet<u64>,
-    /// Lattice edges ([`edge_key`]) of certified leaves that cross the
+    beside_split: FxHashSet<CellKey>,
+    /// Lattice edges of certified leaves that cross the
     /// surface twice (a sharp crease cut by the edge).
-    doubles: FxHashSet<u64>,
-    /// Faces ([`edge_key`] of the lower corner and the normal axis) of
+    doubles: FxHashSet<EdgeKey>,
+    /// Faces of
     /// certified leaves with four or more crossings, and whether their star
     /// point is inside (which decides how the crossings pair up).
-    face_neg: FxHashMap<u64, bool>,
+    face_neg: FxHashMap<FaceKey, bool>,
     /// Crossing parameters of single-triangle crossings of certified
     /// leaves' lowest-corner edges ([`criteria::CellInfo::at`]), sorted by
-    /// [`edge_key`].
-    crossings: Vec<(u64, criteria::EdgeMark)>,
+    /// edge.
+    crossings: Vec<(EdgeKey, criteria::EdgeMark)>,
     /// The field each leaf was certified with: 0 for the whole field, `k`
     /// for the restriction `restrictions[k - 1]` (found by the field's
     /// [`ScalarField::meets_surface_restricted`] on a box, from the field
@@ -213,73 +217,15 @@ impl std::fmt::Debug for Octree {
     }
 }
 
-#[inline]
-pub(crate) fn pack(p: [u32; 3]) -> u64 {
-    u64::from(p[0]) | u64::from(p[1]) << 19 | u64::from(p[2]) << 38
-}
-
-/// The Morton code of a lattice point (bits of x, y, z interleaved).
-fn morton(p: [u32; 3]) -> u64 {
-    fn spread(v: u32) -> u64 {
-        let mut x = u64::from(v) & 0x1f_ffff;
-        x = (x | x << 32) & 0x1f_0000_0000_ffff;
-        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
-        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
-        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
-        x = (x | x << 2) & 0x1249_2492_4924_9249;
-        x
-    }
-    spread(p[0]) | spread(p[1]) << 1 | spread(p[2]) << 2
-}
-
-#[inline]
-fn unpack(k: u64) -> [u32; 3] {
-    const M: u64 = (1 << 19) - 1;
-    [(k & M) as u32, (k >> 19 & M) as u32, (k >> 38 & M) as u32]
-}
-
-/// The key of the lattice edge from `lo` along `axis` of length `2^log`
-/// (also of the face with lower corner `lo` and normal `axis`).
-#[inline]
-pub(crate) fn edge_key(lo: [u32; 3], axis: usize, log: u32) -> u64 {
-    pack(lo) | (axis as u64) << 57 | u64::from(log) << 59
-}
-
-/// Inverse of [`edge_key`].
-#[inline]
-pub(crate) fn decode_edge(key: u64) -> ([u32; 3], usize, u32) {
-    (
-        unpack(key & ((1 << 57) - 1)),
-        (key >> 57 & 3) as usize,
-        (key >> 59) as u32,
-    )
-}
-
 /// [`Octree::plain`] of a leaf whose loops need the general polygonizer.
 pub(crate) const NOT_PLAIN: u8 = 0x80;
 
-/// The key of the cell at `min` of `level` (a lattice point and a level).
-#[inline]
-pub(crate) fn cell_key(min: [u32; 3], level: u32) -> u64 {
-    pack(min) | u64::from(level) << 57
-}
-
-/// Corner `c` (cube numbering) of the cell at `min` with lattice size `s`.
-#[inline]
-pub(crate) fn corner(min: [u32; 3], c: usize, s: u32) -> [u32; 3] {
-    [
-        min[0] + (c as u32 & 1) * s,
-        min[1] + (c as u32 >> 1 & 1) * s,
-        min[2] + (c as u32 >> 2 & 1) * s,
-    ]
-}
-
-/// The field's samples by lattice point ([`pack`]), in maps by a hash of
+/// The field's samples by lattice point, in maps by a hash of
 /// the key, so that a batch of new samples is inserted in parallel (one
 /// map's inserts were a serial 0.09 s of the armadillo union at 1/512).
 #[derive(Clone)]
 struct Samples {
-    shards: Vec<FxHashMap<u64, f64>>,
+    shards: Vec<FxHashMap<PointKey, f64>>,
 }
 
 impl Default for Samples {
@@ -294,16 +240,16 @@ impl Samples {
     const BITS: u32 = 6;
 
     #[inline]
-    fn shard(k: u64) -> usize {
-        (k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - Samples::BITS)) as usize
+    fn shard(k: PointKey) -> usize {
+        (k.bits().wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - Samples::BITS)) as usize
     }
 
     #[inline]
-    fn get(&self, k: u64) -> Option<f64> {
+    fn get(&self, k: PointKey) -> Option<f64> {
         self.shards[Samples::shard(k)].get(&k).copied()
     }
 
-    fn contains_key(&self, k: u64) -> bool {
+    fn contains_key(&self, k: PointKey) -> bool {
         self.shards[Samples::shard(k)].contains_key(&k)
     }
 
@@ -318,7 +264,7 @@ impl Samples {
     /// the order of insertion does not matter.)
     fn insert_derived(&mut self, results: &[Classified]) -> bool {
         let n = self.shards.len();
-        let buckets: Vec<Vec<Vec<(u64, f64)>>> = results
+        let buckets: Vec<Vec<Vec<(PointKey, f64)>>> = results
             .par_chunks(64)
             .map(|run| {
                 let mut b = vec![Vec::with_capacity(32); n];
@@ -353,14 +299,14 @@ impl Samples {
 
     /// Inserts (or overwrites) the samples of `batch`, in parallel for
     /// large batches.
-    fn insert_all(&mut self, batch: &[(u64, f64)]) {
+    fn insert_all(&mut self, batch: &[(PointKey, f64)]) {
         if batch.len() < 4096 {
             for &(k, v) in batch {
                 self.shards[Samples::shard(k)].insert(k, v);
             }
             return;
         }
-        let mut by_shard: Vec<Vec<(u64, f64)>> = vec![Vec::new(); self.shards.len()];
+        let mut by_shard: Vec<Vec<(PointKey, f64)>> = vec![Vec::new(); self.shards.len()];
         for &(k, v) in batch {
             by_shard[Samples::shard(k)].push((k, v));
         }
@@ -439,7 +385,7 @@ struct Classified {
     /// The corners whose signs were derived from crossing parities (the
     /// first `derived_len`), with their values ([`criteria::SIGN_ONLY`]
     /// magnitudes but the centre's).
-    derived: [(u64, f64); 27],
+    derived: [(PointKey, f64); 27],
     derived_len: u8,
     /// The signs could not be derived: the group is to be sampled and
     /// classified again.
@@ -451,7 +397,7 @@ impl Default for Classified {
         Classified {
             outcomes: [const { None }; 8],
             cells: 0,
-            derived: [(0, 0.0); 27],
+            derived: [(PointKey::new([0; 3]), 0.0); 27],
             derived_len: 0,
             fallback: false,
         }
@@ -464,7 +410,7 @@ impl Classified {
         &self.outcomes[..usize::from(self.cells)]
     }
 
-    fn derived(&self) -> &[(u64, f64)] {
+    fn derived(&self) -> &[(PointKey, f64)] {
         &self.derived[..usize::from(self.derived_len)]
     }
 
@@ -712,7 +658,7 @@ impl Octree {
                         Outcome::Surface(info) => info.at,
                         _ => [None; 3],
                     };
-                    (0..3).filter_map(move |axis| at[axis].map(|t| (edge_key(m, axis, log), t)))
+                    (0..3).filter_map(move |axis| at[axis].map(|t| (EdgeKey::new(m, axis, log), t)))
                 }));
             // Room for this level's leaves and the next level's cells at
             // once (growing the lists cost 0.02 s of the armadillo union's
@@ -750,7 +696,7 @@ impl Octree {
                             tree.mark_beside_split(m, level);
                         }
                         let h = s / 2;
-                        next.extend((0..8).map(|c| corner(m, c, h)));
+                        next.extend(Corner::ALL.map(|c| c.of(m, h)));
                         next_owner.extend([id; 8]);
                         continue;
                     }
@@ -925,7 +871,7 @@ impl Octree {
                 .collect();
             if let Some(p) = p {
                 self.beside_split
-                    .insert(cell_key([p[0], p[1], p[2]], level));
+                    .insert(CellKey::new([p[0], p[1], p[2]], level));
             }
         }
     }
@@ -940,8 +886,7 @@ impl Octree {
         let log = self.depth - level;
         for e in 0..12 {
             if info.doubles >> e & 1 == 1 {
-                let lo = corner(m, usize::from(tp_mc::cube::EDGES[e][0]), s);
-                self.doubles.insert(edge_key(lo, e / 4, log));
+                self.doubles.insert(EdgeKey::of_cell(m, e, s));
             }
         }
         for f in 0..6 {
@@ -950,7 +895,7 @@ impl Octree {
                 let mut o = m;
                 o[axis] += (f as u32 % 2) * s;
                 self.face_neg
-                    .entry(edge_key(o, axis, log))
+                    .entry(FaceKey::new(o, axis, log))
                     .or_insert(info.face_neg >> f & 1 == 1);
             }
         }
@@ -958,14 +903,14 @@ impl Octree {
 
     /// Whether the lattice edge `key` of a certified leaf crosses the
     /// surface twice.
-    pub(crate) fn is_double(&self, key: u64) -> bool {
+    pub(crate) fn is_double(&self, key: EdgeKey) -> bool {
         self.doubles.contains(&key)
     }
 
     /// What E recorded of the lattice edge `key`, if a certified leaf has
     /// it as its lowest-corner edge and one triangle crosses it or it is
     /// crossed twice.
-    pub(crate) fn mark_at(&self, key: u64) -> Option<criteria::EdgeMark> {
+    pub(crate) fn mark_at(&self, key: EdgeKey) -> Option<criteria::EdgeMark> {
         self.crossings
             .binary_search_by_key(&key, |c| c.0)
             .ok()
@@ -973,13 +918,13 @@ impl Octree {
     }
 
     /// The recorded [`Octree::mark_at`] by edge key, sorted.
-    pub(crate) fn marks(&self) -> &[(u64, criteria::EdgeMark)] {
+    pub(crate) fn marks(&self) -> &[(EdgeKey, criteria::EdgeMark)] {
         &self.crossings
     }
 
     /// The recorded star side of the face `key`, if a certified leaf has
     /// that face with four or more crossings.
-    pub(crate) fn face_star_neg(&self, key: u64) -> Option<bool> {
+    pub(crate) fn face_star_neg(&self, key: FaceKey) -> Option<bool> {
         self.face_neg.get(&key).copied()
     }
 
@@ -988,7 +933,7 @@ impl Octree {
     fn is_sibling_group(&self, group: &[[u32; 3]], ids: &[u32], s: u32) -> bool {
         group.len() == 8
             && group[0].iter().all(|&x| x % (2 * s) == 0)
-            && (0..8).all(|c| group[c] == corner(group[0], c, s) && ids[c] == ids[0])
+            && (0..8).all(|c| group[c] == Corner::new(c).of(group[0], s) && ids[c] == ids[0])
     }
 
     /// The pieces of each cell of `group` (of size `s`), with one query
@@ -1025,10 +970,7 @@ impl Octree {
     /// The world points of the 3 x 3 x 3 lattice of the group of eight
     /// siblings of size `s` at `min` (slots of [`criteria::group_slots`]).
     fn group_lattice(&self, min: [u32; 3], s: u32) -> [DVec3; 27] {
-        std::array::from_fn(|g| {
-            let g = [g as u32 % 3, g as u32 / 3 % 3, g as u32 / 9];
-            self.point(std::array::from_fn(|k| min[k] + g[k] * s))
-        })
+        std::array::from_fn(|g| self.point(GroupSlot::from_index(g).point(min, s)))
     }
 
     /// Whether the cells of `group` can take their corners' signs from
@@ -1108,7 +1050,7 @@ impl Octree {
                 return done;
             };
             let values: [f64; 27] = std::array::from_fn(|g| match (g, neg >> g & 1 == 1) {
-                (13, _) => centre,
+                (g, _) if g == GroupSlot::CENTRE.index() => centre,
                 (_, true) => -criteria::SIGN_ONLY,
                 (_, false) => criteria::SIGN_ONLY,
             });
@@ -1122,12 +1064,9 @@ impl Octree {
             while used != 0 {
                 let g = used.trailing_zeros();
                 used &= used - 1;
-                let p = [
-                    min[0] + g % 3 * s,
-                    min[1] + g / 3 % 3 * s,
-                    min[2] + g / 9 * s,
-                ];
-                done.derived[usize::from(done.derived_len)] = (pack(p), values[g as usize]);
+                let p = GroupSlot::from_index(g as usize).point(min, s);
+                done.derived[usize::from(done.derived_len)] =
+                    (PointKey::new(p), values[g as usize]);
                 done.derived_len += 1;
             }
             derived = Some(values);
@@ -1200,7 +1139,7 @@ impl Octree {
         // runs of consecutive points are compact blocks, which fields with
         // coherent batches (mesh distances in packets of eight) exploit.
         let high = !(2 * s - 1);
-        let mut keys: Vec<(u64, u64, u32)> = cells
+        let mut keys: Vec<(u64, PointKey, u32)> = cells
             .par_chunks(1024)
             .zip(owners.par_chunks(1024))
             .flat_map_iter(|(run, ids)| {
@@ -1212,18 +1151,18 @@ impl Octree {
                     let mut mask = 0u32;
                     while i < run.len() && run[i].map(|x| x & high) == parent && ids[i] == id {
                         let o: [u32; 3] = std::array::from_fn(|k| (run[i][k] - parent[k]) / s);
-                        for c in 0..8u32 {
-                            let d = [o[0] + (c & 1), o[1] + (c >> 1 & 1), o[2] + (c >> 2)];
-                            mask |= 1 << (d[0] + 3 * d[1] + 9 * d[2]);
+                        for c in Corner::ALL {
+                            let d = c.offset();
+                            mask |= 1
+                                << GroupSlot::new([o[0] + d[0], o[1] + d[1], o[2] + d[2]]).index();
                         }
                         i += 1;
                     }
                     while mask != 0 {
                         let b = mask.trailing_zeros();
                         mask &= mask - 1;
-                        let d = [b % 3, b / 3 % 3, b / 9];
-                        let p: [u32; 3] = std::array::from_fn(|k| parent[k] + d[k] * s);
-                        out.push((morton(p), pack(p), id));
+                        let p = GroupSlot::from_index(b as usize).point(parent, s);
+                        out.push((morton(p), PointKey::new(p), id));
                     }
                 }
                 out
@@ -1231,13 +1170,13 @@ impl Octree {
             .collect();
         keys.par_sort_unstable_by_key(|k| (k.0, u32::MAX - k.2));
         keys.dedup_by_key(|k| k.0);
-        let keys: Vec<(u64, u64, u32)> = keys
+        let keys: Vec<(u64, PointKey, u32)> = keys
             .into_par_iter()
             .filter(|k| !self.corners.contains_key(k.1))
             .collect();
         let points: Vec<DVec3> = keys
             .par_iter()
-            .map(|&(_, k, _)| self.point(unpack(k)))
+            .map(|&(_, k, _)| self.point(k.point()))
             .collect();
         let mut values = vec![0.0; points.len()];
         // Batches of up to 256 consecutive points of one field.
@@ -1257,7 +1196,7 @@ impl Octree {
         batches
             .into_par_iter()
             .for_each(|(id, a, out)| fields[id as usize].values(&points[a..a + out.len()], out));
-        let sampled: Vec<(u64, f64)> = keys
+        let sampled: Vec<(PointKey, f64)> = keys
             .iter()
             .zip(values)
             .map(|(&(_, k, _), v)| (k, v))
@@ -1291,7 +1230,7 @@ impl Octree {
             Some(v) => *v,
             None => std::array::from_fn(|c| {
                 self.corners
-                    .get(pack(corner(m, c, s)))
+                    .get(PointKey::new(Corner::new(c).of(m, s)))
                     .expect("sampled corner")
             }),
         };
@@ -1371,7 +1310,7 @@ impl Octree {
             };
         }
         // The cell's place among its siblings, for answers they share.
-        let shared = shared.map(|sh| (sh, m.map(|x| (x / s % 2) as usize)));
+        let shared = shared.map(|sh| (sh, Corner::of_child(m, s)));
         match criteria::check_cell(field, preps, slots, &b, &vals, shared) {
             Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
             Ok(info) => Outcome::Surface(info),
@@ -1383,7 +1322,10 @@ impl Octree {
     /// extraction on hand-made configurations).
     #[cfg(test)]
     pub(crate) fn from_parts(depth: u32, leaves: Vec<Leaf>, samples: &[([u32; 3], f64)]) -> Self {
-        let deep: FxHashMap<u64, f64> = samples.iter().map(|&(p, v)| (pack(p), v)).collect();
+        let deep: FxHashMap<PointKey, f64> = samples
+            .iter()
+            .map(|&(p, v)| (PointKey::new(p), v))
+            .collect();
         let mut corners = Samples::default();
         corners.insert_all(&deep.iter().map(|(&k, &v)| (k, v)).collect::<Vec<_>>());
         let n = leaves.len();
@@ -1392,7 +1334,7 @@ impl Octree {
             .map(|l| {
                 let s = 1 << (depth - l.level);
                 (0..8).fold(0u8, |acc, c| {
-                    let v = corners.get(pack(corner(l.min, c, s)));
+                    let v = corners.get(PointKey::new(Corner::new(c).of(l.min, s)));
                     acc | u8::from(v.is_some_and(|v| v < 0.0)) << c
                 })
             })
@@ -1434,7 +1376,7 @@ impl Octree {
     /// `f64::MIN_POSITIVE` (no magnitude was computed).
     #[must_use]
     pub fn value_at(&self, p: [u32; 3]) -> Option<f64> {
-        self.corners.get(pack(p))
+        self.corners.get(PointKey::new(p))
     }
 
     /// Whether cells of lattice size `s` (a power of two) are below the eps
@@ -1450,7 +1392,7 @@ impl Octree {
     /// small map of those samples answers.
     pub(crate) fn value_at_size(&self, p: [u32; 3], s: u32) -> Option<f64> {
         if self.below_eps(s) {
-            self.deep.get(&pack(p)).copied()
+            self.deep.get(&PointKey::new(p)).copied()
         } else {
             self.value_at(p)
         }
@@ -1497,7 +1439,9 @@ impl Octree {
             return None;
         }
         if !self.beside_split.is_empty()
-            && self.beside_split.contains(&cell_key(leaf.min, leaf.level))
+            && self
+                .beside_split
+                .contains(&CellKey::new(leaf.min, leaf.level))
         {
             return None;
         }
@@ -1513,10 +1457,10 @@ impl Octree {
             min: [0; 3],
             kind: LeafKind::Surface,
         };
-        let corners: Vec<(u64, f64)> = (0..8)
+        let corners: Vec<(PointKey, f64)> = (0..8)
             .map(|c| {
                 (
-                    pack(corner([0; 3], c, 2)),
+                    PointKey::new(Corner::new(c).of([0; 3], 2)),
                     if case >> c & 1 == 1 { -1.0 } else { 1.0 },
                 )
             })
@@ -1526,7 +1470,7 @@ impl Octree {
                 let axis = f / 2;
                 let mut o = [0; 3];
                 o[axis] = 2 * (f as u32 % 2);
-                (edge_key(o, axis, 1), face_neg >> f & 1 == 1)
+                (FaceKey::new(o, axis, 1), face_neg >> f & 1 == 1)
             })
             .collect();
         Octree {
@@ -1618,10 +1562,10 @@ mod tests {
         let mut rng = tp_field::testing::Rng::new(5);
         let (mut samples, mut map) = (Samples::default(), FxHashMap::default());
         for n in [10, 5000, 3, 20000, 4095, 4096] {
-            let batch: Vec<(u64, f64)> = (0..n)
+            let batch: Vec<(PointKey, f64)> = (0..n)
                 .map(|_| {
                     let p = [0; 3].map(|_: u32| (rng.f64() * 64.0) as u32);
-                    (pack(p), rng.f64())
+                    (PointKey::new(p), rng.f64())
                 })
                 .collect();
             // Within a batch keys are distinct, as the octree's are.
@@ -1633,7 +1577,7 @@ mod tests {
         }
         assert!(map.iter().all(|(&k, &v)| samples.get(k) == Some(v)));
         assert!(samples.shards.iter().filter(|s| !s.is_empty()).count() > 32);
-        assert_eq!(samples.get(pack([100, 0, 0])), None);
-        assert!(!samples.contains_key(pack([100, 0, 0])));
+        assert_eq!(samples.get(PointKey::new([100, 0, 0])), None);
+        assert!(!samples.contains_key(PointKey::new([100, 0, 0])));
     }
 }

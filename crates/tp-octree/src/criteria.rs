@@ -107,48 +107,11 @@ pub(crate) fn prepare<'a>(pieces: &'a [Piece], cell: Option<&Aabb>) -> Vec<Prep<
 }
 
 /// The magnitude given to a corner whose sign was derived from crossing
-/// parities ([`group_signs_by_parity`]) rather than sampled: the smallest
+/// parities (`octree/parity.rs`) rather than sampled: the smallest
 /// positive normal `f64`, so every Lipschitz argument on it (a face or a
 /// cell proved free of surface by its corners' distances) fails and the
 /// pieces decide instead.
 pub(crate) const SIGN_ONLY: f64 = f64::MIN_POSITIVE;
-
-/// A spanning tree of the 26 axis edges from the centre (slot 13) of a
-/// group's 3 x 3 x 3 lattice to every other point, in an order where each
-/// edge starts at a point reached before: `[from, to, lo, hi, axis,
-/// octant]`, `lo -> hi` the edge in increasing coordinate (as E orients
-/// a cell's edges) and `octant` one of the group's octants that holds it.
-static PARITY_TREE: std::sync::LazyLock<[[u8; 6]; 26]> = std::sync::LazyLock::new(|| {
-    let slot = |g: [u8; 3]| GroupSlot::new(g.map(u32::from)).index() as u8;
-    let mut out = [[0u8; 6]; 26];
-    let mut n = 0;
-    // x from the centre, then y from the x line, then z from the y = 1
-    // ... plane: each point reached from its neighbour towards the centre.
-    let mut push = |from: [u8; 3], axis: usize, up: bool| {
-        let mut to = from;
-        to[axis] = if up { from[axis] + 1 } else { from[axis] - 1 };
-        let (lo, hi) = if up { (from, to) } else { (to, from) };
-        let oct = (0..3).fold(0u8, |acc, k| acc | u8::from(lo[k].min(1) == 1) << k);
-        out[n] = [slot(from), slot(to), slot(lo), slot(hi), axis as u8, oct];
-        n += 1;
-    };
-    for up in [false, true] {
-        push([1, 1, 1], 0, up);
-    }
-    for x in 0..3 {
-        for up in [false, true] {
-            push([x, 1, 1], 1, up);
-        }
-    }
-    for x in 0..3 {
-        for y in 0..3 {
-            for up in [false, true] {
-                push([x, y, 1], 2, up);
-            }
-        }
-    }
-    out
-});
 
 /// Whether the lattice edge `a -> b` along `axis` crosses the prepared
 /// triangle `tri` (box `bbox`) whose plane has the sides `sides` of its
@@ -158,7 +121,7 @@ static PARITY_TREE: std::sync::LazyLock<[[u8; 6]; 26]> = std::sync::LazyLock::ne
 /// triangle only inside that rectangle), then the exact test. `None` when
 /// unresolved. E and the sign derivation both count with it, so they
 /// count alike.
-fn axis_edge_crosses(
+pub(crate) fn axis_edge_crosses(
     tri: &CrossingTriangle,
     bbox: &Aabb,
     sides: [i8; 2],
@@ -177,59 +140,6 @@ fn axis_edge_crosses(
         return Some(false);
     }
     tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj))
-}
-
-/// The signs of the 27 lattice points of a group of eight siblings (bit
-/// `g`: point `g` negative), for a field whose sign is the parity of its
-/// crossings ([`ScalarField::sign_is_crossing_parity`]): from the centre's
-/// sign `centre_neg`, along [`PARITY_TREE`], each edge's crossings with the
-/// group's prepared triangles counted exactly, with the same tests E uses
-/// on the cells' edges (so E finds the same counts). `None` when a piece
-/// is not a triangle prepared in world coordinates or a crossing is not
-/// resolved (a lattice point on a triangle): the group is then sampled.
-/// E's answers on the tree's edges with at most one crossing, which the
-/// counts decide, go into `shared` (as E would find them for the cells).
-pub(crate) fn group_signs_by_parity(
-    preps: &[Prep<'_>],
-    masks: &[u8],
-    lattice: &[DVec3; 27],
-    centre_neg: bool,
-    shared: &mut Shared,
-) -> Option<u32> {
-    let mut neg = u32::from(centre_neg) << 13;
-    for &[from, to, lo, hi, axis, oct] in PARITY_TREE.iter() {
-        let (lo, hi, axis) = (usize::from(lo), usize::from(hi), usize::from(axis));
-        let (a, b) = (lattice[lo], lattice[hi]);
-        let (mut count, mut last) = (0u32, None);
-        for (p, &m) in preps.iter().zip(masks) {
-            if m >> oct & 1 == 0 {
-                continue;
-            }
-            let Prep::Tri {
-                corners: Some((tri, sides)),
-                bbox,
-                ..
-            } = p
-            else {
-                return None;
-            };
-            if axis_edge_crosses(tri, bbox, [sides[lo], sides[hi]], a, b, axis)? {
-                count += 1;
-                last = Some(p);
-            }
-        }
-        let from_neg = neg >> from & 1 == 1;
-        neg |= u32::from(from_neg != (count % 2 == 1)) << to;
-        if count <= 1 {
-            shared.edges[Shared::index(axis, GroupSlot::from_index(lo))] =
-                Some(Some(EdgeCrossings {
-                    count: count as u8,
-                    split: 0.5,
-                    at: last.and_then(|p| p.crossing_parameter(a, b)),
-                }));
-        }
-    }
-    Some(neg)
 }
 
 /// The distinct pieces of a group of eight siblings with their masks (bit
@@ -357,7 +267,7 @@ impl Prep<'_> {
     /// plane of this triangle piece (computed in the piece's frame, as the
     /// mesh distance field's `crossing_point` does), if it is finite and
     /// in `[0, 1]`; `None` for other pieces.
-    fn crossing_parameter(&self, a: DVec3, b: DVec3) -> Option<f64> {
+    pub(crate) fn crossing_parameter(&self, a: DVec3, b: DVec3) -> Option<f64> {
         let Prep::Tri { piece, local, .. } = self else {
             return None;
         };
@@ -993,6 +903,11 @@ impl Shared {
     #[inline]
     fn index(axis: usize, lo: GroupSlot) -> usize {
         axis * 27 + lo.index()
+    }
+    /// Records E's answer on the group's lattice edge along `axis` from
+    /// `lo`, as E would find it for a cell that has it.
+    pub(crate) fn set_edge(&mut self, axis: usize, lo: GroupSlot, x: EdgeCrossings) {
+        self.edges[Shared::index(axis, lo)] = Some(Some(x));
     }
 }
 

@@ -350,7 +350,7 @@ impl Leaves<'_> {
         let keys: Vec<Key> = owned.par_iter().map(|&x| x.key()).collect();
         // The keys of each kind come by edge, as E's records of the edges:
         // each run of keys of one kind walks them once.
-        let marks = self.tree.marks();
+        let marks = self.tree.hints().marks();
         let mut positions: Vec<DVec3> = owned
             .par_chunks(1024)
             .flat_map_iter(|run| {
@@ -573,7 +573,7 @@ impl Leaves<'_> {
         for (i, &(lo, a, forward)) in sides.iter().enumerate() {
             let count = if neg[i] != neg[(i + 1) % 4] {
                 1
-            } else if self.tree.is_double(EdgeKey::new(lo, a, log)) {
+            } else if self.tree.hints().is_double(EdgeKey::new(lo, a, log)) {
                 2
             } else {
                 0
@@ -596,6 +596,7 @@ impl Leaves<'_> {
         let star_neg = n >= 4
             && self
                 .tree
+                .hints()
                 .face_star_neg(FaceKey::new(sq.o, axis, log))
                 .unwrap_or(false);
         let (keys, side_of, after, chords) = (&sc.keys, &sc.side_of, &sc.after, &mut sc.chords);
@@ -640,9 +641,9 @@ impl Leaves<'_> {
                 }
                 // Both crossings in one half: which one is recorded by the
                 // certified leaf that has it as an edge, or counted again.
-                let lower = if self.tree.is_double(EdgeKey::new(lo, axis, h)) {
+                let lower = if self.tree.hints().is_double(EdgeKey::new(lo, axis, h)) {
                     Some(true)
-                } else if self.tree.is_double(EdgeKey::new(mid, axis, h)) {
+                } else if self.tree.hints().is_double(EdgeKey::new(mid, axis, h)) {
                     Some(false)
                 } else {
                     let (pa, pm) = (self.tree.point(lo), self.tree.point(mid));
@@ -663,7 +664,7 @@ impl Leaves<'_> {
     /// field on a leaf that has it).
     fn position(&self, field: &dyn ScalarField, key: Key) -> DVec3 {
         let mark = match key.kind() {
-            VertexKind::Crossing(_) => self.tree.mark_at(key.edge()),
+            VertexKind::Crossing(_) => self.tree.hints().mark_at(key.edge()),
             VertexKind::Middle { .. } => None,
         };
         self.position_at(field, key, mark)
@@ -1109,7 +1110,7 @@ mod tests {
                         inside += usize::from(checker && face_neg != 0);
                     }
                     None if tree.leaf_case(i).is_some() => {
-                        doubled += usize::from(tree.plain[i] == crate::octree::NOT_PLAIN);
+                        doubled += usize::from(tree.hints().plain[i] == crate::octree::NOT_PLAIN);
                         beside += usize::from(next_to_refined(&tree, i));
                     }
                     None => {}

@@ -1,0 +1,444 @@
+//! The level loop of [`Octree::build`]: the domain first, then level
+//! after level the active cells classified (by surface access above the
+//! eps level, by the criteria at and below it), refinement below failing
+//! cells capped, the leaves kept and the split cells' children made the
+//! next level's active cells.
+
+use std::sync::atomic::Ordering;
+
+use rayon::prelude::*;
+use tp_field::{Aabb, DVec3, ScalarField};
+
+use super::classify::{Level, Outcome};
+use super::hints::Hints;
+use super::lattice::{Corner, EdgeKey};
+use super::samples::Samples;
+use super::{Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH, NOT_PLAIN};
+use crate::error::OctreeError;
+use rustc_hash::FxHashMap;
+
+/// The cubic domain, the tolerance and the depths of a build.
+struct Frame {
+    origin: DVec3,
+    width: f64,
+    eps: f64,
+    eps_level: u32,
+    depth: u32,
+}
+
+impl Frame {
+    /// The frame `o` asks for on `field`.
+    fn new(field: &dyn ScalarField, o: &Options<'_>) -> Result<Frame, OctreeError> {
+        let solid = o.domain.or_else(|| field.bounds());
+        let Some(bounds) = solid.filter(|b| {
+            !b.is_empty() && b.min.is_finite() && b.max.is_finite() && b.size().max_element() > 0.0
+        }) else {
+            return Err(match o.domain {
+                Some(b) => OctreeError::InvalidDomain(b),
+                None => OctreeError::NoDomain,
+            });
+        };
+        let ext = bounds.size().max_element();
+        let eps = match o.eps {
+            Eps::Absolute(e) => e,
+            Eps::Relative(r) => r * bounds.diagonal(),
+        };
+        if !(eps.is_finite() && eps > 0.0) {
+            return Err(OctreeError::InvalidEps(eps));
+        }
+        // The eps level: the first whose cells are at most eps on a side.
+        let level_for = |w: f64| (w / eps).log2().ceil().max(0.0);
+        let (origin, width, eps_level) = if o.domain.is_some() {
+            (bounds.min, ext, level_for(ext))
+        } else {
+            // The solid's bounds padded by 1/16 of the extent and eps, then
+            // widened so that the eps level's cells are eps on a side (less
+            // 1e-12 of it, for rounding): criterion H allows cells of
+            // exactly eps, and a cell count that depends on where eps
+            // falls between powers of two (up to 4x more surface cells)
+            // buys nothing.
+            const SHIFT: [f64; 3] = [0.007_31, 0.004_19, 0.005_87];
+            let padded = ext * (1.0 + 2.0 / 16.0 + 2.0 * 0.007_31) + 2.0 * eps;
+            let level = level_for(padded);
+            let w = (eps * level.exp2() * (1.0 - 1e-12)).max(padded);
+            let c = bounds.center() + DVec3::from_array(SHIFT) * ext;
+            (c - DVec3::splat(0.5 * w), w, level)
+        };
+        if eps_level > f64::from(MAX_DEPTH) {
+            return Err(OctreeError::EpsTooSmall {
+                eps,
+                width,
+                needed: eps_level as u32,
+                max: MAX_DEPTH,
+            });
+        }
+        let eps_level = eps_level as u32;
+        let depth = match o.max_depth {
+            Some(d) if d > MAX_DEPTH => {
+                return Err(OctreeError::DepthTooLarge {
+                    got: d,
+                    max: MAX_DEPTH,
+                })
+            }
+            Some(d) => d,
+            None => (eps_level + DEFAULT_EXTRA_DEPTH).min(MAX_DEPTH),
+        };
+        Ok(Frame {
+            origin,
+            width,
+            eps,
+            eps_level,
+            depth,
+        })
+    }
+}
+
+/// The fields cells are evaluated with: the whole field first, then the
+/// restrictions of it found for boxes, each listed once (by address).
+pub(super) struct Fields<'f> {
+    pub(super) list: Vec<&'f dyn ScalarField>,
+    index: FxHashMap<usize, Vec<u32>>,
+    /// For each listed restriction, the field index and the box it was
+    /// found from.
+    found: Vec<(u32, Aabb)>,
+}
+
+impl<'f> Fields<'f> {
+    fn new(field: &'f dyn ScalarField) -> Self {
+        let addr = std::ptr::from_ref(field).cast::<()>() as usize;
+        Fields {
+            list: vec![field],
+            index: FxHashMap::from_iter([(addr, vec![0])]),
+            found: Vec::new(),
+        }
+    }
+
+    /// The index of `f` (found for box `b` from the field with index
+    /// `from`), listed if new.
+    fn id(&mut self, f: &'f dyn ScalarField, from: u32, b: Aabb) -> u32 {
+        let addr = std::ptr::from_ref(f).cast::<()>() as usize;
+        let same = self.index.entry(addr).or_default();
+        // Same address and same type (a wrapper and its first field can
+        // share an address).
+        if let Some(&k) = same
+            .iter()
+            .find(|&&k| std::ptr::eq(self.list[k as usize], f))
+        {
+            return k;
+        }
+        let k = self.list.len() as u32;
+        same.push(k);
+        self.list.push(f);
+        self.found.push((from, b));
+        k
+    }
+}
+
+/// The active cells of a level: their lower corners, and the field each
+/// is evaluated with (an index into [`Fields::list`]): the given one, or a
+/// restriction its parent's `meets_surface_restricted` found (inherited
+/// by its descendants).
+pub(super) struct Active {
+    pub(super) cells: Vec<[u32; 3]>,
+    pub(super) owner: Vec<u32>,
+}
+
+/// The cap on refinement for failing criteria: a tangential contact fails
+/// on a whole surface and would grow fourfold per level. Past the cap the
+/// failing cells of a level are reported instead of split.
+#[derive(Default)]
+struct RefineCap {
+    /// Cells created so far by splitting failing cells.
+    refined: usize,
+    /// The tree's size when the last cell larger than eps was split (0
+    /// before).
+    base: usize,
+}
+
+impl RefineCap {
+    /// Whether the failing cells among `outcomes` (the `active` cells of a
+    /// level, after `leaves` leaves) are kept as uncertified leaves rather
+    /// than split.
+    fn stop(&mut self, outcomes: &[Outcome], leaves: usize, active: usize, max: usize) -> bool {
+        let refine = outcomes
+            .par_iter()
+            .filter(|o| matches!(o, Outcome::Refine(_)))
+            .count();
+        if self.base == 0 && !outcomes.par_iter().any(|o| matches!(o, Outcome::Split)) {
+            // The eps level: every cell is now at most eps.
+            self.base = leaves + active;
+        }
+        let cap = (2 * self.base).max(1 << 20).min(max);
+        let stop = self.refined + 8 * refine > cap;
+        if !stop {
+            self.refined += 8 * refine;
+        }
+        stop
+    }
+}
+
+impl Octree {
+    /// Subdivides the domain until every leaf is empty, proved free of
+    /// surface, certified by E, F, C and H, or still failing at the maximum
+    /// depth.
+    ///
+    /// # Errors
+    /// Impossible parameters ([`OctreeError::InvalidEps`],
+    /// [`OctreeError::DepthTooLarge`], [`OctreeError::EpsTooSmall`],
+    /// [`OctreeError::NoDomain`]), [`OctreeError::CellBudget`],
+    /// [`OctreeError::Cancelled`], and [`OctreeError::Mc`] holding
+    /// [`tp_mc::McError::ThreadPool`] if a dedicated pool cannot be created.
+    pub fn build(field: &dyn ScalarField, options: &Options<'_>) -> Result<Octree, OctreeError> {
+        tp_mc::run_in_pool(options.threads, || Self::build_in_pool(field, options))?
+    }
+
+    fn build_in_pool(field: &dyn ScalarField, o: &Options<'_>) -> Result<Octree, OctreeError> {
+        let mut tree = Octree::empty(Frame::new(field, o)?);
+        let cancelled = || o.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let mut active = Active {
+            cells: vec![[0; 3]],
+            owner: vec![0],
+        };
+        let mut fields = Fields::new(field);
+        let mut cap = RefineCap::default();
+        let depth = tree.depth;
+        for level in 0..=depth {
+            if cancelled() {
+                return Err(OctreeError::Cancelled);
+            }
+            let outcomes = if level >= tree.eps_level {
+                let lv = Level {
+                    fields: &fields.list,
+                    level,
+                    s: tree.lattice_size(level),
+                    cancelled: &cancelled,
+                };
+                tree.classify_small_level(&lv, &active)?
+            } else {
+                tree.classify_large_level(&mut fields, &mut active, level, &cancelled)?
+            };
+            let n = active.cells.len();
+            let stop_refining = cap.stop(&outcomes, tree.leaves.len(), n, o.max_cells);
+            tree.gather_marks(&active, &outcomes, level);
+            active = tree.keep_level(level, &active, outcomes, stop_refining);
+            let cells = tree.leaves.len() + active.cells.len();
+            if cells > o.max_cells {
+                return Err(OctreeError::CellBudget {
+                    cells,
+                    budget: o.max_cells,
+                    level: level + 1,
+                });
+            }
+            if let Some(p) = o.progress {
+                p((level + 1) as f32 / (depth + 1) as f32);
+            }
+            if active.cells.is_empty() {
+                break;
+            }
+        }
+        tree.hints.sort_marks();
+        tree.restrictions = fields.found;
+        Ok(tree)
+    }
+
+    /// The tree of `frame` before its first level.
+    fn empty(frame: Frame) -> Octree {
+        Octree {
+            origin: frame.origin,
+            width: frame.width,
+            depth: frame.depth,
+            eps: frame.eps,
+            eps_level: frame.eps_level,
+            corners: Samples::default(),
+            deep: FxHashMap::default(),
+            leaves: Vec::new(),
+            hints: Hints::default(),
+            owners: Vec::new(),
+            restrictions: Vec::new(),
+        }
+    }
+
+    /// A level at or below the eps level. At the eps level, the groups of
+    /// a field whose sign is the parity of its crossings take their
+    /// corners' signs from their centres and the lattice edges' crossings
+    /// instead of sampling them. Two answers for one lattice point that
+    /// disagree in sign (a rounding error somewhere) would make cells
+    /// disagree: the level is then evaluated again with samples only.
+    fn classify_small_level(
+        &mut self,
+        lv: &Level<'_>,
+        active: &Active,
+    ) -> Result<Vec<Outcome>, OctreeError> {
+        let mut outcomes = Vec::with_capacity(active.cells.len());
+        let mut parity = lv.level == self.eps_level;
+        loop {
+            outcomes.clear();
+            if self.classify_small(lv, active, parity, &mut outcomes)? {
+                return Ok(outcomes);
+            }
+            self.corners.remove_derived();
+            parity = false;
+        }
+    }
+
+    /// A level above the eps level (and above the deepest level, whose
+    /// cells are reported with their corners): a cell is split if the
+    /// surface meets it and a leaf otherwise. A field with surface access
+    /// tells without samples (a mesh stops at the first triangle in the
+    /// box), and the corners of the cells far from the surface are never
+    /// evaluated. Fields that cannot tell are sampled and classified. A
+    /// split cell's children are evaluated with the restriction of its
+    /// field to it, if the field has one (`active`'s owners are updated).
+    fn classify_large_level<'f>(
+        &mut self,
+        fields: &mut Fields<'f>,
+        active: &mut Active,
+        level: u32,
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Vec<Outcome>, OctreeError> {
+        let s = self.lattice_size(level);
+        let tree = &*self;
+        type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>)>;
+        let decided: Option<Vec<Decided<'f>>> = (level < self.depth)
+            .then(|| {
+                active
+                    .cells
+                    .par_iter()
+                    .zip(&active.owner)
+                    .map(|(&m, &id)| {
+                        if cancelled() {
+                            return Some(None);
+                        }
+                        let f = fields.list[id as usize];
+                        match f.meets_surface_restricted(&tree.cell_box(m, s)) {
+                            (Some(true), sub) => Some(Some((Outcome::Split, sub))),
+                            (Some(false), _) => {
+                                Some(Some((Outcome::Leaf(LeafKind::NoSurface), None)))
+                            }
+                            (None, _) => None,
+                        }
+                    })
+                    .collect()
+            })
+            .flatten();
+        if let Some(part) = decided {
+            let part: Vec<_> = part
+                .into_iter()
+                .collect::<Option<_>>()
+                .ok_or(OctreeError::Cancelled)?;
+            return Ok(part
+                .into_iter()
+                .zip(active.cells.iter().zip(&mut active.owner))
+                .map(|((out, sub), (&m, id))| {
+                    if let Some(f) = sub {
+                        *id = fields.id(f, *id, self.cell_box(m, s));
+                    }
+                    out
+                })
+                .collect());
+        }
+        self.sample_corners(&fields.list, &active.cells, &active.owner, s);
+        let tree = &*self;
+        let part: Option<Vec<Outcome>> = active
+            .cells
+            .par_iter()
+            .zip(&active.owner)
+            .map_init(Vec::new, |pieces, (&m, &id)| {
+                (!cancelled()).then(|| {
+                    let f = fields.list[id as usize];
+                    tree.classify(f, m, level, None, pieces)
+                })
+            })
+            .collect();
+        part.ok_or(OctreeError::Cancelled)
+    }
+
+    /// E's marks of the certified cells among `active` (of `level`),
+    /// gathered in parallel ([`Octree::keep_level`] keeps the rest, one
+    /// cell after another).
+    fn gather_marks(&mut self, active: &Active, outcomes: &[Outcome], level: u32) {
+        let log = self.depth - level;
+        self.hints
+            .extend_marks(
+                active
+                    .cells
+                    .par_iter()
+                    .zip(outcomes)
+                    .flat_map_iter(|(&m, out)| {
+                        let at = match out {
+                            Outcome::Surface(info) => info.at,
+                            _ => [None; 3],
+                        };
+                        (0..3).filter_map(move |axis| {
+                            at[axis].map(|t| (EdgeKey::new(m, axis, log), t))
+                        })
+                    }),
+            );
+    }
+
+    /// Keeps the leaves among the `active` cells of `level` by their
+    /// `outcomes`, with what the polygonizer needs of them, and returns the
+    /// children of the others: the next level's active cells. With
+    /// `stop_refining`, the cells failing a criterion are kept as
+    /// uncertified leaves.
+    fn keep_level(
+        &mut self,
+        level: u32,
+        active: &Active,
+        outcomes: Vec<Outcome>,
+        stop_refining: bool,
+    ) -> Active {
+        let s = self.lattice_size(level);
+        let small = level >= self.eps_level;
+        // Room for this level's leaves and the next level's cells at once.
+        let splits = outcomes
+            .par_iter()
+            .filter(|o| match o {
+                Outcome::Split => true,
+                Outcome::Refine(_) => !stop_refining,
+                _ => false,
+            })
+            .count();
+        let leaves = active.cells.len() - splits;
+        self.leaves.reserve(leaves);
+        self.hints.reserve(leaves);
+        self.owners.reserve(leaves);
+        let mut next = Active {
+            cells: Vec::with_capacity(8 * splits),
+            owner: Vec::with_capacity(8 * splits),
+        };
+        let extent = 1u32 << self.depth;
+        for ((&m, &id), out) in active.cells.iter().zip(&active.owner).zip(outcomes) {
+            let (mut case, mut plain) = (0, NOT_PLAIN);
+            let kind = match out {
+                Outcome::Leaf(kind) => kind,
+                Outcome::Surface(info) => {
+                    self.hints.record(m, s, &info);
+                    case = info.case;
+                    if info.doubles == 0 {
+                        plain = info.face_neg;
+                    }
+                    LeafKind::Surface
+                }
+                Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
+                Outcome::Split | Outcome::Refine(_) => {
+                    if small {
+                        self.hints.mark_beside_split(m, level, s, extent);
+                    }
+                    let h = s / 2;
+                    next.cells.extend(Corner::ALL.map(|c| c.of(m, h)));
+                    next.owner.extend([id; 8]);
+                    continue;
+                }
+            };
+            self.leaves.push(Leaf {
+                level,
+                min: m,
+                kind,
+            });
+            self.hints.push_leaf(case, plain);
+            self.owners.push(id);
+        }
+        next
+    }
+}

@@ -1,0 +1,213 @@
+//! E: the exact number of surface crossings of a cell's edges, at most
+//! two (two only with a witness of the other sign between them).
+
+use tp_field::mesh_sdf::CrossingTriangle;
+use tp_field::{Aabb, DVec3, RootCount, ScalarField};
+
+use super::prep::{prepare, Prep};
+
+/// Whether the lattice edge `a -> b` along `axis` crosses the prepared
+/// triangle `tri` (box `bbox`) whose plane has the sides `sides` of its
+/// ends: the plane's sides first (computed once per lattice point; the
+/// common answer is no crossing), then the edge's line against the
+/// triangle's box across the axis (exact comparisons: the line meets the
+/// triangle only inside that rectangle), then the exact test. `None` when
+/// unresolved. E and the sign derivation both count with it, so they
+/// count alike.
+pub(crate) fn axis_edge_crosses(
+    tri: &CrossingTriangle,
+    bbox: &Aabb,
+    sides: [i8; 2],
+    a: DVec3,
+    b: DVec3,
+    axis: usize,
+) -> Option<bool> {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let [si, sj] = sides;
+    if si * sj > 0
+        || a[u] < bbox.min[u]
+        || a[u] > bbox.max[u]
+        || a[v] < bbox.min[v]
+        || a[v] > bbox.max[v]
+    {
+        return Some(false);
+    }
+    tri.crosses_axis_with_sides(a, b, axis, f64::from(si), f64::from(sj))
+}
+
+/// A segment that is an edge of the cell the pieces were prepared for.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CellEdge {
+    /// Its ends as the cell's corners (cube numbering).
+    pub ends: [usize; 2],
+    /// Their slots in the pieces' sides ([`Prep::Tri`]).
+    pub slots: [u8; 2],
+    /// Whether [`EdgeCrossings::at`] is wanted.
+    pub want_at: bool,
+}
+
+/// The surface crossings of one segment, as far as E certifies them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct EdgeCrossings {
+    /// Exactly 0, 1 or 2; 2 only with equal end signs.
+    pub count: u8,
+    /// For two crossings: the parameter (along `a -> b`) of a point between
+    /// them where the field has the other sign than the ends (a witness
+    /// used to refine both roots).
+    pub split: f64,
+    /// For one crossing of a single triangle piece: its parameter along
+    /// `a -> b`, the exact intersection of the segment with the triangle's
+    /// plane (rounded once).
+    pub at: Option<f64>,
+}
+
+/// E on the world segment `a -> b` with corner signs `neg_a`, `neg_b`: the
+/// exact number of surface crossings if it is at most two, or `None` when
+/// it is larger or cannot be certified. `edge` says which edge of the cell
+/// the pieces were prepared for the segment is, if it is one: triangles
+/// then use their planes' sides of the corners, computed once per cell.
+///
+/// Piece crossings are counted exactly; for a CSG field only those where
+/// the whole field's enclosure on a certified bracket contains 0 can be
+/// crossings of the result, so their number bounds the result's crossings
+/// from above. One kept crossing with a sign change, or none without, is
+/// exact. Two kept crossings with equal end signs are exactly two when the
+/// field has the other sign at a point between their brackets (the sign
+/// changes twice, and at most twice): the crossing pair of a sharp crease
+/// cut by the edge.
+pub(crate) fn edge_crossings(
+    field: &dyn ScalarField,
+    preps: &[&Prep<'_>],
+    a: DVec3,
+    b: DVec3,
+    neg_a: bool,
+    neg_b: bool,
+    edge: Option<CellEdge>,
+) -> Option<EdgeCrossings> {
+    let ends = edge.map(|e| e.ends);
+    let slots = edge.map(|e| e.slots.map(usize::from));
+    let want_at = edge.is_some_and(|e| e.want_at);
+    let seg = Aabb::new(a, b);
+    let near = |p: &&Prep<'_>| match p {
+        Prep::Tri { bbox, .. } => bbox.padded(1e-9 * seg.diagonal()).intersects(&seg),
+        Prep::Alg { .. } | Prep::Unknown { .. } => true,
+    };
+    // Cell edges run along an axis, from corner `i` to corner `j`.
+    let axis = ends.map_or(0, |[i, j]| (j ^ i).trailing_zeros() as usize);
+    let mut raw = 0usize;
+    let mut last = None;
+    for &p in preps {
+        if let (
+            Prep::Tri {
+                corners: Some((tri, sides)),
+                bbox,
+                ..
+            },
+            Some([i, j]),
+        ) = (p, slots)
+        {
+            match axis_edge_crosses(tri, bbox, [sides[i], sides[j]], a, b, axis) {
+                Some(true) => {
+                    last = Some(p);
+                    raw += 1;
+                }
+                Some(false) => {}
+                None => return None,
+            }
+            continue;
+        }
+        if !near(&p) {
+            continue;
+        }
+        match p {
+            Prep::Unknown { .. } => return None,
+            _ => match p.piece().count_crossings(a, b) {
+                RootCount::Exact(n) => {
+                    if n > 0 {
+                        last = Some(p);
+                    }
+                    raw += n;
+                }
+                _ => return None,
+            },
+        }
+    }
+    let differ = u8::from(neg_a != neg_b);
+    let single = EdgeCrossings {
+        count: differ,
+        split: 0.5,
+        at: None,
+    };
+    if raw == usize::from(differ) {
+        let at = match last {
+            Some(p) if raw == 1 && want_at => p.crossing_parameter(a, b),
+            _ => None,
+        };
+        return Some(EdgeCrossings { at, ..single });
+    }
+    if raw == 0 {
+        // A sign change without any crossing: the corner signs and the
+        // pieces disagree (rounding of the field); not certifiable here.
+        return None;
+    }
+    // Keep only crossings where the whole field can vanish.
+    let mut kept: [[f64; 2]; 2] = [[0.0; 2]; 2];
+    let mut kept_piece = None;
+    let mut n = 0usize;
+    for p in preps.iter().copied().filter(near) {
+        for [t0, t1] in p.brackets(a, b)? {
+            let sub = Aabb::new(a.lerp(b, t0), a.lerp(b, t1));
+            if field.interval(&sub).contains_zero() {
+                if n == 2 {
+                    return None;
+                }
+                kept[n] = [t0, t1];
+                kept_piece = Some(p);
+                n += 1;
+            }
+        }
+    }
+    if n == usize::from(differ) {
+        // One kept crossing of a triangle with a sign change: the field's
+        // crossing is in its bracket, which holds the triangle's.
+        let at = match kept_piece {
+            Some(p) if n == 1 && want_at => p.crossing_parameter(a, b),
+            _ => None,
+        };
+        return Some(EdgeCrossings { at, ..single });
+    }
+    if n != 2 || differ == 1 {
+        return None;
+    }
+    if kept[1][0] < kept[0][0] {
+        kept.swap(0, 1);
+    }
+    if kept[0][1] >= kept[1][0] {
+        return None;
+    }
+    let split = 0.5 * (kept[0][1] + kept[1][0]);
+    let w = field.value(a.lerp(b, split));
+    (w.is_finite() && w != 0.0 && (w < 0.0) != neg_a).then_some(EdgeCrossings {
+        count: 2,
+        split,
+        at: None,
+    })
+}
+
+/// [`edge_crossings`] for a segment on its own: fetches the pieces that
+/// meet it. `None` without surface access or certification.
+pub(crate) fn segment_crossings(
+    field: &dyn ScalarField,
+    a: DVec3,
+    b: DVec3,
+    neg_a: bool,
+    neg_b: bool,
+) -> Option<EdgeCrossings> {
+    let mut pieces = Vec::new();
+    if !field.pieces(&Aabb::new(a, b), &mut pieces) {
+        return None;
+    }
+    let preps = prepare(&pieces, None);
+    let refs: Vec<&Prep<'_>> = preps.iter().collect();
+    edge_crossings(field, &refs, a, b, neg_a, neg_b, None)
+}

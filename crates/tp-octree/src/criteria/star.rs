@@ -1,0 +1,228 @@
+//! The star tests shared by F (2D, on a face) and C (3D, in the cell): a
+//! point from which every ray crosses the surface once, found by the
+//! maximum-margin LP after a few cheap candidates.
+
+use tp_field::{Aabb, DVec3};
+
+use super::prep::Prep;
+use crate::lp::{max_margin_2d, max_margin_3d, HalfPlane, HalfSpace};
+use crate::DVec2;
+
+/// The star test (F3 in 2D when `face_axis` is `Some`, C in 3D otherwise)
+/// for the given pieces over the world box `b`, with the side of the star
+/// point restricted to `required` (`Some(true)`: inside, i.e. negative).
+/// Returns the side of the star point found (`true`: inside).
+pub(super) fn star_ok(
+    preps: &[&Prep<'_>],
+    b: &Aabb,
+    face_axis: Option<usize>,
+    required: Option<bool>,
+    tau: f64,
+) -> Option<bool> {
+    // The constraint lists of every cell and face reuse one set of buffers
+    // per thread (star_ok does not recurse): most cells have a handful of
+    // pieces, and allocating them was a noticeable part of the criteria.
+    thread_local! {
+        static SCRATCH: std::cell::RefCell<StarScratch> = std::cell::RefCell::default();
+    }
+    SCRATCH.with(|s| star_ok_in(preps, b, face_axis, required, tau, &mut s.borrow_mut()))
+}
+
+/// The first step of [`star_ok`] for triangles alone, without its
+/// buffers: whether a corner or the centre of `b` has slack above `tau`
+/// from every triangle's plane on the first side allowed (inside unless
+/// `required` says outside), with `star_ok`'s arithmetic. `Some(side)`
+/// is then `star_ok`'s answer; `None` leaves the question to it.
+pub(super) fn star_fast(
+    preps: &[&Prep<'_>],
+    b: &Aabb,
+    face_axis: Option<usize>,
+    required: Option<bool>,
+    tau: f64,
+) -> Option<bool> {
+    const MAX: usize = 8;
+    if preps.len() > MAX {
+        return None;
+    }
+    let inside = required.unwrap_or(true);
+    let s = if inside { 1.0 } else { -1.0 };
+    let c = b.center();
+    let mut planes = [(DVec3::ZERO, 0.0); MAX];
+    for (slot, p) in planes.iter_mut().zip(preps) {
+        let Prep::Tri { n, d, .. } = p else {
+            return None;
+        };
+        *slot = (*n, *d);
+    }
+    let planes = &planes[..preps.len()];
+    let ok = match face_axis {
+        Some(axis) => {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            // `HalfPlane::slack` with each normal's length computed once.
+            let mut lines = [(DVec2::ZERO, 0.0, 0.0); MAX];
+            for (l, &(n, d)) in lines.iter_mut().zip(planes) {
+                let n2 = DVec2::new(n[u], n[v]);
+                if n2.length() <= 1e-9 * n.length() {
+                    return None;
+                }
+                let h = HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s);
+                *l = (h.normal, h.offset, h.normal.length());
+            }
+            let lines = &lines[..planes.len()];
+            let ok = |p: &DVec3| {
+                let q = DVec2::new(p[u], p[v]);
+                lines
+                    .iter()
+                    .map(|&(n, o, len)| (o - n.dot(q)) / len)
+                    .fold(f64::INFINITY, f64::min)
+                    > tau
+            };
+            b.corners().iter().any(ok) || ok(&c)
+        }
+        None => {
+            // `HalfSpace::slack` with each normal's length computed once.
+            let mut spaces = [(DVec3::ZERO, 0.0, 0.0); MAX];
+            for (h, &(n, d)) in spaces.iter_mut().zip(planes) {
+                let hs = HalfSpace::new(n * s, d * s);
+                *h = (hs.normal, hs.offset, hs.normal.length());
+            }
+            let spaces = &spaces[..planes.len()];
+            let ok = |p: &DVec3| {
+                spaces
+                    .iter()
+                    .map(|&(n, o, len)| (o - n.dot(*p)) / len)
+                    .fold(f64::INFINITY, f64::min)
+                    > tau
+            };
+            b.corners().iter().any(ok) || ok(&c)
+        }
+    };
+    ok.then_some(inside)
+}
+
+/// Reusable constraint lists for [`star_ok`].
+#[derive(Default)]
+struct StarScratch {
+    /// Tangent planes `n . x <= d` of the pieces that have one, and whether
+    /// the piece is a triangle.
+    planes: Vec<(DVec3, f64, bool)>,
+    lines: Vec<HalfPlane>,
+    spaces: Vec<HalfSpace>,
+}
+
+fn star_ok_in(
+    preps: &[&Prep<'_>],
+    b: &Aabb,
+    face_axis: Option<usize>,
+    required: Option<bool>,
+    tau: f64,
+    scratch: &mut StarScratch,
+) -> Option<bool> {
+    let c = b.center();
+    let StarScratch {
+        planes,
+        lines,
+        spaces,
+    } = scratch;
+    planes.clear();
+    planes.extend(preps.iter().filter_map(|p| {
+        p.tangent(c)
+            .map(|(n, d)| (n, d, matches!(p, Prep::Tri { .. })))
+    }));
+    for inside in [true, false] {
+        if required.is_some_and(|r| r != inside) {
+            continue;
+        }
+        let s = if inside { 1.0 } else { -1.0 };
+        let point = match face_axis {
+            Some(axis) => {
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                lines.clear();
+                let mut degenerate = false;
+                for &(n, d, triangle) in planes.iter() {
+                    let n2 = DVec2::new(n[u], n[v]);
+                    if n2.length() <= 1e-9 * n.length() {
+                        // A triangle (or tangent plane) parallel to the
+                        // face: the section is not a curve. (The flag
+                        // travels with the plane: pieces without a tangent
+                        // plane are not in the list, so list positions are
+                        // not piece positions.)
+                        if triangle {
+                            degenerate = true;
+                        }
+                        continue;
+                    }
+                    lines.push(HalfPlane::new(n2 * s, (d - n[axis] * c[axis]) * s));
+                }
+                if degenerate {
+                    return None;
+                }
+                // Fast path: the face's corners and centre, checked directly
+                // (2D distances to the lines), before the LP.
+                let slack = |p: DVec3| {
+                    lines
+                        .iter()
+                        .map(|l| l.slack(DVec2::new(p[u], p[v])))
+                        .fold(f64::INFINITY, f64::min)
+                };
+                if let Some(p) = best_candidate(b, slack, tau) {
+                    if preps.iter().all(|q| q.radial_ok(p, inside, b)) {
+                        return Some(inside);
+                    }
+                }
+                let lo = DVec2::new(b.min[u], b.min[v]);
+                let hi = DVec2::new(b.max[u], b.max[v]);
+                let Ok(m) = max_margin_2d(lines, lo, hi) else {
+                    return None;
+                };
+                if !m.accepts(tau) {
+                    continue;
+                }
+                let mut p = c;
+                p[u] = m.point.x;
+                p[v] = m.point.y;
+                p
+            }
+            None => {
+                spaces.clear();
+                spaces.extend(planes.iter().map(|&(n, d, _)| HalfSpace::new(n * s, d * s)));
+                let slack = |p: DVec3| {
+                    spaces
+                        .iter()
+                        .map(|h| h.slack(p))
+                        .fold(f64::INFINITY, f64::min)
+                };
+                if let Some(p) = best_candidate(b, slack, tau) {
+                    if preps.iter().all(|q| q.radial_ok(p, inside, b)) {
+                        return Some(inside);
+                    }
+                }
+                let Ok(m) = max_margin_3d(spaces, b.min, b.max) else {
+                    return None;
+                };
+                if !m.accepts(tau) {
+                    continue;
+                }
+                m.point
+            }
+        };
+        if preps.iter().all(|p| p.radial_ok(point, inside, b)) {
+            return Some(inside);
+        }
+    }
+    None
+}
+
+/// The corner or centre of `b` with the largest slack, if it exceeds `tau`:
+/// for the common nearly flat surface section one of them is a star point,
+/// and checking nine points is much cheaper than the LP.
+fn best_candidate(b: &Aabb, slack: impl Fn(DVec3) -> f64, tau: f64) -> Option<DVec3> {
+    let mut best = (f64::NEG_INFINITY, b.center());
+    for p in b.corners().into_iter().chain([b.center()]) {
+        let m = slack(p);
+        if m > best.0 {
+            best = (m, p);
+        }
+    }
+    (best.0 > tau).then_some(best.1)
+}

@@ -3,7 +3,7 @@
 //! [`extract`] subdivides a cubic domain over any [`ScalarField`] that
 //! exposes its surface pieces until every leaf is certified **empty** (the
 //! field's interval excludes 0), proved free of surface, or a **surface
-//! cell** that passes the sampling criteria of DESIGN.md section 4:
+//! cell** that passes the sampling criteria of docs/design.md section 4:
 //!
 //! - **E**: every edge meets the surface at most twice, the number known
 //!   exactly (exact crossing counts of the pieces, filtered by where the
@@ -78,14 +78,14 @@
 mod certificate;
 mod criteria;
 mod error;
-mod extract;
 pub mod lp;
 mod octree;
+mod polygonize;
 
 pub use certificate::{Certificate, LeafCounts, UncertifiedCell};
 pub use error::OctreeError;
-pub use extract::polygonize;
 pub use octree::{Criterion, Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH};
+pub use polygonize::polygonize;
 
 pub use glam::DVec2;
 pub use tp_mc::tp_field::DVec3;

@@ -1,0 +1,285 @@
+//! Crack-free polygonization of the leaves of an [`Octree`] from their
+//! boundary curve networks.
+//!
+//! Every leaf that meets the surface is polygonized from the curves the
+//! surface draws on its boundary (docs/design.md section 5, generalized): each
+//! face of the leaf is cut into the squares of its finer neighbours (a
+//! quadtree, descended where a square's centre was sampled), each square's
+//! crossings are joined by chords as its star point's side dictates, and
+//! the chords of the six faces close into loops, one polygon each, which
+//! are triangulated. Cells on both sides of a square see the same chords,
+//! so the output is crack-free without 2:1 balance.
+//!
+//! Crossing vertices are keyed by the *finest* lattice edge that holds
+//! them and their order on it: the lattice points sampled along a line
+//! partition it, and every cell that sees a crossing on one of its edges
+//! descends that partition to the same sub-edge. An edge may hold two
+//! crossings (a sharp crease cut by the edge, certified by E); a chord
+//! joining two crossings of one square side gets a middle vertex of its
+//! own, so that the two chords through the same pair of crossings on the
+//! two faces at that side stay distinct mesh edges. Positions are exact
+//! for a single triangle crossing, else roots refined on the field
+//! (Illinois regula falsi).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use tp_field::{DVec3, Mesh, ScalarField};
+
+use crate::octree::lattice::{Corner, OwnedKey, VertexKey, VertexKind};
+use crate::octree::{Leaf, LeafKind, Octree};
+use crate::OctreeError;
+
+mod faces;
+mod loops;
+mod plain;
+#[cfg(test)]
+mod tests;
+mod vertices;
+
+use faces::Square;
+use loops::Loops;
+
+/// A mesh vertex.
+type Key = VertexKey;
+
+/// A chord: from, to, and the middle vertex if both ends lie on one side
+/// of its square.
+type Chord = (Key, Key, Option<Key>);
+
+/// Per-worker buffers.
+#[derive(Default)]
+struct Scratch {
+    chords: Vec<Chord>,
+    keys: Vec<Key>,
+    side_of: Vec<u8>,
+    after: Vec<bool>,
+    side: Vec<Key>,
+    stack: Vec<Square>,
+    used: Vec<bool>,
+}
+
+/// The polygonizer over the leaves of one octree.
+struct Leaves<'a> {
+    tree: &'a Octree,
+    field: &'a dyn ScalarField,
+    /// The fields the leaves were certified with (the whole field first):
+    /// each the whole field on its leaves, so it places their vertices.
+    fields: Vec<&'a dyn ScalarField>,
+    failures: AtomicUsize,
+    /// Whether plain leaves take their loops from the table (always, but
+    /// in the test that compares both paths).
+    use_plain: bool,
+}
+
+/// Polygonizes the leaves of `tree` (built on `field`): every certified
+/// surface leaf, and the uncertified leaves with a sign change. Returns the
+/// welded, indexed, oriented mesh (vertices in increasing key order) and
+/// the number of cells whose boundary curves could not be closed into
+/// loops (zero when every leaf is certified; a non-zero count makes the
+/// output uncertified). Output does not depend on the thread count;
+/// `settings.threads`, `cancel` and `progress` are honoured.
+///
+/// # Errors
+/// [`OctreeError::Cancelled`], [`OctreeError::Mc`] for a thread pool that
+/// cannot be created or non-finite positions.
+pub fn polygonize(
+    tree: &Octree,
+    field: &dyn ScalarField,
+    settings: &tp_mc::Settings<'_>,
+) -> Result<(Mesh, usize), OctreeError> {
+    polygonize_with(tree, field, settings, true)
+}
+
+/// [`polygonize`], with plain leaves polygonized from the table or not.
+fn polygonize_with(
+    tree: &Octree,
+    field: &dyn ScalarField,
+    settings: &tp_mc::Settings<'_>,
+    use_plain: bool,
+) -> Result<(Mesh, usize), OctreeError> {
+    tp_mc::run_in_pool(settings.threads, || {
+        let leaves = Leaves {
+            tree,
+            field,
+            fields: tree.restricted_fields(field),
+            failures: AtomicUsize::new(0),
+            use_plain,
+        };
+        let mesh = leaves.run(settings)?;
+        Ok((mesh, leaves.failures.load(Ordering::Relaxed)))
+    })?
+}
+
+impl Leaves<'_> {
+    fn fail(&self) {
+        self.failures.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn value(&self, p: [u32; 3]) -> f64 {
+        self.tree
+            .value_at(p)
+            .unwrap_or_else(|| self.field.value(self.tree.point(p)))
+    }
+
+    fn neg(&self, p: [u32; 3]) -> bool {
+        self.value(p) < 0.0
+    }
+
+    fn case_of(&self, l: &Leaf) -> u8 {
+        let s = self.tree.lattice_size(l.level);
+        (0..8).fold(0u8, |acc, c| {
+            let v = self
+                .tree
+                .value_at(Corner::new(c).of(l.min, s))
+                .unwrap_or(1.0);
+            acc | (u8::from(v < 0.0) << c)
+        })
+    }
+
+    fn run(&self, settings: &tp_mc::Settings<'_>) -> Result<Mesh, OctreeError> {
+        const BLOCK: usize = 4096;
+        let cells: Vec<usize> = self
+            .tree
+            .leaves()
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| match l.kind {
+                LeafKind::Surface => true,
+                LeafKind::Uncertified(_) => !matches!(self.case_of(l), 0 | 255),
+                LeafKind::Empty | LeafKind::NoSurface => false,
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let blocks = cells.len().div_ceil(BLOCK);
+        let done = AtomicUsize::new(0);
+        let table = plain::plain_table();
+        let parts: Vec<Option<Loops>> = (0..blocks)
+            .into_par_iter()
+            .map_init(Scratch::default, |sc, b| {
+                if settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    return None;
+                }
+                let mut loops = Loops::default();
+                for &i in &cells[b * BLOCK..((b + 1) * BLOCK).min(cells.len())] {
+                    let before = loops.keys.len();
+                    if !self.plain_cell_loops(i, &table, &mut loops) {
+                        let case = self.tree.leaf_case(i);
+                        if !self.cell_loops(&self.tree.leaves()[i], case, sc, &mut loops) {
+                            self.fail();
+                        }
+                    }
+                    let added = (loops.keys.len() - before) as u32;
+                    let owner = self.tree.leaf_owner(i);
+                    match loops.owners.last_mut() {
+                        Some((o, n)) if *o == owner => *n += added,
+                        _ if added > 0 => loops.owners.push((owner, added)),
+                        _ => {}
+                    }
+                }
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(p) = settings.progress {
+                    p(d as f32 / blocks as f32);
+                }
+                Some(loops)
+            })
+            .collect();
+        let parts: Vec<Loops> = parts
+            .into_iter()
+            .collect::<Option<_>>()
+            .ok_or(OctreeError::Cancelled)?;
+        // Each block's keys sorted and deduplicated on their own first
+        // (neighbouring cells share most crossings), then all of them; a
+        // key of leaves certified with different fields is placed with the
+        // last of them.
+        let mut owned: Vec<OwnedKey> = parts
+            .par_iter()
+            .flat_map_iter(|p| {
+                let mut own: Vec<OwnedKey> = Vec::with_capacity(p.keys.len());
+                let mut at = 0;
+                for &(o, n) in &p.owners {
+                    own.extend(
+                        p.keys[at..at + n as usize]
+                            .iter()
+                            .map(|&k| OwnedKey::new(k, o)),
+                    );
+                    at += n as usize;
+                }
+                own.sort_unstable();
+                own.dedup_by_key(|x| x.vertex_bits());
+                own
+            })
+            .collect();
+        owned.par_sort_unstable();
+        owned.dedup_by_key(|x| x.vertex_bits());
+        let keys: Vec<Key> = owned.par_iter().map(|&x| x.key()).collect();
+        // The keys of each kind come by edge, as E's records of the edges:
+        // each run of keys of one kind walks them once.
+        let marks = self.tree.hints().marks();
+        let mut positions: Vec<DVec3> = owned
+            .par_chunks(1024)
+            .flat_map_iter(|run| {
+                let (mut c, mut of_kind) = (0, None);
+                run.iter().map(move |&x| {
+                    let (k, o) = (x.key(), x.owner());
+                    let edge = k.edge();
+                    let mut mark = None;
+                    if let VertexKind::Crossing(j) = k.kind() {
+                        if Some(j) != of_kind {
+                            (c, of_kind) = (marks.partition_point(|x| x.0 < edge), Some(j));
+                        }
+                        while c < marks.len() && marks[c].0 < edge {
+                            c += 1;
+                        }
+                        mark = marks.get(c).filter(|x| x.0 == edge).map(|x| x.1);
+                    }
+                    self.position_at(self.fields[o as usize], k, mark)
+                })
+            })
+            .collect();
+        // Centroid vertices follow the crossings, block after block: each
+        // block's first index comes from the counts of those before it.
+        let mut first = Vec::with_capacity(parts.len());
+        let mut next = positions.len() as u32;
+        for p in &parts {
+            first.push(next);
+            next += p.loops.iter().filter(|l| l.1.is_none()).count() as u32;
+        }
+        let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
+        let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>)> = parts
+            .par_iter()
+            .zip(first)
+            .map(|(part, mut c)| {
+                let (mut triangles, mut centroids) = (Vec::new(), Vec::new());
+                let mut ids = Vec::new();
+                for (lp, apex) in part.iter() {
+                    ids.clear();
+                    ids.extend(lp.iter().map(|&k| id(k)));
+                    let n = ids.len();
+                    match apex {
+                        Some(a) => {
+                            for d in 1..n - 1 {
+                                triangles.push([ids[a], ids[(a + d) % n], ids[(a + d + 1) % n]]);
+                            }
+                        }
+                        None => {
+                            let sum: DVec3 = ids.iter().map(|&i| positions[i as usize]).sum();
+                            centroids.push(sum / n as f64);
+                            for d in 0..n {
+                                triangles.push([c, ids[d], ids[(d + 1) % n]]);
+                            }
+                            c += 1;
+                        }
+                    }
+                }
+                (triangles, centroids)
+            })
+            .collect();
+        let mut triangles = Vec::with_capacity(built.iter().map(|b| b.0.len()).sum());
+        for (t, c) in built {
+            triangles.extend(t);
+            positions.extend(c);
+        }
+        Mesh::new(positions, triangles).map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))
+    }
+}

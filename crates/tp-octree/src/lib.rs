@@ -21,7 +21,7 @@
 //! **reported** in the [`Certificate`] with their box and criterion; the
 //! build never loops and never hides them. The leaves are then
 //! polygonized from the curves the surface draws on their boundaries
-//! ([`polygonize`]: Marching Cubes generalized to edges with two crossings
+//! ([`polygonize()`]: Marching Cubes generalized to edges with two crossings
 //! and to faces next to finer cells): crossings keyed by the finest lattice
 //! edge holding them, one polygon per boundary loop, vertices refined on
 //! the field.

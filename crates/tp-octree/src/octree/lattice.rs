@@ -106,6 +106,28 @@ impl Corner {
         [c & 1, c >> 1 & 1, c >> 2 & 1]
     }
 
+    /// The corner of the cell at `min` of lattice size `s` that is the
+    /// lattice point `p`, if `p` is one.
+    #[inline]
+    pub(crate) fn at(p: [u32; 3], min: [u32; 3], s: u32) -> Option<Self> {
+        let mut c = 0;
+        for k in 0..3 {
+            if p[k] == min[k] + s {
+                c |= 1 << k;
+            } else if p[k] != min[k] {
+                return None;
+            }
+        }
+        Some(Corner(c))
+    }
+
+    /// Whether this corner is negative in the corner signs `case` (bit
+    /// `c`: corner `c` negative).
+    #[inline]
+    pub(crate) fn is_negative_in(self, case: u8) -> bool {
+        case >> self.0 & 1 == 1
+    }
+
     /// The corner of its parent at which the cell at `min` of lattice size
     /// `s` lies (its octant).
     #[inline]
@@ -425,5 +447,10 @@ mod tests {
         }
         assert_eq!(GroupSlot::CENTRE.offsets(), [1; 3]);
         assert_eq!(Corner::new(6).of([10, 20, 30], 4), [10, 24, 34]);
+        for c in Corner::ALL {
+            assert_eq!(Corner::at(c.of([10, 20, 30], 4), [10, 20, 30], 4), Some(c));
+            assert!(c.is_negative_in(1 << c.0) && !c.is_negative_in(!(1 << c.0)));
+        }
+        assert_eq!(Corner::at([12, 20, 30], [10, 20, 30], 4), None);
     }
 }

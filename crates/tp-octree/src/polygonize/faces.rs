@@ -3,7 +3,7 @@
 //! joined as its star point's side dictates.
 
 use crate::criteria::{face_chords, segment_crossings};
-use crate::octree::lattice::{EdgeKey, FaceKey, VertexKey};
+use crate::octree::lattice::{Corner, EdgeKey, FaceKey, VertexKey};
 use crate::octree::Leaf;
 
 use super::{Key, Leaves, Scratch};
@@ -24,19 +24,9 @@ impl Leaves<'_> {
         let s = self.tree.lattice_size(leaf.level);
         // The sign of a lattice point: from the leaf's corner signs where
         // it is a corner, else from the samples.
-        let neg = |p: [u32; 3]| {
-            let mut c = 0;
-            for k in 0..3 {
-                if p[k] == leaf.min[k] + s {
-                    c |= 1 << k;
-                } else if p[k] != leaf.min[k] {
-                    return self.neg(p);
-                }
-            }
-            match case {
-                Some(case) => case >> c & 1 == 1,
-                None => self.neg(p),
-            }
+        let neg = |p: [u32; 3]| match (Corner::at(p, leaf.min, s), case) {
+            (Some(c), Some(case)) => c.is_negative_in(case),
+            _ => self.neg(p),
         };
         sc.chords.clear();
         for f in 0..6 {

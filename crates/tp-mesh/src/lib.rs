@@ -45,7 +45,7 @@ pub mod selfx;
 pub mod shapes;
 pub mod testing;
 mod topology;
-mod union_find;
+pub mod union_find;
 mod weld;
 
 #[cfg(feature = "io")]

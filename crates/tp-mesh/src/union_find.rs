@@ -1,5 +1,50 @@
 //! Disjoint sets over `0..n` whose representative is always the smallest
-//! member, so that results do not depend on the order of the unions.
+//! member, so that results do not depend on the order of the unions: the
+//! [`UnionFind`] type, and [`find`] and [`union`] on a caller's own parent
+//! array (a fixed-size `[u8; N]` in a hot loop, with no allocation).
+
+/// An index type of a parent array: `u8`, `u16` or `u32`.
+pub trait SetIndex: Copy + Ord {
+    /// The index as `usize`.
+    fn at(self) -> usize;
+}
+
+macro_rules! set_index {
+    ($($t:ty),*) => {$(
+        impl SetIndex for $t {
+            #[inline]
+            fn at(self) -> usize {
+                self as usize
+            }
+        }
+    )*};
+}
+set_index!(u8, u16, u32);
+
+/// The smallest element of `x`'s class in the parent array `parent` (each
+/// element's parent, a root its own), halving the paths it walks.
+#[inline]
+pub fn find<T: SetIndex>(parent: &mut [T], mut x: T) -> T {
+    while parent[x.at()] != x {
+        let p = parent[x.at()];
+        parent[x.at()] = parent[p.at()];
+        x = p;
+    }
+    x
+}
+
+/// Joins the classes of `a` and `b` in `parent` under the smaller root;
+/// returns whether they were apart.
+#[inline]
+pub fn union<T: SetIndex>(parent: &mut [T], a: T, b: T) -> bool {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    match ra.cmp(&rb) {
+        std::cmp::Ordering::Less => parent[rb.at()] = ra,
+        std::cmp::Ordering::Greater => parent[ra.at()] = rb,
+        std::cmp::Ordering::Equal => return false,
+    }
+    true
+}
 
 /// Union-find with path halving; the root of every class is its smallest
 /// element.
@@ -45,24 +90,13 @@ impl UnionFind {
     }
 
     /// The smallest element of `x`'s class.
-    pub fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            self.parent[x as usize] = self.parent[p as usize];
-            x = p;
-        }
-        x
+    pub fn find(&mut self, x: u32) -> u32 {
+        find(&mut self.parent, x)
     }
 
     /// Joins the classes of `a` and `b`; returns whether they were apart.
     pub fn union(&mut self, a: u32, b: u32) -> bool {
-        let (ra, rb) = (self.find(a), self.find(b));
-        match ra.cmp(&rb) {
-            std::cmp::Ordering::Less => self.parent[rb as usize] = ra,
-            std::cmp::Ordering::Greater => self.parent[ra as usize] = rb,
-            std::cmp::Ordering::Equal => return false,
-        }
-        true
+        union(&mut self.parent, a, b)
     }
 }
 
@@ -93,5 +127,14 @@ mod tests {
         }
         sets.reset(3);
         assert_eq!((sets.len(), sets.find(2)), (3, 2));
+        // The same on a caller's byte array.
+        let mut parent: [u8; 10] = std::array::from_fn(|i| i as u8);
+        for &(a, b) in &pairs {
+            union(&mut parent, a as u8, b as u8);
+        }
+        for x in 0..10u8 {
+            let smallest = (0..10).find(|&y| class[y as usize] == class[x as usize]);
+            assert_eq!(Some(u32::from(find(&mut parent, x))), smallest);
+        }
     }
 }

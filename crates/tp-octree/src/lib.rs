@@ -28,7 +28,7 @@
 //!
 //! ```
 //! use tp_octree::{extract, Eps, Options};
-//! use tp_octree::tp_mc::tp_field::{DVec3, Field, Similarity, Sphere, Transformed, Union};
+//! use tp_octree::tp_field::{DVec3, Field, Similarity, Sphere, Transformed, Union};
 //! use std::sync::Arc;
 //!
 //! // Two unit spheres 0.01 apart: a uniform grid of the same finest
@@ -91,6 +91,7 @@ pub use glam::DVec2;
 pub use tp_mc::tp_field::DVec3;
 
 pub use tp_mc;
+pub use tp_mc::tp_field;
 
 use tp_field::{Mesh, ScalarField};
 

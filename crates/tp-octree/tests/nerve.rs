@@ -1,5 +1,5 @@
 //! Unions of 2 to 10 convex sets (balls, boxes turned at random angles to
-//! the lattice, and octahedra given as triangle meshes) against the nerve theorem (DESIGN.md section 7):
+//! the lattice, and octahedra given as triangle meshes) against the nerve theorem (docs/design.md section 7):
 //! the union is homotopy equivalent to the nerve of the cover, so
 //! `chi(union) = sum over subsets I with a common point of (-1)^(|I|+1)`,
 //! its components are those of the overlap graph, and the boundary of the

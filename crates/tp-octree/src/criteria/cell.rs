@@ -81,6 +81,7 @@ pub(super) fn boundary_is_disks(
     face_neg: &[bool; 6],
     inside: bool,
 ) -> bool {
+    use tp_field::tp_mesh::union_find::{find, union};
     use tp_mc::cube::{EDGES, FACES, FACE_EDGES};
     // The part's side: negative iff the star point is outside.
     let part_neg = !inside;
@@ -100,13 +101,6 @@ pub(super) fn boundary_is_disks(
     }
     let mut faces = 0usize;
     let mut parent: [u8; 24] = std::array::from_fn(|i| i as u8);
-    fn find(p: &mut [u8], mut x: u8) -> u8 {
-        while p[usize::from(x)] != x {
-            p[usize::from(x)] = p[usize::from(p[usize::from(x)])];
-            x = p[usize::from(x)];
-        }
-        x
-    }
     // At most two crossings per edge: 24 on the cell, 8 on a face.
     let (mut ids, mut after) = ([0u8; 8], [false; 8]);
     for f in 0..6 {
@@ -137,8 +131,7 @@ pub(super) fn boundary_is_disks(
             |i| after[i],
             face_neg[f],
             |i, j| {
-                let (a, b) = (find(&mut parent, ids[i]), find(&mut parent, ids[j]));
-                parent[usize::from(a)] = b;
+                union(&mut parent, ids[i], ids[j]);
             },
         );
     }

@@ -27,6 +27,7 @@
 //!   naming the file and, where the format has them, the line or element.
 
 mod aabb;
+mod bvh;
 mod csg;
 mod exact;
 mod field;
@@ -50,6 +51,7 @@ pub mod io;
 pub mod scene;
 
 pub use aabb::Aabb;
+pub use bvh::{f32_down, f32_up};
 pub use csg::{CsgError, Difference, Field, Intersection, Union};
 pub use field::{Piece, PieceSurface, ScalarField};
 pub use interval::Interval;

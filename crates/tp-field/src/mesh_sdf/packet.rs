@@ -23,40 +23,13 @@ use wide::f32x8;
 use super::lanes::Lane8;
 
 use super::{closest_on_triangle, Feature, MeshSdf};
+use crate::bvh::box32;
 
 /// Points per packet.
 pub(super) const LANES: usize = 8;
 
 /// A closest point: squared distance, triangle slot, point, feature.
 pub(super) type Hit = (f64, usize, DVec3, Feature);
-
-/// An `f64` box rounded outwards to `f32`: `[min x, y, z, max x, y, z]`.
-pub(super) fn box32(min: DVec3, max: DVec3) -> [f32; 6] {
-    let lo = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) > x {
-            f.next_down()
-        } else {
-            f
-        }
-    };
-    let hi = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) < x {
-            f.next_up()
-        } else {
-            f
-        }
-    };
-    [
-        lo(min.x),
-        lo(min.y),
-        lo(min.z),
-        hi(max.x),
-        hi(max.y),
-        hi(max.z),
-    ]
-}
 
 /// A triangle in `f32` for a vectorized lower bound on the distance to it:
 /// corner 0, edges `e_k = v_{k+1} - v_k`, their inverse squared lengths,
@@ -365,11 +338,50 @@ struct Prev {
 }
 
 impl MeshSdf {
+    /// Samples the signed distance on a regular grid, `x` fastest
+    /// (`index = x + nx * (y + ny * z)`), in parallel over pairs of `z`
+    /// slices with rayon, in packets of 2 x 2 x 2 samples that share one
+    /// descent of the hierarchy (see `mesh_sdf/packet.rs`); each sample is
+    /// identical to [`crate::ScalarField::value`] at its point, for any thread
+    /// count. `progress` is called
+    /// with the fraction done; returning `false` from `keep_going` cancels
+    /// (the result is then `None`).
+    pub fn sample_grid(
+        &self,
+        origin: DVec3,
+        spacing: f64,
+        dims: [usize; 3],
+        progress: &(dyn Fn(f64) + Sync),
+        keep_going: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Vec<f64>> {
+        use rayon::prelude::*;
+        let [nx, ny, nz] = dims;
+        let mut out = vec![0.0; nx * ny * nz];
+        if out.is_empty() {
+            return Some(out);
+        }
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let cancelled = std::sync::atomic::AtomicBool::new(false);
+        let slabs = nz.div_ceil(2);
+        out.par_chunks_mut(2 * nx * ny)
+            .enumerate()
+            .for_each(|(k, slab)| {
+                if cancelled.load(std::sync::atomic::Ordering::Relaxed) || !keep_going() {
+                    cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
+                    return;
+                }
+                self.sample_slab(origin, spacing, [nx, ny], 2 * k, slab);
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d as f64 / slabs as f64);
+            });
+        (!cancelled.load(std::sync::atomic::Ordering::Relaxed)).then_some(out)
+    }
+
     /// Samples the z-slices `z0..z0 + nzs` (`nzs` 1 or 2) of the grid into
     /// `out` (`x` fastest), in 2 x 2 x 2 packets along `x` rows; each lane
     /// is seeded by the same lane of the previous packet (of the previous
     /// row at a row's start).
-    pub(super) fn sample_slab(
+    fn sample_slab(
         &self,
         origin: DVec3,
         spacing: f64,

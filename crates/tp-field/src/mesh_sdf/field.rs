@@ -1,0 +1,124 @@
+//! [`ScalarField`] for [`MeshSdf`].
+
+use glam::DVec3;
+
+use super::MeshSdf;
+use crate::field::Piece;
+use crate::{Aabb, Interval, ScalarField};
+
+thread_local! {
+    /// The field (by address) and triangle slot of this thread's last point
+    /// query: a seed for the next one.
+    static LAST_CLOSEST: std::cell::Cell<(usize, usize)> = const { std::cell::Cell::new((0, usize::MAX)) };
+}
+
+impl ScalarField for MeshSdf {
+    fn value(&self, p: DVec3) -> f64 {
+        // Seeded by the closest triangle of this thread's previous query on
+        // this field (callers such as the octree query nearby points one
+        // after another); the seed only bounds the search, the answer is
+        // the same without it.
+        let me = std::ptr::from_ref(self) as usize;
+        let mut seed = LAST_CLOSEST.with(|c| {
+            let (sdf, slot) = c.get();
+            (sdf == me && slot < self.tris.len()).then_some(slot)
+        });
+        let v = self.signed_with(p, f64::INFINITY, None, &mut seed);
+        if let Some(slot) = seed {
+            LAST_CLOSEST.with(|c| c.set((me, slot)));
+        }
+        v
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        if b.is_empty() {
+            return Interval::ENTIRE;
+        }
+        let c = b.center();
+        let r = 0.5 * b.diagonal();
+        if !r.is_finite() {
+            return Interval::ENTIRE;
+        }
+        // The value at `c` is computed with rounding errors that grow with `|c|`.
+        let slack = self.margin + 1e-14 * (c.abs().max_element() + r);
+        Interval::around(self.value(c), r + slack)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let (d2, s, q, _) = self
+            .closest_within(p, f64::INFINITY)
+            .expect("non-empty mesh");
+        if d2 == 0.0 {
+            return self.face_n[self.ids[s] as usize];
+        }
+        let v = self.value(p);
+        (p - q) / d2.sqrt() * v.signum()
+    }
+    fn values(&self, points: &[DVec3], out: &mut [f64]) {
+        assert!(out.len() >= points.len(), "output slice too short");
+        self.values_packets(points, &mut out[..points.len()]);
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        Some(1.0)
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        Some(self.bounds.padded(self.margin))
+    }
+    fn sign_is_crossing_parity(&self) -> bool {
+        self.solid
+    }
+    fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
+        // The one triangle the open segment crosses (exact count, as in
+        // `count_crossings`), and its plane's intersection with the segment.
+        let mut hit = None;
+        let single = self.visit_crossed(a, b, |s| hit.replace(s).is_none());
+        let t = self.tris[hit.filter(|_| single)?];
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let (sa, sb) = (n.dot(a - t[0]), n.dot(b - t[0]));
+        let s = sa / (sa - sb);
+        (s.is_finite() && (0.0..=1.0).contains(&s)).then(|| a.lerp(b, s))
+    }
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        // No interval test first: a box that meets a triangle meets the
+        // surface, so it is never sign-definite, and one that meets none
+        // gets none from the BVH anyway.
+        out.extend(self.slots_in(b).into_iter().map(|s| self.piece(s)));
+        true
+    }
+    fn pieces_of_octants(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut [Vec<Piece>; 8],
+    ) -> [bool; 8] {
+        let (slots, masks) = self.octant_slots(parent, octants);
+        for (&s, &m) in slots.iter().zip(&masks) {
+            for (o, list) in out.iter_mut().enumerate() {
+                if m >> o & 1 == 1 {
+                    list.push(self.piece(s));
+                }
+            }
+        }
+        [true; 8]
+    }
+    fn pieces_of_octants_masked(
+        &self,
+        parent: &Aabb,
+        octants: &[Aabb; 8],
+        out: &mut Vec<Piece>,
+        masks: &mut Vec<u8>,
+    ) -> [bool; 8] {
+        let (slots, m) = self.octant_slots(parent, octants);
+        out.extend(slots.iter().map(|&s| self.piece(s)));
+        masks.extend(m);
+        [true; 8]
+    }
+    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
+        // The test of `slots_in`, stopping at the first triangle.
+        let bb = b.padded(self.margin);
+        let mut hit = false;
+        self.visit_leaves(&bb, |s| {
+            hit = self.slot_meets(s, &bb);
+            !hit
+        });
+        Some(hit)
+    }
+}

@@ -47,6 +47,16 @@ pub(crate) fn box32(min: DVec3, max: DVec3) -> [f32; 6] {
     ]
 }
 
+/// The box `b` rounded outwards to `f32` (as an `f64` box).
+pub(crate) fn rounded_out(b: &Aabb) -> Aabb {
+    let [x0, y0, z0, x1, y1, z1] = box32(b.min, b.max);
+    let v = |x: f32, y: f32, z: f32| DVec3::new(f64::from(x), f64::from(y), f64::from(z));
+    Aabb {
+        min: v(x0, y0, z0),
+        max: v(x1, y1, z1),
+    }
+}
+
 /// A node of a [`Hierarchy`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Node {
@@ -148,6 +158,15 @@ impl Hierarchy {
                 self.nodes[n].min = l.min.min(r.min);
                 self.nodes[n].max = l.max.max(r.max);
             }
+        }
+    }
+
+    /// Node `n`'s box.
+    pub(crate) fn bounds(&self, n: u32) -> Aabb {
+        let node = &self.nodes[n as usize];
+        Aabb {
+            min: node.min,
+            max: node.max,
         }
     }
 }

@@ -4,10 +4,11 @@
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh};
 
-use crate::cube::{self, FaceDecision, EDGE_FACES};
-use crate::grid::{asymptotic_bits, clamp_t, run_in_pool, FaceRule, Grid, GridValue, Settings};
+use crate::cube::{self, asymptotic_bits, clamp_t, FaceDecision, EDGE_FACES};
+use crate::settings::{run_in_pool, FaceRule, Settings};
 use crate::triangulate::triangulate_loop;
 use crate::McError;
+use crate::{Grid, GridValue};
 
 /// A key naming one crossing vertex of a complex: equal keys mean the same
 /// vertex, so cells that share an edge (or an edge point) must use the same
@@ -218,17 +219,7 @@ impl<'a, T: GridValue> GridCells<'a, T> {
         level: f64,
         face_rule: FaceRule,
     ) -> Result<Self, McError> {
-        grid.validate()?;
-        if values.len() != grid.len() {
-            return Err(McError::WrongSize {
-                dims: grid.dims,
-                expected: grid.len(),
-                got: values.len(),
-            });
-        }
-        if level.is_nan() {
-            return Err(McError::InvalidLevel);
-        }
+        grid.check_samples(values.len(), level)?;
         if let Some(i) = values.iter().position(|v| !v.finite()) {
             let [nx, ny, _] = grid.dims;
             return Err(McError::NonFinite {

@@ -240,6 +240,30 @@ pub fn asymptotic_decider(values: [f64; 4]) -> FaceDecision {
     }
 }
 
+/// Join-negative bits of the ambiguous faces `amb` by the asymptotic
+/// decider; `value(c)` is corner `c`'s value minus the level.
+#[inline]
+pub(crate) fn asymptotic_bits(amb: u8, value: impl Fn(u8) -> f64) -> u8 {
+    let mut bits = 0u8;
+    for f in 0..6u8 {
+        if amb >> f & 1 == 0 {
+            continue;
+        }
+        let axis = f / 2;
+        let side = f & 1;
+        let (u, v) = match axis {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        let c = |du: u8, dv: u8| value((side << axis) | (du << u) | (dv << v));
+        if asymptotic_decider([c(0, 0), c(1, 0), c(0, 1), c(1, 1)]) == FaceDecision::JoinNegative {
+            bits |= 1 << f;
+        }
+    }
+    bits
+}
+
 /// The polygons of one cell: up to four disjoint cycles of edge ids (at most
 /// twelve edges in all), each oriented so that its right-hand normal points
 /// outward (from negative to positive).
@@ -531,9 +555,7 @@ pub fn polygonize_cell(
     let by_rule = match rule {
         crate::FaceRule::Fixed(FaceDecision::JoinPositive) => 0,
         crate::FaceRule::Fixed(FaceDecision::JoinNegative) => amb,
-        crate::FaceRule::Asymptotic => {
-            crate::grid::asymptotic_bits(amb, |c| values[c as usize] - level)
-        }
+        crate::FaceRule::Asymptotic => asymptotic_bits(amb, |c| values[c as usize] - level),
     };
     let mut bits = 0u8;
     for (f, o) in overrides.iter().enumerate() {
@@ -546,6 +568,19 @@ pub fn polygonize_cell(
     &t.polygons[entry_index(case, bits, amb)]
 }
 
+/// Smallest edge parameter a vertex may take: crossings are kept strictly
+/// inside their edge so that vertices of different edges never coincide.
+const T_MIN: f64 = 1.0 / 1048576.0;
+
+#[inline]
+pub(crate) fn clamp_t(t: f64) -> f64 {
+    if t.is_nan() {
+        0.5
+    } else {
+        t.clamp(T_MIN, 1.0 - T_MIN)
+    }
+}
+
 /// The crossing parameter on edge `e` of a cell with corner `values`: the
 /// linear-interpolation root between its lower and upper corner, in
 /// `[2^-20, 1 - 2^-20]` (crossings stay strictly inside the edge). The
@@ -555,7 +590,7 @@ pub fn polygonize_cell(
 pub fn edge_crossing(values: &[f64; 8], level: f64, e: u8) -> f64 {
     let [a, b] = EDGES[e as usize % 12];
     let (va, vb) = (values[a as usize] - level, values[b as usize] - level);
-    crate::grid::clamp_t(va / (va - vb))
+    clamp_t(va / (va - vb))
 }
 
 #[cfg(test)]

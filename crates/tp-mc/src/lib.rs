@@ -66,17 +66,19 @@
 mod complex;
 pub mod cube;
 mod error;
+mod field;
 mod grid;
 pub mod npy;
+mod settings;
+mod slabs;
 mod triangulate;
 
 pub use complex::{polygonize, Cell, CellComplex, GridCells, VertexKey};
 pub use cube::{CellPolygons, FaceDecision};
 pub use error::McError;
-pub use grid::{
-    extract_field, extract_grid, refine_root, run_in_pool, FaceRule, Grid, GridValue,
-    Interpolation, Settings,
-};
+pub use field::{extract_field, refine_root};
+pub use grid::{extract_grid, Grid, GridValue};
+pub use settings::{run_in_pool, FaceRule, Interpolation, Settings};
 pub use triangulate::triangulate_loop;
 
 pub use tp_field;

@@ -1,5 +1,5 @@
-//! Polygonization of any cell complex (a uniform grid, an adaptive octree)
-//! through one small trait.
+//! Polygonization of any cell complex (a uniform grid, a caller's adaptive
+//! complex) through one small trait.
 
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh};
@@ -40,8 +40,9 @@ impl Default for Cell {
     }
 }
 
-/// A cell complex whose cells are polygonized by Marching Cubes: the
-/// octree implements it for its leaves, [`GridCells`] for a sampled grid.
+/// A cell complex whose cells are polygonized by Marching Cubes:
+/// [`GridCells`] implements it for a sampled grid; an adaptive complex
+/// implements it with [`CellComplex::face_polyline`].
 ///
 /// Object safe. Implementations must be deterministic: the same index must
 /// always give the same cell and the same key the same position.

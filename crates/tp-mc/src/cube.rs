@@ -59,7 +59,7 @@
 //! configuration (two opposite corners of one sign, the other six of the
 //! other sign, no ambiguous face) this separates the two lone corners and
 //! gives the cell centre the majority sign, the choice the certified
-//! octree's cell criterion assumes (see `DESIGN.md`, criterion C).
+//! octree's cell criterion assumes (see `docs/design.md`, criterion C).
 
 use std::sync::OnceLock;
 

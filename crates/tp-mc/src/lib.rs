@@ -1,6 +1,6 @@
 //! Marching Cubes for **tp**: case tables generated from first principles,
-//! a per-cell polygonizer shared by every cell complex, and watertight,
-//! deterministic, parallel uniform-grid extraction.
+//! a per-cell polygonizer for any cell complex ([`CellComplex`]), and
+//! watertight, deterministic, parallel uniform-grid extraction.
 //!
 //! ```
 //! use tp_mc::{extract_grid, Grid, Settings};
@@ -52,8 +52,13 @@
 //! - Uniform-grid MC reproduces the topology of the sampled field's
 //!   piecewise (tri)linear model, not of the exact surface: features smaller
 //!   than the spacing can vanish or merge. The certified path is the
-//!   adaptive octree (`tp-octree`), which feeds its leaves to the same
-//!   polygonizer through [`CellComplex`].
+//!   adaptive octree (`tp-octree`): it uses this crate's cube numbering
+//!   ([`cube`]), [`refine_root`] and [`run_in_pool`], but polygonizes its
+//!   leaves with its own polygonizer, from the loops the surface draws on
+//!   each leaf's boundary. [`CellComplex`] and [`polygonize`] serve other
+//!   cell complexes: a sampled grid ([`GridCells`]) or a caller's own,
+//!   adaptive ones included (finer crossings on a face through
+//!   [`CellComplex::face_polyline`]).
 //! - Inside a cell, polygons are disks spanning face-segment cycles: no
 //!   interior tunnels (see [`cube`] for what this means on the
 //!   body-diagonal configuration).

@@ -31,6 +31,7 @@
 //!   pseudonormal sign on closed oriented manifolds and the generalized
 //!   winding number elsewhere (with a warning).
 
+mod bvh;
 mod csg;
 mod field;
 mod interval;
@@ -44,6 +45,7 @@ mod transform;
 #[cfg(feature = "io")]
 pub mod scene;
 
+pub use bvh::{f32_down, f32_up};
 pub use csg::{CsgError, Difference, Field, Intersection, Union};
 pub use field::{Piece, PieceSurface, ScalarField};
 pub use interval::Interval;

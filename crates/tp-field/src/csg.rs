@@ -50,7 +50,7 @@ fn combined_meets<'a>(fields: impl Iterator<Item = &'a Field>, b: &Aabb, coverin
     let mut quiet: Vec<(usize, f64)> = Vec::new();
     let fields: Vec<&Field> = fields.collect();
     for (k, f) in fields.iter().enumerate() {
-        match f.meets_surface(b) {
+        match f.surface().and_then(|sf| sf.meets_surface(b)) {
             Some(true) => meeting.push(k),
             Some(false) => quiet.push((k, 0.0)),
             None => unknown = true,

@@ -26,10 +26,11 @@ use crate::{Aabb, Interval};
 /// # What certification needs
 /// `value` and `interval` are enough to evaluate and to extract on a
 /// uniform grid, but the certified octree (tp-octree) also needs:
-/// - **surface access**: [`pieces`](ScalarField::pieces) returning `true`,
-///   with every piece of the boundary that may meet a box (algebraic
-///   patches of degree at most 4, or mesh triangles), oriented against the
-///   whole solid; without it every surface cell is reported uncertified;
+/// - **surface access**: [`surface`](ScalarField::surface) returning a
+///   [`Surface`] whose [`pieces`](Surface::pieces) lists every piece of the
+///   boundary that may meet a box (algebraic patches of degree at most 4,
+///   or mesh triangles), oriented against the whole solid; without it every
+///   surface cell is reported uncertified;
 /// - **a domain**: [`bounds`](ScalarField::bounds), a box the solid lies
 ///   in (or the `domain` of tp-octree's `Options`); without one the extraction is refused
 ///   as unbounded.
@@ -75,17 +76,29 @@ pub trait ScalarField: Send + Sync {
         None
     }
 
-    /// Surface access: appends to `out` the pieces of the boundary that may
-    /// meet the box `b` (a superset is allowed, a missing piece is not), each
-    /// oriented so that its [`Piece::value`] is negative on the side of the
-    /// whole solid's inside. Returns `false` if the field cannot enumerate
-    /// its surface, in which case `out` is incomplete and must not be used.
-    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        let _ = (b, out);
-        false
+    /// Surface access, when the field can list the pieces of its boundary
+    /// (algebraic patches, mesh triangles): what the certified octree's
+    /// criteria run on. `None` (the default) for a field that cannot.
+    fn surface(&self) -> Option<&dyn Surface> {
+        None
     }
+}
 
-    /// [`ScalarField::pieces`] for each of the eight `octants` of the box
+/// Surface access of a [`ScalarField`], reached through
+/// [`ScalarField::surface`]: the pieces of the boundary that meet a box,
+/// and the queries the octree's optimisations ask of them. Only
+/// [`Surface::pieces`] is required; the rest have defaults built on it that
+/// a field overrides where it can answer faster (a mesh's hierarchy) or
+/// knows more (a union's restrictions, a mesh's crossing parity).
+pub trait Surface: Send + Sync {
+    /// Appends to `out` the pieces of the boundary that may meet the box
+    /// `b` (a superset is allowed, a missing piece is not), each oriented so
+    /// that its [`Piece::value`] is negative on the side of the whole
+    /// solid's inside. Returns `false` if the list for `b` is incomplete
+    /// (then `out` must not be used).
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool;
+
+    /// [`Surface::pieces`] for each of the eight `octants` of the box
     /// `parent` (they lie in it): appends to `out[i]` the pieces that may
     /// meet `octants[i]` and returns whether each list is complete. The
     /// default asks for each octant; a field whose hierarchy answers one
@@ -105,7 +118,7 @@ pub trait ScalarField: Send + Sync {
         ok
     }
 
-    /// [`ScalarField::pieces_of_octants`] with each piece listed once:
+    /// [`Surface::pieces_of_octants`] with each piece listed once:
     /// appends to `out` the pieces that may meet some octant and to `masks`
     /// one mask per piece, bit `i` set if it may meet `octants[i]`; the
     /// pieces with bit `i`, in order, are a list for `octants[i]` (complete
@@ -131,15 +144,15 @@ pub trait ScalarField: Send + Sync {
     /// Whether the surface may meet the box `b`, from surface access:
     /// `Some(false)` only when no piece of it does (the field then has one
     /// sign on `b`), `Some(true)` when a piece may, `None` when the field
-    /// cannot tell (no surface access). The default lists the
-    /// [`ScalarField::pieces`]; fields that can stop at the first piece
+    /// cannot tell. The default lists the
+    /// [`Surface::pieces`]; fields that can stop at the first piece
     /// found (a mesh's hierarchy) do.
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
         let mut out = Vec::new();
         self.pieces(b, &mut out).then_some(!out.is_empty())
     }
 
-    /// [`ScalarField::meets_surface`], and with it, where there is one, a
+    /// [`Surface::meets_surface`], and with it, where there is one, a
     /// field that equals this one on `b` and is cheaper to evaluate there:
     /// for a union, the one operand that lies below all the others across
     /// `b` (away from where the operands' surfaces meet). Equal means the
@@ -155,7 +168,7 @@ pub trait ScalarField: Send + Sync {
     /// tell cheaply and exactly that it crosses exactly once (a mesh's
     /// distance field: one triangle crossed, counted with exact
     /// predicates); `None` when it cannot, and then callers find the point
-    /// otherwise (from [`ScalarField::pieces`] or by root refinement).
+    /// otherwise (from [`Surface::pieces`] or by root refinement).
     fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
         let _ = (a, b);
         None
@@ -163,7 +176,7 @@ pub trait ScalarField: Send + Sync {
 
     /// Whether this field's sign is the parity of its surface crossings:
     /// along any segment whose ends are off the surface, the sign changes
-    /// exactly when the segment crosses the [`ScalarField::pieces`] that
+    /// exactly when the segment crosses the [`Surface::pieces`] that
     /// meet it an odd number of times, counted exactly (every piece a
     /// triangle in world coordinates, crossings by exact predicates with a
     /// consistent rule for segments through shared edges and vertices).
@@ -188,7 +201,7 @@ pub enum PieceSurface {
 }
 
 /// One piece of a field's boundary surface, as handed out by
-/// [`ScalarField::pieces`]: a surface in its own local frame, the map from
+/// [`Surface::pieces`]: a surface in its own local frame, the map from
 /// world coordinates into that frame, and its orientation relative to the
 /// whole solid.
 ///
@@ -263,40 +276,8 @@ macro_rules! forward {
             fn bounds(&self) -> Option<Aabb> {
                 (**self).bounds()
             }
-            fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-                (**self).pieces(b, out)
-            }
-            fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
-                (**self).crossing_point(a, b)
-            }
-            fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-                (**self).meets_surface(b)
-            }
-            fn meets_surface_restricted(
-                &self,
-                b: &Aabb,
-            ) -> (Option<bool>, Option<&dyn ScalarField>) {
-                (**self).meets_surface_restricted(b)
-            }
-            fn pieces_of_octants(
-                &self,
-                parent: &Aabb,
-                octants: &[Aabb; 8],
-                out: &mut [Vec<Piece>; 8],
-            ) -> [bool; 8] {
-                (**self).pieces_of_octants(parent, octants, out)
-            }
-            fn pieces_of_octants_masked(
-                &self,
-                parent: &Aabb,
-                octants: &[Aabb; 8],
-                out: &mut Vec<Piece>,
-                masks: &mut Vec<u8>,
-            ) -> [bool; 8] {
-                (**self).pieces_of_octants_masked(parent, octants, out, masks)
-            }
-            fn sign_is_crossing_parity(&self) -> bool {
-                (**self).sign_is_crossing_parity()
+            fn surface(&self) -> Option<&dyn Surface> {
+                (**self).surface()
             }
         }
     )*};

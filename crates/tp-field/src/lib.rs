@@ -47,7 +47,7 @@ pub mod scene;
 
 pub use bvh::{f32_down, f32_up};
 pub use csg::{CsgError, Difference, Field, Intersection, Union};
-pub use field::{Piece, PieceSurface, ScalarField};
+pub use field::{Piece, PieceSurface, ScalarField, Surface};
 pub use interval::Interval;
 pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
 pub use poly::{Poly3, RootCount};

@@ -9,7 +9,7 @@
 
 use glam::DVec3;
 
-use crate::field::{Piece, PieceSurface};
+use crate::field::{Piece, PieceSurface, Surface};
 use crate::num::{gradient_of, interval_of, Num};
 use crate::poly::Poly3;
 use crate::{Aabb, Interval, ScalarField};
@@ -76,6 +76,12 @@ macro_rules! primitive {
             fn bounds(&self) -> Option<Aabb> {
                 self.solid_bounds()
             }
+            fn surface(&self) -> Option<&dyn Surface> {
+                Some(self)
+            }
+        }
+
+        impl Surface for $t {
             fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
                 push_patches(self.patches(), b, out);
                 true

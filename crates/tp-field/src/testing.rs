@@ -27,7 +27,7 @@
 
 use glam::DVec3;
 
-use crate::{Aabb, Piece, RootCount, ScalarField};
+use crate::{Aabb, Piece, RootCount, ScalarField, Surface};
 pub use tp_mesh::testing::{corpus_dir, Rng};
 
 /// What to check, where, and how hard.
@@ -90,15 +90,15 @@ pub struct ConformanceReport {
     pub oriented_crossings: usize,
     /// Segments checked for a sign change exactly when their pieces'
     /// crossings are odd (fields that claim
-    /// [`ScalarField::sign_is_crossing_parity`]).
+    /// [`Surface::sign_is_crossing_parity`]).
     pub parity_segments: usize,
     /// Sign changes along segments in one octant of a box checked against
-    /// that octant's pieces from [`ScalarField::pieces_of_octants`].
+    /// that octant's pieces from [`Surface::pieces_of_octants`].
     pub octant_crossings: usize,
-    /// Boxes that [`ScalarField::meets_surface`] said no surface meets,
+    /// Boxes that [`Surface::meets_surface`] said no surface meets,
     /// checked for one sign at sample points.
     pub surfaceless_boxes: usize,
-    /// Boxes for which [`ScalarField::meets_surface_restricted`] offered a
+    /// Boxes for which [`Surface::meets_surface_restricted`] offered a
     /// restriction, checked for equal values at sample points.
     pub restricted_boxes: usize,
 }
@@ -195,7 +195,7 @@ pub enum ConformanceError {
         /// The piece there.
         value: f64,
     },
-    /// A field claiming [`ScalarField::sign_is_crossing_parity`] whose
+    /// A field claiming [`Surface::sign_is_crossing_parity`] whose
     /// sign change along a segment disagrees with the parity of its
     /// pieces' crossings.
     #[error("sign change {changes} on segment {a}..{b}, but {crossings} piece crossings")]
@@ -408,14 +408,18 @@ pub fn check(
         }
     }
 
+    // The rest checks surface access.
+    let Some(surface) = field.surface() else {
+        return Ok(report);
+    };
     let mut pieces: Vec<Piece> = Vec::new();
     for k in 0..c.piece_boxes {
         let b = Aabb::from_center_half_extents(
             rng.point_in(&c.domain),
             DVec3::splat(size * 10f64.powf(rng.range(-2.0, -0.5)) * (1.0 + (k % 3) as f64)),
         );
-        check_restriction(field, &b, &mut rng, &mut report)?;
-        if field.meets_surface(&b) == Some(false) {
+        check_restriction(field, surface, &b, &mut rng, &mut report)?;
+        if surface.meets_surface(&b) == Some(false) {
             report.surfaceless_boxes += 1;
             let inside = field.value(b.center()) < 0.0;
             for _ in 0..20 {
@@ -430,13 +434,13 @@ pub fn check(
             }
         }
         pieces.clear();
-        if !field.pieces(&b, &mut pieces) {
+        if !surface.pieces(&b, &mut pieces) {
             continue;
         }
         for _ in 0..20 {
             let (a, e) = (rng.point_in(&b), rng.point_in(&b));
             let (fa, fe) = (field.value(a), field.value(e));
-            if field.sign_is_crossing_parity() {
+            if surface.sign_is_crossing_parity() {
                 let mut crossings = Some(0usize);
                 for p in &pieces {
                     crossings = match (crossings, p.count_crossings(a, e)) {
@@ -477,10 +481,10 @@ pub fn check(
         let c = b.center();
         let octants: [Aabb; 8] = std::array::from_fn(|i| Aabb::new(c, b.corners()[i]));
         let mut lists: [Vec<Piece>; 8] = Default::default();
-        let ok = field.pieces_of_octants(&b, &octants, &mut lists);
+        let ok = surface.pieces_of_octants(&b, &octants, &mut lists);
         // And from the query that lists each piece once, with masks.
         let (mut all, mut masks) = (Vec::new(), Vec::new());
-        let ok_masked = field.pieces_of_octants_masked(&b, &octants, &mut all, &mut masks);
+        let ok_masked = surface.pieces_of_octants_masked(&b, &octants, &mut all, &mut masks);
         if masks.len() != all.len() {
             return Err(ConformanceError::MissingPiece {
                 a: b.min,
@@ -523,8 +527,8 @@ pub fn check(
     Ok(report)
 }
 
-/// [`ScalarField::meets_surface_restricted`] on `b`: the same answer as
-/// [`ScalarField::meets_surface`], and a restriction offered must have the
+/// [`Surface::meets_surface_restricted`] on `b`: the same answer as
+/// [`Surface::meets_surface`], and a restriction offered must have the
 /// field's values bit for bit at the box's corners and at random points of
 /// it, one at a time and in a batch.
 /// Bisects the segment `a -> e` (whose ends have opposite signs) down to a
@@ -572,12 +576,13 @@ fn check_orientation(
 
 fn check_restriction(
     field: &dyn ScalarField,
+    surface: &dyn Surface,
     b: &Aabb,
     rng: &mut Rng,
     report: &mut ConformanceReport,
 ) -> Result<(), ConformanceError> {
-    let meets = field.meets_surface(b);
-    let (meets_restricted, sub) = field.meets_surface_restricted(b);
+    let meets = surface.meets_surface(b);
+    let (meets_restricted, sub) = surface.meets_surface_restricted(b);
     let error = |point: DVec3, value: f64, restricted: f64| ConformanceError::Restriction {
         min: b.min,
         max: b.max,

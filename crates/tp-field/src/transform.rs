@@ -3,7 +3,7 @@
 
 use glam::{DAffine3, DQuat, DVec3};
 
-use crate::field::Piece;
+use crate::field::{Piece, Surface};
 use crate::{Aabb, Interval, ScalarField};
 
 /// Why a transform is not a similarity tp can use.
@@ -153,16 +153,27 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
     fn bounds(&self) -> Option<Aabb> {
         self.node.bounds().map(|b| map_box(&self.to_world, &b))
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        self.node.surface().map(|_| self as &dyn Surface)
+    }
+}
+
+impl<F: ScalarField> Surface for Transformed<F> {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let Some(node) = self.node.surface() else {
+            return false;
+        };
         let start = out.len();
-        let ok = self.node.pieces(&map_box(&self.to_local, b), out);
+        let ok = node.pieces(&map_box(&self.to_local, b), out);
         for piece in &mut out[start..] {
             piece.to_local *= self.to_local;
         }
         ok
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        self.node.meets_surface(&map_box(&self.to_local, b))
+        self.node
+            .surface()?
+            .meets_surface(&map_box(&self.to_local, b))
     }
 }
 
@@ -198,16 +209,18 @@ impl<F: ScalarField> ScalarField for Offset<F> {
             None
         }
     }
-    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+    fn surface(&self) -> Option<&dyn Surface> {
         // An offset surface is not the zero set of the child's pieces.
-        self.distance == 0.0 && self.node.pieces(b, out)
+        (self.distance == 0.0 && self.node.surface().is_some()).then_some(self as &dyn Surface)
+    }
+}
+
+impl<F: ScalarField> Surface for Offset<F> {
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        self.node.surface().is_some_and(|s| s.pieces(b, out))
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        if self.distance == 0.0 {
-            self.node.meets_surface(b)
-        } else {
-            None
-        }
+        self.node.surface()?.meets_surface(b)
     }
 }
 
@@ -231,15 +244,24 @@ impl<F: ScalarField> ScalarField for Complement<F> {
     fn lipschitz(&self) -> Option<f64> {
         self.node.lipschitz()
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        self.node.surface().map(|_| self as &dyn Surface)
+    }
+}
+
+impl<F: ScalarField> Surface for Complement<F> {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        let Some(node) = self.node.surface() else {
+            return false;
+        };
         let start = out.len();
-        let ok = self.node.pieces(b, out);
+        let ok = node.pieces(b, out);
         for piece in &mut out[start..] {
             piece.flipped = !piece.flipped;
         }
         ok
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        self.node.meets_surface(b)
+        self.node.surface()?.meets_surface(b)
     }
 }

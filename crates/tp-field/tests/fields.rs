@@ -8,7 +8,7 @@ use tp_field::testing::{check, Conformance};
 use tp_field::{
     Aabb, Capsule, Complement, Cone, Cuboid, Cylinder, DQuat, DVec3, Difference, Ellipsoid, Field,
     Intersection, Offset, Plane, Poly3, Polynomial, Quadric, ScalarField, Similarity, Sphere,
-    Torus, Transformed, Union,
+    Surface, Torus, Transformed, Union,
 };
 
 fn domain(h: f64) -> Aabb {
@@ -487,7 +487,8 @@ fn csg_meets_surface_sees_hidden_surfaces() {
     let mut rng = tp_field::testing::Rng::new(11);
     for (name, f, p, meets) in cases {
         let bx = Aabb::from_center_half_extents(p, DVec3::splat(0.02));
-        assert_eq!(f.meets_surface(&bx), Some(meets), "{name} at {p}");
+        let found = f.surface().and_then(|sf| sf.meets_surface(&bx));
+        assert_eq!(found, Some(meets), "{name} at {p}");
         if !meets {
             let inside = f.value(p) < 0.0;
             for _ in 0..200 {
@@ -590,9 +591,15 @@ impl<F: ScalarField> ScalarField for Pieces<F> {
     fn bounds(&self) -> Option<Aabb> {
         self.field.bounds()
     }
+    fn surface(&self) -> Option<&dyn tp_field::Surface> {
+        Some(self)
+    }
+}
+
+impl<F: ScalarField> tp_field::Surface for Pieces<F> {
     fn pieces(&self, b: &Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
         let start = out.len();
-        let ok = self.field.pieces(b, out);
+        let ok = self.field.surface().is_some_and(|s| s.pieces(b, out));
         for p in &mut out[start..] {
             p.flipped ^= self.flip;
         }

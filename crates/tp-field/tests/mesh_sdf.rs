@@ -2,7 +2,9 @@
 
 use tp_field::mesh_sdf::segment_crosses_triangle;
 use tp_field::testing::{check, Conformance, Rng};
-use tp_field::{shapes, Aabb, DVec3, Mesh, MeshSdf, ScalarField, SdfOptions, SignMethod, SignMode};
+use tp_field::{
+    shapes, Aabb, DVec3, Mesh, MeshSdf, ScalarField, SdfOptions, SignMethod, SignMode, Surface,
+};
 
 /// Distance from `p` to triangle `abc`, computed independently of the
 /// library: the plane projection if it falls inside, else the nearest of

@@ -9,7 +9,9 @@ use std::sync::Arc;
 
 use common::{ball, check_hausdorff, cylinder, directions, outer_shells, rotated_box, run};
 use tp_field::testing::Rng;
-use tp_field::{shapes, DQuat, DVec3, Difference, Field, MeshSdf, ScalarField, Torus, Union};
+use tp_field::{
+    shapes, DQuat, DVec3, Difference, Field, MeshSdf, ScalarField, Surface, Torus, Union,
+};
 use tp_octree::{extract, Criterion, Eps, LeafKind, Octree, OctreeError, Options};
 
 #[test]
@@ -472,8 +474,14 @@ impl ScalarField for Unrestricted<'_> {
     fn bounds(&self) -> Option<tp_field::Aabb> {
         self.0.bounds()
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        self.0.surface().map(|_| self as &dyn Surface)
+    }
+}
+
+impl Surface for Unrestricted<'_> {
     fn pieces(&self, b: &tp_field::Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
-        self.0.pieces(b, out)
+        self.0.surface().unwrap().pieces(b, out)
     }
     fn pieces_of_octants(
         &self,
@@ -481,13 +489,16 @@ impl ScalarField for Unrestricted<'_> {
         octants: &[tp_field::Aabb; 8],
         out: &mut [Vec<tp_field::Piece>; 8],
     ) -> [bool; 8] {
-        self.0.pieces_of_octants(parent, octants, out)
+        self.0
+            .surface()
+            .unwrap()
+            .pieces_of_octants(parent, octants, out)
     }
     fn meets_surface(&self, b: &tp_field::Aabb) -> Option<bool> {
-        self.0.meets_surface(b)
+        self.0.surface().unwrap().meets_surface(b)
     }
     fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
-        self.0.crossing_point(a, b)
+        self.0.surface().unwrap().crossing_point(a, b)
     }
 }
 
@@ -570,7 +581,7 @@ fn restricted_cells_extract_the_same_mesh() {
 }
 
 /// A field forwarded to another with its own claim of
-/// [`ScalarField::sign_is_crossing_parity`], and optionally its sign
+/// [`Surface::sign_is_crossing_parity`], and optionally its sign
 /// flipped where `x > flip_x` (a field whose claim is false).
 struct Claim<'a> {
     inner: &'a dyn ScalarField,
@@ -617,8 +628,14 @@ impl ScalarField for Claim<'_> {
     fn bounds(&self) -> Option<tp_field::Aabb> {
         self.inner.bounds()
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        self.inner.surface().map(|_| self as &dyn Surface)
+    }
+}
+
+impl Surface for Claim<'_> {
     fn pieces(&self, b: &tp_field::Aabb, out: &mut Vec<tp_field::Piece>) -> bool {
-        self.inner.pieces(b, out)
+        self.inner.surface().unwrap().pieces(b, out)
     }
     fn pieces_of_octants_masked(
         &self,
@@ -627,14 +644,14 @@ impl ScalarField for Claim<'_> {
         out: &mut Vec<tp_field::Piece>,
         masks: &mut Vec<u8>,
     ) -> [bool; 8] {
-        self.inner
-            .pieces_of_octants_masked(parent, octants, out, masks)
+        let inner = self.inner.surface().unwrap();
+        inner.pieces_of_octants_masked(parent, octants, out, masks)
     }
     fn meets_surface(&self, b: &tp_field::Aabb) -> Option<bool> {
-        self.inner.meets_surface(b)
+        self.inner.surface().unwrap().meets_surface(b)
     }
     fn crossing_point(&self, a: DVec3, b: DVec3) -> Option<DVec3> {
-        self.inner.crossing_point(a, b)
+        self.inner.surface().unwrap().crossing_point(a, b)
     }
     fn sign_is_crossing_parity(&self) -> bool {
         self.parity
@@ -649,7 +666,7 @@ impl ScalarField for Claim<'_> {
 #[test]
 fn signs_from_crossings_give_the_sampled_tree() {
     let torus = Arc::new(MeshSdf::new(&shapes::torus(1.0, 0.35, 48, 24)).unwrap()) as Field;
-    assert!(torus.sign_is_crossing_parity());
+    assert!(torus.surface().unwrap().sign_is_crossing_parity());
     let linked = {
         let q = DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2);
         let m = shapes::torus(1.0, 0.35, 48, 24);

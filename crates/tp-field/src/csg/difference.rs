@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use super::{CsgError, Field, Union};
 use crate::field::Piece;
-use crate::{Aabb, Interval, ScalarField};
+use crate::{Aabb, Interval, ScalarField, Surface};
 
 /// `max(first, -min(rest))`: `first` minus the union of the others.
 pub struct Difference {
@@ -59,6 +59,12 @@ impl ScalarField for Nothing {
     fn bounds(&self) -> Option<Aabb> {
         Some(Aabb::EMPTY)
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for Nothing {
     fn pieces(&self, _: &Aabb, _: &mut Vec<Piece>) -> bool {
         true
     }
@@ -96,13 +102,19 @@ impl ScalarField for Difference {
     fn bounds(&self) -> Option<Aabb> {
         self.first.bounds()
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for Difference {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         // max(first, -minus): no surface where first is positive or minus
         // negative (the result is positive), nor where first is negative
         // and minus positive (negative). Pieces first; enclosures only for
         // operands that have none on the box and whose sign then matters.
         let start = out.len();
-        if !self.first.pieces(b, out) {
+        if !self.first.surface().is_some_and(|sf| sf.pieces(b, out)) {
             out.truncate(start);
             return false;
         }
@@ -130,7 +142,7 @@ impl ScalarField for Difference {
         // `max(first, -minus)`: the surface lies on the operands'; an
         // operand without surface on `b` has one sign there, and `first`
         // positive or `minus` negative makes the result positive.
-        let first = self.first.meets_surface(b)?;
+        let first = self.first.surface()?.meets_surface(b)?;
         let Some(minus) = self.minus.meets_surface(b) else {
             return first.then_some(true);
         };

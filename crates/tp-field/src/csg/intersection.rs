@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use super::{combined_meets, CsgError, Field};
 use crate::field::Piece;
-use crate::{Aabb, Interval, ScalarField};
+use crate::{Aabb, Interval, ScalarField, Surface};
 
 /// `max` over the children: the intersection of their solids.
 pub struct Intersection {
@@ -81,6 +81,12 @@ impl ScalarField for Intersection {
             .filter_map(|f| f.bounds())
             .reduce(|a, b| a.intersection(&b))
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for Intersection {
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         // Pieces first (no enclosure needed where no child's surface meets
         // the box); a child without pieces is sign-definite there, and if
@@ -89,7 +95,7 @@ impl ScalarField for Intersection {
         let mut pieceless = Vec::new();
         for f in &self.fields {
             let before = out.len();
-            if !f.pieces(b, out) {
+            if !f.surface().is_some_and(|sf| sf.pieces(b, out)) {
                 out.truncate(start);
                 return false;
             }

@@ -5,7 +5,7 @@ use glam::DVec3;
 use super::children::Children;
 use super::{combined_meets, CsgError, Field};
 use crate::field::Piece;
-use crate::{Aabb, Interval, ScalarField};
+use crate::{Aabb, Interval, ScalarField, Surface};
 
 /// `min` over the children: the union of their solids.
 pub struct Union {
@@ -69,12 +69,6 @@ impl ScalarField for Union {
     fn value(&self, p: DVec3) -> f64 {
         self.children.min_at(p).0
     }
-    /// A union of one child (an operand alone, as a restriction of a
-    /// larger union is) has its sign: the clamp by the child's padded
-    /// bounds is positive only outside them, where the child is too.
-    fn sign_is_crossing_parity(&self) -> bool {
-        self.children.fields.len() == 1 && self.children.fields[0].sign_is_crossing_parity()
-    }
     fn values(&self, points: &[DVec3], out: &mut [f64]) {
         let c = &self.children;
         if c.fields.len() > BATCH_CHILDREN {
@@ -126,6 +120,21 @@ impl ScalarField for Union {
     fn bounds(&self) -> Option<Aabb> {
         self.children.bounds()
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for Union {
+    /// A union of one child (an operand alone, as a restriction of a
+    /// larger union is) has its sign: the clamp by the child's padded
+    /// bounds is positive only outside them, where the child is too.
+    fn sign_is_crossing_parity(&self) -> bool {
+        self.children.fields.len() == 1
+            && self.children.fields[0]
+                .surface()
+                .is_some_and(|sf| sf.sign_is_crossing_parity())
+    }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         self.pieces_and_sign(b, out, false).0
     }
@@ -152,7 +161,9 @@ impl ScalarField for Union {
             for m in &mut mine {
                 m.clear();
             }
-            let got = c.fields[i].pieces_of_octants(parent, octants, &mut mine);
+            let got = c.fields[i].surface().map_or([false; 8], |sf| {
+                sf.pieces_of_octants(parent, octants, &mut mine)
+            });
             for o in 0..8 {
                 if !wanted[o] {
                     continue;
@@ -373,7 +384,7 @@ impl Union {
         let mut pieceless = Vec::new();
         for &i in &near {
             let before = out.len();
-            if !c.fields[i].pieces(b, out) {
+            if !c.fields[i].surface().is_some_and(|sf| sf.pieces(b, out)) {
                 out.truncate(start);
                 return (false, false);
             }

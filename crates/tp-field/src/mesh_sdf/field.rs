@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use super::MeshSdf;
 use crate::field::Piece;
-use crate::{Aabb, Interval, ScalarField};
+use crate::{Aabb, Interval, ScalarField, Surface};
 
 thread_local! {
     /// The field (by address) and triangle slot of this thread's last point
@@ -62,6 +62,12 @@ impl ScalarField for MeshSdf {
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bounds.padded(self.margin))
     }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for MeshSdf {
     fn sign_is_crossing_parity(&self) -> bool {
         self.solid
     }

@@ -175,7 +175,7 @@ pub fn triangle_box_overlap(t: &[DVec3; 3], b: &Aabb) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ScalarField;
+    use crate::Surface;
 
     /// Each octant's list from one query for the parent holds every
     /// triangle that a query for the octant alone returns, in input order,

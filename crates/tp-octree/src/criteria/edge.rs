@@ -204,7 +204,10 @@ pub(crate) fn segment_crossings(
     neg_b: bool,
 ) -> Option<EdgeCrossings> {
     let mut pieces = Vec::new();
-    if !field.pieces(&Aabb::new(a, b), &mut pieces) {
+    if !field
+        .surface()
+        .is_some_and(|sf| sf.pieces(&Aabb::new(a, b), &mut pieces))
+    {
         return None;
     }
     let preps = prepare(&pieces, None);

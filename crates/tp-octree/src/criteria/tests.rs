@@ -5,7 +5,8 @@ use super::{check_cell, group_slots, prepare, prepare_group, CellInfo, CELL_SLOT
 use crate::Criterion;
 use std::sync::Arc;
 use tp_field::{
-    Aabb, Cylinder, DQuat, DVec3, Field, ScalarField, Similarity, Sphere, Transformed, Union,
+    Aabb, Cylinder, DQuat, DVec3, Field, ScalarField, Similarity, Sphere, Surface, Transformed,
+    Union,
 };
 
 fn ball(c: DVec3, r: f64) -> Field {
@@ -15,7 +16,7 @@ fn ball(c: DVec3, r: f64) -> Field {
 /// Runs the criteria on the cell `b` of `field`.
 fn check(field: &dyn ScalarField, b: &Aabb) -> Result<(), Criterion> {
     let mut pieces = Vec::new();
-    assert!(field.pieces(b, &mut pieces));
+    assert!(field.surface().unwrap().pieces(b, &mut pieces));
     let vals = b.corners().map(|p| field.value(p));
     let preps = prepare(&pieces, None);
     let refs: Vec<_> = preps.iter().collect();
@@ -25,7 +26,7 @@ fn check(field: &dyn ScalarField, b: &Aabb) -> Result<(), Criterion> {
 /// The extraction data of a certified cell.
 fn info(field: &dyn ScalarField, b: &Aabb) -> Result<CellInfo, Criterion> {
     let mut pieces = Vec::new();
-    assert!(field.pieces(b, &mut pieces));
+    assert!(field.surface().unwrap().pieces(b, &mut pieces));
     let vals = b.corners().map(|p| field.value(p));
     let preps = prepare(&pieces, None);
     let refs: Vec<_> = preps.iter().collect();

@@ -136,7 +136,7 @@ impl<'f> Fields<'f> {
 
 /// The active cells of a level: their lower corners, and the field each
 /// is evaluated with (an index into [`Fields::list`]): the given one, or a
-/// restriction its parent's `meets_surface_restricted` found (inherited
+/// restriction its parent's `Surface::meets_surface_restricted` found (inherited
 /// by its descendants).
 pub(super) struct Active {
     pub(super) cells: Vec<[u32; 3]>,
@@ -310,7 +310,11 @@ impl Octree {
                             return Some(None);
                         }
                         let f = fields.list[id as usize];
-                        match f.meets_surface_restricted(&tree.cell_box(m, s)) {
+                        let b = tree.cell_box(m, s);
+                        match f
+                            .surface()
+                            .map_or((None, None), |sf| sf.meets_surface_restricted(&b))
+                        {
                             (Some(true), sub) => Some(Some((Outcome::Split, sub))),
                             (Some(false), _) => {
                                 Some(Some((Outcome::Leaf(LeafKind::NoSurface), None)))

@@ -266,11 +266,15 @@ impl Octree {
             let field = lv.fields[group.ids[0] as usize];
             let octants: [Aabb; 8] = std::array::from_fn(|c| self.cell_box(group.cells[c], s));
             let parent = self.cell_box(group.cells[0], 2 * s);
-            got.ok =
-                field.pieces_of_octants_masked(&parent, &octants, &mut got.pieces, &mut got.masks);
+            got.ok = field.surface().map_or([false; 8], |sf| {
+                sf.pieces_of_octants_masked(&parent, &octants, &mut got.pieces, &mut got.masks)
+            });
         } else {
             for (c, (&m, &id)) in group.cells.iter().zip(group.ids).enumerate() {
-                got.ok[c] = lv.fields[id as usize].pieces(&self.cell_box(m, s), &mut got.pieces);
+                let b = self.cell_box(m, s);
+                got.ok[c] = lv.fields[id as usize]
+                    .surface()
+                    .is_some_and(|sf| sf.pieces(&b, &mut got.pieces));
                 got.masks.resize(got.pieces.len(), 1 << c);
             }
         }
@@ -424,7 +428,7 @@ impl Octree {
             Some(p) => small && p.access,
             None => {
                 scratch.clear();
-                small && field.pieces(&b, scratch)
+                small && field.surface().is_some_and(|sf| sf.pieces(&b, scratch))
             }
         };
         // An enclosure can only prove a cell empty when its corners agree
@@ -434,7 +438,8 @@ impl Octree {
         // centre) where surface access tells cheaply (a mesh's hierarchy
         // stops at the first triangle in the box). At the eps level the
         // pieces were listed already.
-        if !small && (case == 0 || case == 255) && field.meets_surface(&b) == Some(false) {
+        let no_surface = || field.surface().and_then(|sf| sf.meets_surface(&b)) == Some(false);
+        if !small && (case == 0 || case == 255) && no_surface() {
             return Outcome::Leaf(LeafKind::NoSurface);
         }
         if !access && (case == 0 || case == 255) {

@@ -49,7 +49,7 @@ pub struct Octree {
     hints: Hints,
     /// The field each leaf was certified with: 0 for the whole field, `k`
     /// for the restriction `restrictions[k - 1]` (found by the field's
-    /// [`ScalarField::meets_surface_restricted`] on a box, from the field
+    /// [`tp_field::Surface::meets_surface_restricted`] on a box, from the field
     /// with the index it holds), which is the whole field on the leaf.
     owners: Vec<u32>,
     restrictions: Vec<(u32, Aabb)>,
@@ -162,7 +162,8 @@ impl Octree {
     ) -> Vec<&'f dyn ScalarField> {
         let mut list = vec![field];
         for &(from, b) in &self.restrictions {
-            match list[from as usize].meets_surface_restricted(&b) {
+            let surface = list[from as usize].surface();
+            match surface.map_or((None, None), |sf| sf.meets_surface_restricted(&b)) {
                 (Some(true), Some(f)) => list.push(f),
                 _ => return vec![field; self.restrictions.len() + 1],
             }
@@ -289,7 +290,7 @@ impl Octree {
     }
 
     /// How many leaves were certified with a restriction of the field to a
-    /// box around them ([`ScalarField::meets_surface_restricted`]) rather
+    /// box around them ([`tp_field::Surface::meets_surface_restricted`]) rather
     /// than the whole field.
     #[must_use]
     pub fn restricted_leaves(&self) -> usize {

@@ -20,7 +20,9 @@ impl Octree {
         got.any != 0
             && got.ok.iter().all(|&ok| ok)
             && self.is_sibling_group(group, lv.s)
-            && lv.fields[group.ids[0] as usize].sign_is_crossing_parity()
+            && lv.fields[group.ids[0] as usize]
+                .surface()
+                .is_some_and(|sf| sf.sign_is_crossing_parity())
     }
 
     /// The values of a group's 27 lattice points (`lattice`) from the
@@ -90,7 +92,7 @@ static PARITY_TREE: std::sync::LazyLock<[[u8; 6]; 26]> = std::sync::LazyLock::ne
 
 /// The signs of the 27 lattice points of a group of eight siblings (bit
 /// `g`: point `g` negative), for a field whose sign is the parity of its
-/// crossings ([`tp_field::ScalarField::sign_is_crossing_parity`]): from the centre's
+/// crossings ([`tp_field::Surface::sign_is_crossing_parity`]): from the centre's
 /// sign `centre_neg`, along [`PARITY_TREE`], each edge's crossings with the
 /// group's prepared triangles counted exactly, with the same tests E uses
 /// on the cells' edges (so E finds the same counts). `None` when a piece

@@ -53,7 +53,7 @@ impl Leaves<'_> {
         };
         let (fa, fb) = (valued(self.value(lo), pa), valued(self.value(hi), pb));
         if (fa < 0.0) != (fb < 0.0) {
-            if let Some(p) = field.crossing_point(pa, pb) {
+            if let Some(p) = field.surface().and_then(|sf| sf.crossing_point(pa, pb)) {
                 return p;
             }
             if let Some(p) = single_triangle_crossing(field, pa, pb) {
@@ -108,7 +108,8 @@ impl Leaves<'_> {
 /// field. `None` otherwise.
 fn single_triangle_crossing(field: &dyn ScalarField, pa: DVec3, pb: DVec3) -> Option<DVec3> {
     let mut pieces = Vec::new();
-    if !field.pieces(&tp_field::Aabb::new(pa, pb), &mut pieces) {
+    let b = tp_field::Aabb::new(pa, pb);
+    if !field.surface().is_some_and(|sf| sf.pieces(&b, &mut pieces)) {
         return None;
     }
     let mut hit = None;

@@ -33,6 +33,7 @@
 
 mod bvh;
 mod csg;
+pub mod exec;
 mod field;
 mod interval;
 pub mod mesh_sdf;

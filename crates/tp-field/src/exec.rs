@@ -102,7 +102,9 @@ impl Exec {
     /// # Errors
     /// When the operating system refuses the threads.
     pub fn with_threads(n: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()?;
         Ok(Exec {
             pool: Some(Arc::new(pool)),
             ..Exec::default()
@@ -205,7 +207,12 @@ mod tests {
         inner.progress(1.0);
         inner.progress(7.0);
         exec.progress(0.25);
-        assert_eq!(*seen.lock().unwrap(), vec![0.4, 0.6, 0.6, 0.25]);
+        let got = seen.lock().unwrap().clone();
+        let want = [0.4, 0.6, 0.6, 0.25];
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-6, "{got:?}");
+        }
         assert!(!inner.is_cancelled());
         exec.cancel_token().cancel();
         assert!(inner.is_cancelled(), "a phase shares its job's token");
@@ -217,7 +224,11 @@ mod tests {
         let clone = exec.clone();
         assert_eq!(clone.install(rayon::current_num_threads), 3);
         assert_eq!(exec.threads(), 3);
-        assert!(Arc::ptr_eq(exec.pool.as_ref().unwrap(), clone.pool.as_ref().unwrap()));
-        assert_eq!(Exec::with_optional_threads(None).unwrap().threads(), rayon::current_num_threads());
+        assert!(Arc::ptr_eq(
+            exec.pool.as_ref().unwrap(),
+            clone.pool.as_ref().unwrap()
+        ));
+        let global = Exec::with_optional_threads(None).unwrap();
+        assert_eq!(global.threads(), rayon::current_num_threads());
     }
 }

@@ -170,3 +170,53 @@ impl Certificate {
             .count()
     }
 }
+
+/// The summary a user reads: the leaves, the depth, and either the
+/// Hausdorff bound or why the result is not certified (the problems and
+/// the first five uncertified cells). Lines are separated by `\n`, without
+/// a final newline.
+impl std::fmt::Display for Certificate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let l = &self.leaves;
+        write!(
+            f,
+            "{} leaves ({} surface, {} empty, {} without surface, {} uncertified), depth {} of {}",
+            l.total(),
+            l.surface,
+            l.empty,
+            l.no_surface,
+            l.uncertified,
+            self.max_depth_reached,
+            self.max_depth,
+        )?;
+        if self.certified {
+            return write!(
+                f,
+                "\nCERTIFIED: genus and components as the exact surface, Hausdorff distance <= {:.6}",
+                self.hausdorff_bound
+            );
+        }
+        write!(f, "\nNOT CERTIFIED:")?;
+        for p in &self.problems {
+            write!(f, "\n  {p}")?;
+        }
+        for u in self.uncertified.iter().take(5) {
+            let (a, b) = (u.bounds.min, u.bounds.max);
+            write!(
+                f,
+                "\n  cell [{:.6}, {:.6}, {:.6}]..[{:.6}, {:.6}, {:.6}] fails {}",
+                a.x,
+                a.y,
+                a.z,
+                b.x,
+                b.y,
+                b.z,
+                u.criterion.name()
+            )?;
+        }
+        if self.uncertified.len() > 5 {
+            write!(f, "\n  ... ({} more)", self.uncertified.len() - 5)?;
+        }
+        Ok(())
+    }
+}

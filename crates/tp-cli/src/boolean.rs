@@ -17,14 +17,10 @@ pub struct BooleanArgs {
     /// Second operand, as the first.
     b: String,
     /// The operation: union, intersection or difference (A minus B).
-    #[arg(long, value_name = "OP", value_parser = parse_op)]
+    #[arg(long, value_name = "OP")]
     op: Op,
     #[command(flatten)]
     cert: CertifyArgs,
-}
-
-fn parse_op(s: &str) -> Result<Op, String> {
-    s.parse()
 }
 
 #[derive(Args)]

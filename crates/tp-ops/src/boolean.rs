@@ -1,13 +1,13 @@
-//! Boolean boundary evaluation through the certified octree.
+//! Boolean boundary evaluation: the field of `a op b` (or of a scene's CSG
+//! tree), certified by the octree.
 
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use tp_field::scene::{Scene, SceneError};
-use tp_field::{
-    CsgError, Difference, Field, Intersection, Mesh, MeshSdf, ScalarField, SdfError, Union,
-};
-use tp_octree::{Eps, Extraction, OctreeError, Options};
+use tp_field::scene::Scene;
+use tp_field::{CsgError, Difference, Field, Intersection, Union};
+use tp_octree::Extraction;
+
+use crate::{certify, BooleanConfig, BooleanError, Operand, ParseOpError, Solid};
 
 /// A Boolean operation on two solids.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,6 +21,17 @@ pub enum Op {
 }
 
 impl Op {
+    /// The words [`str::parse`] accepts (any case), with their operation.
+    pub const WORDS: &'static [(&'static str, Op)] = &[
+        ("union", Op::Union),
+        ("or", Op::Union),
+        ("intersection", Op::Intersection),
+        ("and", Op::Intersection),
+        ("difference", Op::Difference),
+        ("minus", Op::Difference),
+        ("subtract", Op::Difference),
+    ];
+
     /// The CSG field of `a op b` (min/max of the operands' fields).
     ///
     /// # Errors
@@ -32,150 +43,43 @@ impl Op {
             Op::Difference => Arc::new(Difference::new(a, vec![b])?),
         })
     }
+
+    /// The solid `a op b`: labelled `"{a} {op:?} {b}"`, with the warnings
+    /// of both.
+    ///
+    /// # Errors
+    /// As [`Op::apply`].
+    pub fn combine(self, a: &Solid, b: &Solid) -> Result<Solid, CsgError> {
+        Ok(Solid {
+            field: self.apply(a.field.clone(), b.field.clone())?,
+            label: format!("{} {self:?} {}", a.label, b.label),
+            warnings: a.warnings.iter().chain(&b.warnings).cloned().collect(),
+        })
+    }
 }
 
 impl std::str::FromStr for Op {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "union" | "or" => Ok(Op::Union),
-            "intersection" | "and" => Ok(Op::Intersection),
-            "difference" | "minus" | "subtract" => Ok(Op::Difference),
-            _ => Err(format!(
-                "unknown operation '{s}' (union, intersection or difference)"
-            )),
-        }
+    type Err = ParseOpError;
+    fn from_str(s: &str) -> Result<Self, ParseOpError> {
+        Op::WORDS
+            .iter()
+            .find(|(word, _)| word.eq_ignore_ascii_case(s))
+            .map(|&(_, op)| op)
+            .ok_or_else(|| ParseOpError {
+                word: s.to_string(),
+            })
     }
 }
 
-/// One operand of [`boolean`]: a triangle mesh (through its signed
-/// distance; meshes that are not closed oriented manifolds, or that
-/// self-intersect, get the winding-number sign and a warning) or any field
-/// (a primitive, a transformed primitive, a CSG tree).
-#[derive(Clone)]
-pub enum Operand {
-    /// A triangle mesh.
-    Mesh(Mesh),
-    /// A scalar field, negative inside.
-    Field(Field),
-}
-
-impl std::fmt::Debug for Operand {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Operand::Mesh(m) => write!(f, "Mesh({} triangles)", m.triangle_count()),
-            Operand::Field(_) => write!(f, "Field"),
-        }
-    }
-}
-
-/// Settings of [`boolean`] and [`evaluate`]; start from a preset.
-#[derive(Clone, Copy)]
-pub struct BooleanConfig<'a> {
-    /// Hausdorff tolerance (the largest surface cell).
-    pub eps: Eps,
-    /// Deepest level the criteria may refine to (default: the `eps` level
-    /// plus [`tp_octree::DEFAULT_EXTRA_DEPTH`]).
-    pub max_depth: Option<u32>,
-    /// Cell budget (an error instead of exhausting memory).
-    pub max_cells: usize,
-    /// Worker threads (`None`: rayon's global pool); the output does not
-    /// depend on it.
-    pub threads: Option<usize>,
-    /// Cancellation flag, checked between levels and cells.
-    pub cancel: Option<&'a AtomicBool>,
-    /// Progress callback (fraction done).
-    pub progress: Option<&'a (dyn Fn(f32) + Sync)>,
-}
-
-impl std::fmt::Debug for BooleanConfig<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("BooleanConfig")
-            .field("eps", &self.eps)
-            .field("max_depth", &self.max_depth)
-            .field("max_cells", &self.max_cells)
-            .field("threads", &self.threads)
-            .finish_non_exhaustive()
-    }
-}
-
-impl BooleanConfig<'_> {
-    fn with_eps(r: f64) -> Self {
-        BooleanConfig {
-            eps: Eps::Relative(r),
-            max_depth: None,
-            max_cells: Options::default().max_cells,
-            threads: None,
-            cancel: None,
-            progress: None,
-        }
-    }
-
-    /// A quick look: `eps` 1/64 of the diagonal.
-    #[must_use]
-    pub fn fast() -> Self {
-        Self::with_eps(1.0 / 64.0)
-    }
-
-    /// The default: `eps` 1/256 of the diagonal.
-    #[must_use]
-    pub fn balanced() -> Self {
-        Self::with_eps(1.0 / 256.0)
-    }
-
-    /// Fine output: `eps` 1/1024 of the diagonal.
-    #[must_use]
-    pub fn precise() -> Self {
-        Self::with_eps(1.0 / 1024.0)
-    }
-}
-
-impl Default for BooleanConfig<'_> {
-    fn default() -> Self {
-        Self::balanced()
-    }
-}
-
-/// What can go wrong in a Boolean evaluation.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum BooleanError {
-    /// A mesh operand has no triangle of non-zero area.
-    #[error("operand {operand}: {source}")]
-    Sdf {
-        /// 0 for the first operand, 1 for the second.
-        operand: usize,
-        /// The cause.
-        source: SdfError,
-    },
-    /// A bad scene (syntax, parameters, unreadable mesh files).
-    #[error(transparent)]
-    Scene(#[from] SceneError),
-    /// The CSG node could not be formed.
-    #[error(transparent)]
-    Csg(#[from] CsgError),
-    /// Impossible parameters, the cell budget, cancellation.
-    #[error(transparent)]
-    Octree(#[from] OctreeError),
-}
-
-fn field_of(
-    operand: &Operand,
-    index: usize,
-    warnings: &mut Vec<String>,
-) -> Result<Field, BooleanError> {
+/// An operand as a solid labelled `operand {index}`.
+fn solid_of(operand: &Operand, index: usize) -> Result<Solid, BooleanError> {
+    let label = format!("operand {index}");
     match operand {
-        Operand::Field(f) => Ok(f.clone()),
-        Operand::Mesh(m) => {
-            let sdf = MeshSdf::new(m).map_err(|source| BooleanError::Sdf {
-                operand: index,
-                source,
-            })?;
-            if let Some(w) = sdf.warning() {
-                warnings.push(format!("operand {index}: {w}"));
-            }
-            Ok(Arc::new(sdf))
-        }
+        Operand::Field(f) => Ok(Solid::from_field(f.clone(), label)),
+        Operand::Mesh(m) => Solid::from_mesh(m, label).map_err(|source| BooleanError::Sdf {
+            operand: index,
+            source,
+        }),
     }
 }
 
@@ -192,11 +96,8 @@ pub fn boolean(
     op: Op,
     config: &BooleanConfig<'_>,
 ) -> Result<Extraction, BooleanError> {
-    let mut warnings = Vec::new();
-    let fa = field_of(a, 0, &mut warnings)?;
-    let fb = field_of(b, 1, &mut warnings)?;
-    let field = op.apply(fa, fb)?;
-    evaluate_field(&*field, warnings, config)
+    let solid = op.combine(&solid_of(a, 0)?, &solid_of(b, 1)?)?;
+    certify(solid, config)
 }
 
 /// The boundary of the CSG tree of a scene (meshes, primitives, Booleans,
@@ -206,30 +107,24 @@ pub fn boolean(
 /// # Errors
 /// [`BooleanError::Scene`] for a bad scene, else as [`boolean`].
 pub fn evaluate(scene: &Scene, config: &BooleanConfig<'_>) -> Result<Extraction, BooleanError> {
-    let (field, warnings) = scene.build_with_warnings()?;
-    evaluate_field(&*field, warnings, config)
+    certify(Solid::from_scene(scene, "scene")?, config)
 }
 
-/// The certified extraction of any field, with `warnings` about its inputs
-/// recorded in the certificate.
-///
-/// # Errors
-/// As [`tp_octree::extract`].
-pub fn evaluate_field(
-    field: &dyn ScalarField,
-    warnings: Vec<String>,
-    config: &BooleanConfig<'_>,
-) -> Result<Extraction, BooleanError> {
-    let options = Options {
-        eps: config.eps,
-        max_depth: config.max_depth,
-        max_cells: config.max_cells,
-        threads: config.threads,
-        cancel: config.cancel,
-        progress: config.progress,
-        ..Options::default()
-    };
-    let mut out = tp_octree::extract(field, &options)?;
-    out.certificate.warnings = warnings;
-    Ok(out)
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn op_words_parse_in_any_case() {
+        for &(word, op) in Op::WORDS {
+            assert_eq!(word.parse::<Op>(), Ok(op));
+            assert_eq!(word.to_uppercase().parse::<Op>(), Ok(op));
+        }
+        let e = "xor".parse::<Op>().unwrap_err();
+        assert_eq!(e.word, "xor");
+        assert_eq!(
+            e.to_string(),
+            "unknown operation 'xor' (union, intersection or difference)"
+        );
+    }
 }

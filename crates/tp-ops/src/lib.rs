@@ -5,6 +5,14 @@
 //!   scene ([`tp_field::scene`]); both return the mesh with its
 //!   [`Certificate`](tp_octree::Certificate).
 //!
+//! An application builds a [`Solid`] (a field with its label and
+//! warnings; [`Solid::load`] reads a mesh file, a built-in `@NAME` mesh or
+//! a scene file) and hands it to [`certify`] with a [`BooleanConfig`].
+//!
+//! Layout: `config.rs` (the settings and presets), `operand.rs` (operands
+//! and the loader), `error.rs`, `certify.rs` (the certified extraction),
+//! and one file per application (`boolean.rs`).
+//!
 //! Minkowski sums, simplification and remeshing are planned (see
 //! `docs/ARCHITECTURE.md`).
 //!
@@ -23,8 +31,16 @@
 //! ```
 
 mod boolean;
+mod certify;
+mod config;
+mod error;
+mod operand;
 
-pub use boolean::{boolean, evaluate, evaluate_field, BooleanConfig, BooleanError, Op, Operand};
+pub use boolean::{boolean, evaluate, Op};
+pub use certify::{certify, evaluate_field};
+pub use config::BooleanConfig;
+pub use error::{BooleanError, LoadError, ParseOpError};
+pub use operand::{load_mesh, Operand, Solid};
 
 pub use tp_field;
 pub use tp_octree;

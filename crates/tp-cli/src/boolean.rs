@@ -5,9 +5,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context as _, Result};
 use clap::Args;
-use tp_ops::Op;
+use tp_field::scene::Scene;
+use tp_ops::{Op, Solid};
 
-use crate::extract::{certify, field_of, CertifyArgs};
+use crate::certify::{certify, CertifyArgs};
 
 #[derive(Args)]
 pub struct BooleanArgs {
@@ -33,17 +34,16 @@ pub struct CsgArgs {
 }
 
 pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
-    let (fa, mut warnings) = field_of(&args.a)?;
-    let (fb, wb) = field_of(&args.b)?;
-    warnings.extend(wb);
-    let label = format!("{} {:?} {}", args.a, args.op, args.b);
-    let field = args.op.apply(fa, fb).context(label.clone())?;
-    certify(&*field, warnings, &label, &args.cert)
+    let a = Solid::load(&args.a)?;
+    let b = Solid::load(&args.b)?;
+    let solid = args
+        .op
+        .combine(&a, &b)
+        .with_context(|| format!("{} {:?} {}", a.label, args.op, b.label))?;
+    certify(solid, &args.cert)
 }
 
 pub fn run_csg(args: &CsgArgs) -> Result<ExitCode> {
-    let path = std::path::Path::new(&args.scene);
-    let scene = tp_field::scene::Scene::from_path(path)?;
-    let (field, warnings) = scene.build_with_warnings()?;
-    certify(&*field, warnings, &args.scene, &args.cert)
+    let scene = Scene::from_path(&args.scene)?;
+    certify(Solid::from_scene(&scene, &args.scene)?, &args.cert)
 }

@@ -21,7 +21,7 @@ use tp_field::{
 };
 use tp_mc::{extract_field, Grid, Settings};
 
-use crate::extract::write_atomically;
+use crate::certify::{write_atomically, EXIT_UNCERTIFIED};
 
 /// Genus of the plate and number of components, by construction.
 pub const PLATE_GENUS: u32 = 4;
@@ -198,6 +198,6 @@ fn run_in(dir: &Path) -> Result<ExitCode> {
     Ok(if certified_right {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(crate::extract::EXIT_UNCERTIFIED)
+        ExitCode::from(EXIT_UNCERTIFIED)
     })
 }

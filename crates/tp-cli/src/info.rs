@@ -1,14 +1,15 @@
 //! `tp info` and `tp demo`.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{anyhow, bail, Context as _, Result};
 use clap::Args;
-use serde_json::{json, Value};
 use tp_field::io::{self, Format};
-use tp_field::{shapes, Mesh, TopologyReport};
+use tp_field::{shapes, Mesh};
+use tp_ops::LoadError;
+
+use crate::report::{print_json, table, yes, MeshJson};
 
 #[derive(Args)]
 pub struct InfoArgs {
@@ -31,25 +32,16 @@ pub struct InfoArgs {
     max_components: usize,
 }
 
-/// A mesh from a file or a built-in `@name`.
+/// A mesh from a file or a built-in `@name`; an unknown name is answered
+/// with the known ones.
 fn load(input: &str, format: Option<Format>) -> Result<Mesh> {
-    if let Some(name) = input.strip_prefix('@') {
-        return shapes::named(name).with_context(|| {
-            format!(
-                "unknown built-in mesh '@{name}'; known: {}",
-                shapes::NAMES
-                    .iter()
-                    .map(|n| format!("@{n}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        });
-    }
-    let mesh = match format {
-        Some(f) => io::read_mesh_as(input, f)?,
-        None => io::read_mesh(input)?,
-    };
-    Ok(mesh)
+    tp_ops::load_mesh(input, format).map_err(|e| match e {
+        LoadError::UnknownMesh { .. } => {
+            let known: Vec<String> = shapes::NAMES.iter().map(|n| format!("@{n}")).collect();
+            anyhow!("{e}; known: {}", known.join(", "))
+        }
+        e => e.into(),
+    })
 }
 
 pub fn run(args: &InfoArgs) -> Result<ExitCode> {
@@ -60,10 +52,7 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let format = match &args.format {
-        Some(f) => Some(
-            f.parse::<Format>()
-                .map_err(|e| anyhow::anyhow!("--format: {e}"))?,
-        ),
+        Some(f) => Some(f.parse::<Format>().context("--format")?),
         None => None,
     };
     if let Some(tol) = args.weld {
@@ -81,7 +70,7 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode> {
             Ok(mesh) => {
                 let report = mesh.report();
                 if args.json {
-                    println!("{}", to_json(input, &report));
+                    print_json(&MeshJson::new(input, &report))?;
                 } else {
                     print!("{}", table(input, &report, args.max_components));
                 }
@@ -97,171 +86,6 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
-}
-
-/// The report as one JSON object; `genus` and `volume` are null unless every
-/// component is closed.
-pub fn to_json(input: &str, r: &TopologyReport) -> Value {
-    let closed_volume = |closed: bool, v: f64| if closed { json!(v) } else { Value::Null };
-    let components: Vec<Value> = r
-        .components
-        .iter()
-        .map(|c| {
-            json!({
-                "first_triangle": c.first_triangle.0,
-                "triangles": c.triangles,
-                "vertices": c.vertices,
-                "edges": c.edges,
-                "boundary_edges": c.boundary_edges,
-                "nonmanifold_edges": c.nonmanifold_edges,
-                "nonmanifold_vertices": c.nonmanifold_vertices,
-                "euler": c.euler,
-                "genus": c.genus,
-                "closed": c.closed,
-                "manifold": c.manifold,
-                "oriented": c.oriented,
-                "volume": closed_volume(c.closed, c.volume),
-                "area": c.area,
-                "bbox_min": c.bounds.min.to_array(),
-                "bbox_max": c.bounds.max.to_array(),
-            })
-        })
-        .collect();
-    let bounds = |v: [f64; 3]| {
-        if r.bounds.is_empty() {
-            Value::Null
-        } else {
-            json!(v)
-        }
-    };
-    json!({
-        "file": input,
-        "vertices": r.vertices,
-        "triangles": r.triangles,
-        "edges": r.edges,
-        "components": r.components.len(),
-        "euler": r.euler,
-        "genus": r.genus,
-        "closed": r.closed,
-        "manifold": r.manifold,
-        "oriented": r.oriented,
-        "volume": closed_volume(r.closed, r.volume),
-        "signed_volume": r.volume,
-        "area": r.area,
-        "boundary_edges": r.boundary_edges,
-        "nonmanifold_edges": r.nonmanifold_edges,
-        "nonmanifold_vertices": r.nonmanifold_vertices,
-        "misoriented_edges": r.misoriented_edges,
-        "degenerate_triangles": r.degenerate_triangles,
-        "duplicate_vertices": r.duplicate_vertices,
-        "unreferenced_vertices": r.unreferenced_vertices,
-        "bbox_min": bounds(r.bounds.min.to_array()),
-        "bbox_max": bounds(r.bounds.max.to_array()),
-        "component_reports": components,
-    })
-}
-
-fn yes(b: bool) -> &'static str {
-    if b {
-        "yes"
-    } else {
-        "no"
-    }
-}
-
-/// The report as a readable table.
-pub fn table(input: &str, r: &TopologyReport, max_components: usize) -> String {
-    let mut s = String::new();
-    let genus = r.genus.map_or_else(|| "-".to_string(), |g| g.to_string());
-    let _ = writeln!(s, "{input}");
-    let row = |s: &mut String, k: &str, v: String| {
-        let _ = writeln!(s, "  {k:<22}{v}");
-    };
-    row(
-        &mut s,
-        "vertices",
-        format!(
-            "{} (unreferenced {}, duplicate {})",
-            r.vertices, r.unreferenced_vertices, r.duplicate_vertices
-        ),
-    );
-    row(
-        &mut s,
-        "triangles",
-        format!("{} (degenerate {})", r.triangles, r.degenerate_triangles),
-    );
-    row(
-        &mut s,
-        "edges",
-        format!(
-            "{} (boundary {}, non-manifold {}, misoriented {})",
-            r.edges, r.boundary_edges, r.nonmanifold_edges, r.misoriented_edges
-        ),
-    );
-    row(
-        &mut s,
-        "non-manifold vertices",
-        r.nonmanifold_vertices.to_string(),
-    );
-    row(&mut s, "components", r.components.len().to_string());
-    row(&mut s, "euler characteristic", r.euler.to_string());
-    row(&mut s, "genus", genus);
-    row(&mut s, "closed", yes(r.closed).into());
-    row(&mut s, "manifold", yes(r.manifold).into());
-    row(&mut s, "oriented", yes(r.oriented).into());
-    row(
-        &mut s,
-        "volume",
-        if r.closed {
-            format!("{:.6e}", r.volume)
-        } else {
-            format!("- (open; signed sum {:.6e})", r.volume)
-        },
-    );
-    row(&mut s, "area", format!("{:.6e}", r.area));
-    if !r.bounds.is_empty() {
-        let (a, b) = (r.bounds.min, r.bounds.max);
-        row(
-            &mut s,
-            "bounds",
-            format!(
-                "[{:.6}, {:.6}, {:.6}] .. [{:.6}, {:.6}, {:.6}]",
-                a.x, a.y, a.z, b.x, b.y, b.z
-            ),
-        );
-    }
-    if r.components.len() > 1 {
-        let _ = writeln!(
-            s,
-            "  {:>9} {:>10} {:>9} {:>7} {:>6} {:>7} {:>9} {:>14}",
-            "component", "triangles", "vertices", "euler", "genus", "closed", "manifold", "volume"
-        );
-        for (i, c) in r.components.iter().enumerate().take(max_components) {
-            let g = c.genus.map_or_else(|| "-".to_string(), |g| g.to_string());
-            let v = if c.closed {
-                format!("{:.6e}", c.volume)
-            } else {
-                "-".into()
-            };
-            let _ = writeln!(
-                s,
-                "  {i:>9} {:>10} {:>9} {:>7} {g:>6} {:>7} {:>9} {v:>14}",
-                c.triangles,
-                c.vertices,
-                c.euler,
-                yes(c.closed),
-                yes(c.manifold)
-            );
-        }
-        if r.components.len() > max_components {
-            let _ = writeln!(
-                s,
-                "  ... {} more components (--max-components N)",
-                r.components.len() - max_components
-            );
-        }
-    }
-    s
 }
 
 /// One built-in shape with its closed-form topology.

@@ -3,10 +3,12 @@
 //! Subcommands call into the library crates; no geometry happens here.
 
 mod boolean;
+mod certify;
 mod demo;
 mod extract;
 mod info;
 mod mc;
+mod report;
 mod sdf;
 
 use std::path::PathBuf;

@@ -10,6 +10,8 @@ use tp_field::{io, DVec3, Mesh};
 use tp_mc::npy::{self, Data};
 use tp_mc::{extract_grid, FaceDecision, FaceRule, Grid, Settings};
 
+use crate::report::{print_json, table, MeshJson};
+
 /// How the array's axes map to x, y, z.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Axes {
@@ -134,7 +136,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     let report = mesh.report();
     let name = args.output.display().to_string();
     if args.json {
-        println!("{}", crate::info::to_json(&name, &report));
+        print_json(&MeshJson::new(&name, &report))?;
     } else {
         println!(
             "tp mc: {} [{} x {} x {}] at level {level}: {} triangles in {:.3} s",
@@ -145,7 +147,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
             mesh.triangle_count(),
             elapsed.as_secs_f64()
         );
-        print!("{}", crate::info::table(&name, &report, 12));
+        print!("{}", table(&name, &report, 12));
     }
     Ok(ExitCode::SUCCESS)
 }

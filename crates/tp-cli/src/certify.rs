@@ -1,0 +1,222 @@
+//! The certified extraction shared by `tp extract`, `tp boolean` and
+//! `tp csg`: its options, the run with progress and Ctrl-C, the atomic
+//! write of the mesh, and the report.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use tp_field::io;
+use tp_octree::{Certificate, Eps, OctreeError};
+use tp_ops::{BooleanConfig, BooleanError, Solid};
+
+use crate::report::{print_json, table, CertificateJson};
+
+/// The options of every certified extraction (`extract`, `boolean`,
+/// `csg`).
+#[derive(Args)]
+pub struct CertifyArgs {
+    /// Output mesh (format by extension: obj, stl, ply, gltf, glb).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Hausdorff tolerance in world units: every surface cell is at most
+    /// this large.
+    #[arg(long, value_name = "E", conflicts_with = "eps_rel")]
+    pub eps: Option<f64>,
+    /// Hausdorff tolerance as a fraction of the diagonal of the solid's
+    /// bounds, a number or a fraction such as `1/512` (default 1/64 when
+    /// neither is given).
+    #[arg(long, value_name = "R", value_parser = parse_fraction)]
+    pub eps_rel: Option<f64>,
+    /// Deepest subdivision level (default: the eps level plus 10, at most
+    /// 18); cells still failing there are reported as uncertified.
+    #[arg(long, value_name = "D")]
+    pub max_depth: Option<u32>,
+    /// Stop with an error instead of creating more cells than this.
+    #[arg(long, value_name = "N", default_value_t = 40_000_000)]
+    pub max_cells: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print one JSON object: `certified`, `uncertified_cells`,
+    /// `hausdorff_bound`, `leaf_cells`, `max_depth_reached`, `seconds`, the
+    /// certificate's details, `warnings`, and `mesh` with the keys of
+    /// `tp info --json`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit code when the mesh was written but is not certified.
+pub const EXIT_UNCERTIFIED: u8 = 3;
+
+/// A number (`0.002`) or a fraction of two numbers (`1/512`).
+fn parse_fraction(s: &str) -> Result<f64, NotANumber> {
+    let num = |t: &str| {
+        t.trim().parse::<f64>().map_err(|reason| NotANumber {
+            text: t.to_string(),
+            reason,
+        })
+    };
+    match s.split_once('/') {
+        Some((a, b)) => Ok(num(a)? / num(b)?),
+        None => num(s),
+    }
+}
+
+/// A part of `--eps-rel` that does not parse as a number.
+#[derive(Debug)]
+pub struct NotANumber {
+    text: String,
+    reason: std::num::ParseFloatError,
+}
+
+impl std::fmt::Display for NotANumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` is not a number ({})", self.text, self.reason)
+    }
+}
+
+impl std::error::Error for NotANumber {}
+
+fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
+    Ok(match (eps, eps_rel) {
+        (Some(e), _) => {
+            if !(e.is_finite() && e > 0.0) {
+                bail!("--eps must be a finite positive length, got {e}");
+            }
+            Eps::Absolute(e)
+        }
+        (None, Some(r)) => {
+            if !(r.is_finite() && r > 0.0 && r <= 1.0) {
+                bail!("--eps-rel must be a fraction in (0, 1], got {r}");
+            }
+            Eps::Relative(r)
+        }
+        (None, None) => Eps::Relative(1.0 / 64.0),
+    })
+}
+
+/// Writes `mesh` to a temporary file beside `path` and renames it, so a
+/// failure never leaves a half-written output.
+pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file path", path.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    // Keep the extension last so the writer picks the right format.
+    let tmp = match path.extension() {
+        Some(ext) => {
+            let mut t = tmp.into_os_string();
+            t.push(".");
+            t.push(ext);
+            PathBuf::from(t)
+        }
+        None => tmp,
+    };
+    let result = io::write_mesh(&tmp, mesh)
+        .with_context(|| format!("writing {}", path.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// A flag set by Ctrl-C (SIGINT/SIGTERM) for the library's cancellation,
+/// so the extraction stops between cells and nothing half-written is left.
+/// If the handler cannot be installed the flag simply never fires.
+fn cancel_on_ctrl_c() -> &'static std::sync::atomic::AtomicBool {
+    static FLAG: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        let _ = ctrlc::set_handler(|| FLAG.store(true, std::sync::atomic::Ordering::Relaxed));
+    });
+    &FLAG
+}
+
+pub fn progress_bar(what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} [{{bar:40}}] {{percent}}% {{elapsed}}"
+        ))
+        .expect("valid template"),
+    );
+    bar
+}
+
+/// Runs the certified extraction of `solid` (its label names it in
+/// errors) with the command-line options, writes the mesh atomically,
+/// prints the certificate (JSON or a summary) and returns the exit code: 0
+/// certified, [`EXIT_UNCERTIFIED`] written but not certified.
+pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
+    let eps = eps_of(args.eps, args.eps_rel)?;
+    print_warnings(&solid.warnings);
+    let label = solid.label.clone();
+    let bar = progress_bar("extracting");
+    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
+    let cancel = cancel_on_ctrl_c();
+    let config = BooleanConfig {
+        eps,
+        max_depth: args.max_depth,
+        max_cells: args.max_cells,
+        threads: args.threads,
+        progress: Some(&progress),
+        cancel: Some(cancel),
+    };
+    let t0 = Instant::now();
+    let out = tp_ops::certify(solid, &config);
+    bar.finish_and_clear();
+    if let Err(BooleanError::Octree(OctreeError::Cancelled)) = out {
+        bail!("cancelled (Ctrl-C); nothing was written");
+    }
+    let out = out.context(label)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    write_atomically(&args.output, &out.mesh)?;
+    let c = &out.certificate;
+    let name = args.output.display().to_string();
+    if args.json {
+        print_json(&CertificateJson::new(c, seconds, &name))?;
+    } else {
+        print_certificate(c, seconds);
+        print!("{}", table(&name, &c.topology, 12));
+    }
+    Ok(if c.certified {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_UNCERTIFIED)
+    })
+}
+
+/// The certificate's summary on stderr, with the time taken.
+fn print_certificate(c: &Certificate, seconds: f64) {
+    let text = c.to_string();
+    let mut lines = text.lines();
+    if let Some(first) = lines.next() {
+        eprintln!("tp: {first}, {seconds:.3} s");
+    }
+    for line in lines {
+        // The count of cells left unlisted points to the full list.
+        match line
+            .strip_prefix("  ... (")
+            .and_then(|l| l.strip_suffix(" more)"))
+        {
+            Some(n) => eprintln!("tp:   ... ({n} more; see --json)"),
+            None => eprintln!("tp: {line}"),
+        }
+    }
+}
+
+/// The warnings about the input on stderr.
+pub fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("tp: warning: {w}");
+    }
+}

@@ -8,9 +8,10 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
+use tp_field::exec::{Cancel, Exec};
 use tp_field::io;
 use tp_octree::{Certificate, Eps, OctreeError};
-use tp_ops::{BooleanConfig, BooleanError, Solid};
+use tp_ops::{BooleanError, Options, Solid};
 
 use crate::report::{print_json, table, CertificateJson};
 
@@ -129,16 +130,29 @@ pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
     result
 }
 
-/// A flag set by Ctrl-C (SIGINT/SIGTERM) for the library's cancellation,
-/// so the extraction stops between cells and nothing half-written is left.
-/// If the handler cannot be installed the flag simply never fires.
-fn cancel_on_ctrl_c() -> &'static std::sync::atomic::AtomicBool {
-    static FLAG: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-    static INSTALL: std::sync::Once = std::sync::Once::new();
-    INSTALL.call_once(|| {
-        let _ = ctrlc::set_handler(|| FLAG.store(true, std::sync::atomic::Ordering::Relaxed));
-    });
-    &FLAG
+/// A token cancelled by Ctrl-C (SIGINT/SIGTERM), for the library's
+/// cancellation, so the extraction stops between cells and nothing
+/// half-written is left. If the handler cannot be installed the token
+/// simply never fires.
+fn cancel_on_ctrl_c() -> Cancel {
+    static TOKEN: std::sync::OnceLock<Cancel> = std::sync::OnceLock::new();
+    TOKEN
+        .get_or_init(|| {
+            let token = Cancel::new();
+            let handler = token.clone();
+            let _ = ctrlc::set_handler(move || handler.cancel());
+            token
+        })
+        .clone()
+}
+
+/// The execution context of a command: `threads` workers (rayon's global
+/// pool for `None`), progress shown on `bar` (of [`progress_bar`]).
+pub fn exec_with_bar(threads: Option<usize>, bar: &indicatif::ProgressBar) -> Result<Exec> {
+    let sink = bar.clone();
+    Ok(Exec::with_optional_threads(threads)
+        .context("cannot start worker threads")?
+        .with_progress(move |f| sink.set_position((f * 1000.0) as u64)))
 }
 
 pub fn progress_bar(what: &str) -> indicatif::ProgressBar {
@@ -161,15 +175,13 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     print_warnings(&solid.warnings);
     let label = solid.label.clone();
     let bar = progress_bar("extracting");
-    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
-    let cancel = cancel_on_ctrl_c();
-    let config = BooleanConfig {
+    let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel_on_ctrl_c());
+    let config = Options {
         eps,
         max_depth: args.max_depth,
         max_cells: args.max_cells,
-        threads: args.threads,
-        progress: Some(&progress),
-        cancel: Some(cancel),
+        exec,
+        ..Options::default()
     };
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);

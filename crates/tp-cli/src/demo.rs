@@ -119,14 +119,7 @@ fn run_in(dir: &Path) -> Result<ExitCode> {
     let field = scene()?;
     let eps_rel = 1.0 / 64.0;
     let t0 = Instant::now();
-    let out = tp_ops::evaluate_field(
-        &*field,
-        Vec::new(),
-        &tp_ops::BooleanConfig {
-            eps: tp_octree::Eps::Relative(eps_rel),
-            ..tp_ops::BooleanConfig::fast()
-        },
-    )?;
+    let out = tp_ops::evaluate_field(&*field, Vec::new(), &tp_ops::Options::relative(eps_rel))?;
     let seconds = t0.elapsed().as_secs_f64();
     let c = &out.certificate;
     let path = dir.join("demo-certified.obj");

@@ -13,7 +13,9 @@ use tp_field::DVec3;
 use tp_mc::{extract_field, Grid, Interpolation, Settings};
 use tp_ops::Solid;
 
-use crate::certify::{certify, print_warnings, progress_bar, write_atomically, CertifyArgs};
+use crate::certify::{
+    certify, exec_with_bar, print_warnings, progress_bar, write_atomically, CertifyArgs,
+};
 use crate::report::{print_json, table, UniformJson};
 
 #[derive(Args)]
@@ -76,15 +78,13 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let grid = Grid::new(dims, lo, DVec3::splat(h));
 
     let bar = progress_bar("extracting");
-    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let settings = Settings {
         interpolation: if args.linear {
             Interpolation::Linear
         } else {
             Interpolation::REFINE
         },
-        threads: args.cert.threads,
-        progress: Some(&progress),
+        exec: exec_with_bar(args.cert.threads, &bar)?,
         ..Settings::default()
     };
     let t0 = Instant::now();

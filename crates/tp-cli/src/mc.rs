@@ -100,7 +100,6 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         )
         .expect("valid template"),
     );
-    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let settings = Settings {
         level,
         face_rule: match args.face_rule {
@@ -108,8 +107,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
             Rule::JoinPositive => FaceRule::Fixed(FaceDecision::JoinPositive),
             Rule::JoinNegative => FaceRule::Fixed(FaceDecision::JoinNegative),
         },
-        threads: args.threads,
-        progress: Some(&progress),
+        exec: crate::certify::exec_with_bar(args.threads, &bar)?,
         ..Settings::default()
     };
 

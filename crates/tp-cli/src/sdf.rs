@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+use tp_field::exec::Exec;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
@@ -107,21 +108,13 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         )
         .expect("valid template"),
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("cannot start worker threads")?;
+    let sink = bar.clone();
+    let exec = Exec::with_optional_threads(args.threads)
+        .context("cannot start worker threads")?
+        .with_progress(move |f| sink.set_position((f64::from(f) * dims[2] as f64).round() as u64));
     let t1 = Instant::now();
-    let values = pool
-        .install(|| {
-            sdf.sample_grid(
-                lo,
-                h,
-                dims,
-                &|f| bar.set_position((f * dims[2] as f64).round() as u64),
-                &|| true,
-            )
-        })
+    let values = sdf
+        .sample_grid(lo, h, dims, &exec)
         .context("sampling was cancelled")?;
     let sample = t1.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -158,7 +151,7 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
                 "build_seconds": build,
                 "sample_seconds": sample,
                 "queries_per_second": total as f64 / sample,
-                "threads": pool.current_num_threads(),
+                "threads": exec.threads(),
             })
         );
     } else {

@@ -50,7 +50,7 @@ fn sdf(c: &mut Criterion) {
             let h = b.size().max_element() / 31.0;
             g.throughput(Throughput::Elements(32 * 32 * 32));
             g.bench_function(BenchmarkId::new(format!("grid/{name}"), tris), |bch| {
-                bch.iter(|| f.sample_grid(b.min, h, [32, 32, 32], &|_| {}, &|| true))
+                bch.iter(|| f.sample_grid(b.min, h, [32, 32, 32], &Default::default()))
             });
             g.throughput(Throughput::Elements(4096));
         }

@@ -1,5 +1,6 @@
 //! MeshSdf against brute force and independent oracles.
 
+use tp_field::exec::{Cancel, Exec};
 use tp_field::mesh_sdf::segment_crosses_triangle;
 use tp_field::testing::{check, Conformance, Rng};
 use tp_field::{
@@ -480,11 +481,8 @@ fn grid_sampling_is_deterministic_and_exact() {
     let origin = m.bounds().min - DVec3::splat(0.2);
     let h = 0.1;
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| sdf.sample_grid(origin, h, dims, &|_| {}, &|| true).unwrap())
+        let exec = Exec::with_threads(threads).unwrap();
+        sdf.sample_grid(origin, h, dims, &exec).unwrap()
     };
     let (one, two) = (run(1), run(2));
     assert_eq!(one, two);
@@ -497,9 +495,11 @@ fn grid_sampling_is_deterministic_and_exact() {
             );
         assert_eq!(v, sdf.value(p), "grid point {i}");
     }
+    let cancelled = Cancel::new();
+    cancelled.cancel();
+    let exec = Exec::new().with_cancel(cancelled);
     assert!(
-        sdf.sample_grid(origin, h, dims, &|_| {}, &|| false)
-            .is_none(),
+        sdf.sample_grid(origin, h, dims, &exec).is_none(),
         "cancelled"
     );
 }
@@ -545,7 +545,7 @@ fn grid_samples_match_brute_force_in_both_sign_modes() {
                 continue;
             }
             let sdf = sdf_with(&m, mode);
-            let grid = sdf.sample_grid(origin, h, dims, &|_| {}, &|| true).unwrap();
+            let grid = sdf.sample_grid(origin, h, dims, &Exec::new()).unwrap();
             let [nx, ny, _] = dims;
             for (i, &v) in grid.iter().enumerate() {
                 let p = origin

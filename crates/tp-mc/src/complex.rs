@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use tp_field::{DVec3, Mesh};
 
 use crate::cube::{self, asymptotic_bits, clamp_t, FaceDecision, EDGE_FACES};
-use crate::settings::{run_in_pool, FaceRule, Settings};
+use crate::settings::{FaceRule, Settings};
 use crate::triangulate::triangulate_loop;
 use crate::McError;
 use crate::{Grid, GridValue};
@@ -90,18 +90,20 @@ enum Kind {
 /// Table polygons are fanned as in [`cube::triangulate_cell`]; polygons
 /// with extra face-polyline vertices are triangulated by
 /// [`triangulate_loop`]. The output does not depend on the thread count
-/// (`settings.threads`); `settings.cancel` and `settings.progress` are
+/// (`settings.exec`'s pool); its cancel token and progress sink are
 /// honoured per block of cells; the level, face rule and interpolation in
 /// `settings` are the complex's business and are not read here.
 ///
 /// # Errors
-/// [`McError::Cancelled`], [`McError::ThreadPool`], or [`McError::Mesh`]
+/// [`McError::Cancelled`], or [`McError::Mesh`]
 /// if the complex returns non-finite positions.
-pub fn polygonize(complex: &dyn CellComplex, settings: &Settings<'_>) -> Result<Mesh, McError> {
-    run_in_pool(settings.threads, || polygonize_in_pool(complex, settings))?
+pub fn polygonize(complex: &dyn CellComplex, settings: &Settings) -> Result<Mesh, McError> {
+    settings
+        .exec
+        .install(|| polygonize_in_pool(complex, settings))
 }
 
-fn polygonize_in_pool(complex: &dyn CellComplex, settings: &Settings<'_>) -> Result<Mesh, McError> {
+fn polygonize_in_pool(complex: &dyn CellComplex, settings: &Settings) -> Result<Mesh, McError> {
     const BLOCK: usize = 4096;
     let n = complex.cell_count();
     let blocks = n.div_ceil(BLOCK);
@@ -109,10 +111,8 @@ fn polygonize_in_pool(complex: &dyn CellComplex, settings: &Settings<'_>) -> Res
     let parts: Vec<Result<Vec<Poly>, McError>> = (0..blocks)
         .into_par_iter()
         .map(|b| {
-            if let Some(c) = settings.cancel {
-                if c.load(std::sync::atomic::Ordering::Relaxed) {
-                    return Err(McError::Cancelled);
-                }
+            if settings.exec.is_cancelled() {
+                return Err(McError::Cancelled);
             }
             let mut polys = Vec::new();
             let mut extra = Vec::new();
@@ -149,9 +149,7 @@ fn polygonize_in_pool(complex: &dyn CellComplex, settings: &Settings<'_>) -> Res
                 }
             }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if let Some(p) = settings.progress {
-                p(d as f32 / blocks as f32);
-            }
+            settings.exec.progress(d as f32 / blocks as f32);
             Ok(polys)
         })
         .collect();

@@ -59,15 +59,6 @@ pub enum McError {
     /// The cancel flag was raised.
     #[error("extraction cancelled")]
     Cancelled,
-    /// The requested thread pool could not be built.
-    #[error("could not build a thread pool of {threads} threads")]
-    ThreadPool {
-        /// Threads requested.
-        threads: usize,
-        /// Rayon's reason.
-        #[source]
-        source: rayon::ThreadPoolBuildError,
-    },
     /// The output exceeds what a [`tp_field::Mesh`] can index.
     #[error("output mesh is invalid")]
     Mesh(#[from] MeshError),

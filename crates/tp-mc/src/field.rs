@@ -5,7 +5,7 @@
 use tp_field::{DVec3, Mesh, ScalarField};
 
 use crate::cube::clamp_t;
-use crate::settings::{run_in_pool, Interpolation, Settings};
+use crate::settings::{Interpolation, Settings};
 use crate::slabs::{run, Source};
 use crate::{Grid, McError};
 
@@ -23,7 +23,7 @@ use crate::{Grid, McError};
 pub fn extract_field<F: ScalarField + ?Sized>(
     field: &F,
     grid: &Grid,
-    settings: &Settings<'_>,
+    settings: &Settings,
 ) -> Result<Mesh, McError> {
     grid.validate()?;
     if settings.level.is_nan() {
@@ -40,7 +40,7 @@ pub fn extract_field<F: ScalarField + ?Sized>(
         interpolation: settings.interpolation,
         level: settings.level,
     };
-    run_in_pool(settings.threads, || run(&source, grid, settings))?
+    settings.exec.install(|| run(&source, grid, settings))
 }
 
 struct FieldSource<'f, F: ?Sized> {

@@ -10,7 +10,7 @@
 use tp_field::{DVec3, Mesh};
 
 use crate::cube::clamp_t;
-use crate::settings::{run_in_pool, Settings};
+use crate::settings::Settings;
 use crate::slabs::{run, Source};
 use crate::McError;
 
@@ -175,19 +175,19 @@ impl GridValue for f64 {
 /// [`McError::WrongSize`] if `values.len() != nx * ny * nz`,
 /// [`McError::NonFinite`] naming the first NaN or infinite sample,
 /// [`McError::InvalidDims`], [`McError::InvalidGeometry`],
-/// [`McError::InvalidLevel`], [`McError::Cancelled`] and
-/// [`McError::ThreadPool`] as documented there.
+/// [`McError::InvalidLevel`] and [`McError::Cancelled`] as documented
+/// there.
 pub fn extract_grid<T: GridValue>(
     values: &[T],
     grid: &Grid,
-    settings: &Settings<'_>,
+    settings: &Settings,
 ) -> Result<Mesh, McError> {
     grid.check_samples(values.len(), settings.level)?;
     let source = SliceSource {
         values,
         grid: *grid,
     };
-    run_in_pool(settings.threads, || run(&source, grid, settings))?
+    settings.exec.install(|| run(&source, grid, settings))
 }
 
 struct SliceSource<'v, T> {

@@ -53,7 +53,7 @@
 //!   piecewise (tri)linear model, not of the exact surface: features smaller
 //!   than the spacing can vanish or merge. The certified path is the
 //!   adaptive octree (`tp-octree`): it uses this crate's cube numbering
-//!   ([`cube`]), [`refine_root`] and [`run_in_pool`], but polygonizes its
+//!   ([`cube`]) and [`refine_root`], but polygonizes its
 //!   leaves with its own polygonizer, from the loops the surface draws on
 //!   each leaf's boundary. [`CellComplex`] and [`polygonize`] serve other
 //!   cell complexes: a sampled grid ([`GridCells`]) or a caller's own,
@@ -83,7 +83,7 @@ pub use cube::{CellPolygons, FaceDecision};
 pub use error::McError;
 pub use field::{extract_field, refine_root};
 pub use grid::{extract_grid, Grid, GridValue};
-pub use settings::{run_in_pool, FaceRule, Interpolation, Settings};
+pub use settings::{FaceRule, Interpolation, Settings};
 pub use triangulate::triangulate_loop;
 
 pub use tp_field;

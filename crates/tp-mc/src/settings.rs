@@ -1,8 +1,9 @@
-//! Settings of an extraction and the thread pool it runs in.
+//! Settings of an extraction.
 
-use std::sync::atomic::AtomicBool;
+use tp_field::exec::Exec;
 
 use crate::cube::FaceDecision;
+#[cfg(doc)]
 use crate::McError;
 
 /// How ambiguous faces are decided during grid extraction.
@@ -47,9 +48,10 @@ impl Interpolation {
 }
 
 /// Settings of an extraction. `Default`: level 0, asymptotic face decider,
-/// linear interpolation, rayon's global pool, no cancellation, no progress.
-#[derive(Clone, Copy, Default)]
-pub struct Settings<'a> {
+/// linear interpolation, the default [`Exec`] (rayon's global pool, no
+/// cancellation, no progress).
+#[derive(Clone, Debug, Default)]
+pub struct Settings {
     /// The iso level; values `< level` are inside, values `>= level`
     /// outside.
     pub level: f64,
@@ -57,59 +59,21 @@ pub struct Settings<'a> {
     pub face_rule: FaceRule,
     /// Vertex placement on crossing edges.
     pub interpolation: Interpolation,
-    /// Worker threads: `None` uses rayon's global pool, `Some(n)` a
-    /// dedicated pool of `n` threads. The output does not depend on it.
-    pub threads: Option<usize>,
-    /// Checked once per slab; when set, extraction stops with
-    /// [`McError::Cancelled`].
-    pub cancel: Option<&'a AtomicBool>,
-    /// Called after each slab with the fraction done (`0..=1`), possibly
-    /// from worker threads.
-    pub progress: Option<&'a (dyn Fn(f32) + Sync)>,
+    /// Where it runs and how it is watched: the worker pool (the output
+    /// does not depend on it), the cancel token (checked once per slab or
+    /// block of cells; extraction then stops with [`McError::Cancelled`])
+    /// and the progress sink (called after each slab with the fraction
+    /// done).
+    pub exec: Exec,
 }
 
-impl std::fmt::Debug for Settings<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Settings")
-            .field("level", &self.level)
-            .field("face_rule", &self.face_rule)
-            .field("interpolation", &self.interpolation)
-            .field("threads", &self.threads)
-            .field("cancel", &self.cancel.is_some())
-            .field("progress", &self.progress.is_some())
-            .finish()
-    }
-}
-
-impl Settings<'_> {
+impl Settings {
     /// The default settings at iso level `level`.
     #[must_use]
     pub fn at_level(level: f64) -> Self {
         Settings {
             level,
             ..Settings::default()
-        }
-    }
-}
-
-/// Runs `f` in rayon's global pool (`threads: None`) or in a dedicated pool
-/// of `threads` workers (at least one); shared with the octree.
-///
-/// # Errors
-/// [`McError::ThreadPool`] if the pool cannot be created.
-pub fn run_in_pool<R: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> R + Send,
-) -> Result<R, McError> {
-    match threads {
-        None => Ok(f()),
-        Some(n) => {
-            let n = n.max(1);
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|source| McError::ThreadPool { threads: n, source })?;
-            Ok(pool.install(f))
         }
     }
 }

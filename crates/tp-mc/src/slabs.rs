@@ -69,7 +69,7 @@ fn chunk_slabs(cells_z: usize) -> usize {
 pub(crate) fn run<S: Source>(
     source: &S,
     grid: &Grid,
-    settings: &Settings<'_>,
+    settings: &Settings,
 ) -> Result<Mesh, McError> {
     let cells_z = grid.dims[2] - 1;
     let per = chunk_slabs(cells_z);
@@ -144,7 +144,7 @@ fn merge(parts: Vec<ChunkOut>) -> Result<Mesh, McError> {
 struct Ctx<'c, S> {
     source: &'c S,
     grid: &'c Grid,
-    settings: &'c Settings<'c>,
+    settings: &'c Settings,
     done: &'c AtomicUsize,
     total: usize,
 }
@@ -242,10 +242,8 @@ impl<S: Source> Ctx<'_, S> {
         out.first_len = out.positions.len() as u32;
 
         for z in z0..z1 {
-            if let Some(c) = self.settings.cancel {
-                if c.load(Ordering::Relaxed) {
-                    return Err(McError::Cancelled);
-                }
+            if self.settings.exec.is_cancelled() {
+                return Err(McError::Cancelled);
             }
             self.source.fill(z + 1, &mut buf1);
             let v0: &[S::V] = self.source.plane(z, &buf0);
@@ -368,9 +366,7 @@ impl<S: Source> Ctx<'_, S> {
             std::mem::swap(&mut p0, &mut p1);
             std::mem::swap(&mut buf0, &mut buf1);
             let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-            if let Some(p) = self.settings.progress {
-                p(d as f32 / self.total as f32);
-            }
+            self.settings.exec.progress(d as f32 / self.total as f32);
         }
         Ok(out)
     }

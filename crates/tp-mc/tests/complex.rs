@@ -5,6 +5,7 @@
 mod common;
 
 use common::{assert_watertight, padded};
+use tp_field::exec::Exec;
 use tp_field::DVec3;
 use tp_mc::{polygonize, Cell, CellComplex, FaceRule, Grid, GridCells, Settings, VertexKey};
 
@@ -62,14 +63,14 @@ fn patched_face_segments_stay_watertight() {
         let a = polygonize(&plain, &Settings::default()).unwrap();
         let patched = Patched(GridCells::new(&v, &grid, 0.0, rule).unwrap());
         let one = Settings {
-            threads: Some(1),
+            exec: Exec::with_threads(1).unwrap(),
             ..Settings::default()
         };
         let b = polygonize(&patched, &one).unwrap();
         let b2 = polygonize(
             &patched,
             &Settings {
-                threads: Some(2),
+                exec: Exec::with_threads(2).unwrap(),
                 ..one
             },
         )

@@ -207,7 +207,7 @@ fn field_and_sampled_grid_agree_and_refinement_lands_on_the_surface() {
         &g,
         &Settings {
             interpolation: Interpolation::REFINE,
-            threads: Some(2),
+            exec: tp_mc::tp_field::exec::Exec::with_threads(2).unwrap(),
             // The default rule never adds centroid vertices, so every
             // vertex is an edge crossing.
             face_rule: FaceRule::Fixed(tp_mc::FaceDecision::JoinPositive),

@@ -4,10 +4,12 @@
 
 mod common;
 
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::Arc;
 
 use common::{assert_watertight, canonical, components, padded};
 use proptest::prelude::*;
+use tp_field::exec::{Cancel, Exec};
 use tp_field::{DVec3, Mesh};
 use tp_mc::{extract_grid, polygonize, FaceDecision, FaceRule, Grid, GridCells, McError, Settings};
 
@@ -189,9 +191,9 @@ fn output_is_identical_in_one_and_two_thread_pools() {
     let run = |threads| pool(threads).install(|| extract_grid(&v, &grid, &Settings::default()));
     let (a, b) = (run(1).unwrap(), run(2).unwrap());
     assert_eq!(a, b);
-    // The same through `Settings::threads`.
+    // The same through the settings' own pool.
     let s = Settings {
-        threads: Some(2),
+        exec: Exec::with_threads(2).unwrap(),
         ..Settings::default()
     };
     assert_eq!(extract_grid(&v, &grid, &s).unwrap(), a);
@@ -262,8 +264,8 @@ fn malformed_grids_give_clear_errors() {
     assert!(e.to_string().contains("[1, 2, 3]"), "{e}");
     // Same error for any thread count.
     let s2 = Settings {
-        threads: Some(2),
-        ..s
+        exec: Exec::with_threads(2).unwrap(),
+        ..s.clone()
     };
     assert_eq!(
         extract_grid(&v, &g, &s2).unwrap_err().to_string(),
@@ -293,19 +295,20 @@ fn cancellation_and_progress() {
     let v: Vec<f32> = (0..g.len())
         .map(|i| if i % 7 == 0 { -1.0 } else { 1.0 })
         .collect();
-    let cancel = AtomicBool::new(true);
+    let cancel = Cancel::new();
+    cancel.cancel();
     let s = Settings {
-        cancel: Some(&cancel),
+        exec: Exec::new().with_cancel(cancel),
         ..Settings::default()
     };
     assert!(matches!(extract_grid(&v, &g, &s), Err(McError::Cancelled)));
 
-    let last = AtomicU32::new(0);
-    let progress = |f: f32| {
-        last.fetch_max(f.to_bits(), Ordering::Relaxed);
-    };
+    let last = Arc::new(AtomicU32::new(0));
+    let seen = last.clone();
     let s = Settings {
-        progress: Some(&progress),
+        exec: Exec::new().with_progress(move |f| {
+            seen.fetch_max(f.to_bits(), Ordering::Relaxed);
+        }),
         ..Settings::default()
     };
     extract_grid(&v, &g, &s).unwrap();

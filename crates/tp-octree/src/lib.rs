@@ -111,32 +111,15 @@ pub struct Extraction {
 ///
 /// # Errors
 /// As [`Octree::build`], and [`OctreeError::Mc`] if polygonization fails.
-pub fn extract(field: &dyn ScalarField, options: &Options<'_>) -> Result<Extraction, OctreeError> {
-    let user = options.progress;
-    let build_progress = |f: f32| {
-        if let Some(p) = user {
-            p(0.8 * f);
-        }
-    };
-    let mc_progress = |f: f32| {
-        if let Some(p) = user {
-            p(0.8 + 0.2 * f);
-        }
-    };
+pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction, OctreeError> {
     let tree = Octree::build(
         field,
         &Options {
-            progress: Some(&build_progress),
-            ..*options
+            exec: options.exec.span(0.0, 0.8),
+            ..options.clone()
         },
     )?;
-    let settings = tp_mc::Settings {
-        threads: options.threads,
-        cancel: options.cancel,
-        progress: Some(&mc_progress),
-        ..tp_mc::Settings::default()
-    };
-    let (mesh, failures) = polygonize(&tree, field, &settings)?;
+    let (mesh, failures) = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
     let certificate = Certificate::new(&tree, mesh.report(), failures);
     Ok(Extraction { mesh, certificate })
 }

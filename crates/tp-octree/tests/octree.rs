@@ -4,10 +4,10 @@
 
 mod common;
 
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use common::{ball, check_hausdorff, cylinder, directions, outer_shells, rotated_box, run};
+use tp_field::exec::{Cancel, Exec};
 use tp_field::testing::Rng;
 use tp_field::{
     shapes, DQuat, DVec3, Difference, Field, MeshSdf, ScalarField, Surface, Torus, Union,
@@ -288,7 +288,7 @@ fn output_does_not_depend_on_threads() {
             &f,
             &Options {
                 eps: Eps::Relative(1.0 / 24.0),
-                threads: Some(threads),
+                exec: Exec::with_threads(threads).unwrap(),
                 ..Options::default()
             },
         )
@@ -303,7 +303,7 @@ fn output_does_not_depend_on_threads() {
 #[test]
 fn impossible_parameters_are_errors() {
     let f = ball(DVec3::ZERO, 1.0);
-    let try_with = |o: Options<'_>| extract(&*f, &o).err();
+    let try_with = |o: Options| extract(&*f, &o).err();
     for eps in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             try_with(Options {
@@ -334,10 +334,11 @@ fn impossible_parameters_are_errors() {
         }),
         Some(OctreeError::CellBudget { .. })
     ));
-    let cancel = AtomicBool::new(true);
+    let cancel = Cancel::new();
+    cancel.cancel();
     assert!(matches!(
         try_with(Options {
-            cancel: Some(&cancel),
+            exec: Exec::new().with_cancel(cancel),
             ..Options::default()
         }),
         Some(OctreeError::Cancelled)

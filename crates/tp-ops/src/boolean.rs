@@ -7,7 +7,9 @@ use tp_field::scene::Scene;
 use tp_field::{CsgError, Difference, Field, Intersection, Union};
 use tp_octree::Extraction;
 
-use crate::{certify, BooleanConfig, BooleanError, Operand, ParseOpError, Solid};
+use tp_octree::Options;
+
+use crate::{certify, BooleanError, Operand, ParseOpError, Solid};
 
 /// A Boolean operation on two solids.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,7 +96,7 @@ pub fn boolean(
     a: &Operand,
     b: &Operand,
     op: Op,
-    config: &BooleanConfig<'_>,
+    config: &Options,
 ) -> Result<Extraction, BooleanError> {
     let solid = op.combine(&solid_of(a, 0)?, &solid_of(b, 1)?)?;
     certify(solid, config)
@@ -106,7 +108,7 @@ pub fn boolean(
 ///
 /// # Errors
 /// [`BooleanError::Scene`] for a bad scene, else as [`boolean`].
-pub fn evaluate(scene: &Scene, config: &BooleanConfig<'_>) -> Result<Extraction, BooleanError> {
+pub fn evaluate(scene: &Scene, config: &Options) -> Result<Extraction, BooleanError> {
     certify(Solid::from_scene(scene, "scene")?, config)
 }
 

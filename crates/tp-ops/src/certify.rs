@@ -4,13 +4,15 @@
 use tp_field::ScalarField;
 use tp_octree::Extraction;
 
-use crate::{BooleanConfig, BooleanError, Solid};
+use tp_octree::Options;
+
+use crate::{BooleanError, Solid};
 
 /// The certified extraction of `solid`, its warnings in the certificate.
 ///
 /// # Errors
 /// As [`tp_octree::extract`].
-pub fn certify(solid: Solid, config: &BooleanConfig<'_>) -> Result<Extraction, BooleanError> {
+pub fn certify(solid: Solid, config: &Options) -> Result<Extraction, BooleanError> {
     evaluate_field(&*solid.field, solid.warnings, config)
 }
 
@@ -22,9 +24,9 @@ pub fn certify(solid: Solid, config: &BooleanConfig<'_>) -> Result<Extraction, B
 pub fn evaluate_field(
     field: &dyn ScalarField,
     warnings: Vec<String>,
-    config: &BooleanConfig<'_>,
+    config: &Options,
 ) -> Result<Extraction, BooleanError> {
-    let mut out = tp_octree::extract(field, &config.options())?;
+    let mut out = tp_octree::extract(field, config)?;
     out.certificate.warnings = warnings;
     Ok(out)
 }

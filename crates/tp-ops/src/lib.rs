@@ -7,24 +7,28 @@
 //!
 //! An application builds a [`Solid`] (a field with its label and
 //! warnings; [`Solid::load`] reads a mesh file, a built-in `@NAME` mesh or
-//! a scene file) and hands it to [`certify`] with a [`BooleanConfig`].
+//! a scene file) and hands it to [`certify`] with the one extraction
+//! config every application takes, [`Options`] (presets
+//! [`Options::fast`], [`Options::balanced`], [`Options::precise`]; its
+//! [`Exec`](tp_field::exec::Exec) holds the thread pool, the cancel token
+//! and the progress sink).
 //!
-//! Layout: `config.rs` (the settings and presets), `operand.rs` (operands
-//! and the loader), `error.rs`, `certify.rs` (the certified extraction),
-//! and one file per application (`boolean.rs`).
+//! Layout: `operand.rs` (operands and the loader), `error.rs`,
+//! `certify.rs` (the certified extraction), and one file per application
+//! (`boolean.rs`).
 //!
 //! Minkowski sums, simplification and remeshing are planned (see
 //! `docs/ARCHITECTURE.md`).
 //!
 //! ```
 //! use std::sync::Arc;
-//! use tp_ops::{boolean, BooleanConfig, Op, Operand};
+//! use tp_ops::{boolean, Op, Operand, Options};
 //! use tp_ops::tp_field::{shapes, Cylinder, DVec3, Field};
 //!
 //! // A cube (a mesh) minus a cylinder (a primitive) through it: genus 1.
 //! let cube = Operand::Mesh(shapes::cuboid(DVec3::splat(2.0)));
 //! let hole = Operand::Field(Arc::new(Cylinder { radius: 0.4, height: 3.0 }) as Field);
-//! let out = boolean(&cube, &hole, Op::Difference, &BooleanConfig::fast())?;
+//! let out = boolean(&cube, &hole, Op::Difference, &Options::fast())?;
 //! assert!(out.certificate.certified);
 //! assert_eq!(out.certificate.topology.genus, Some(1));
 //! # Ok::<(), tp_ops::BooleanError>(())
@@ -32,15 +36,14 @@
 
 mod boolean;
 mod certify;
-mod config;
 mod error;
 mod operand;
 
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
-pub use config::BooleanConfig;
 pub use error::{BooleanError, LoadError, ParseOpError};
 pub use operand::{load_mesh, Operand, Solid};
+pub use tp_octree::{Eps, Options};
 
 pub use tp_field;
 pub use tp_octree;

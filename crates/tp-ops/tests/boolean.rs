@@ -5,7 +5,7 @@ use std::sync::Arc;
 use tp_ops::tp_field::{
     shapes, Cylinder, DQuat, DVec3, Field, Mesh, Similarity, Sphere, Torus, Transformed,
 };
-use tp_ops::{boolean, BooleanConfig, BooleanError, Op, Operand};
+use tp_ops::{boolean, BooleanError, Op, Operand, Options};
 
 fn placed(f: Field, rotation: DQuat, translation: DVec3) -> Field {
     let s = Similarity {
@@ -17,10 +17,10 @@ fn placed(f: Field, rotation: DQuat, translation: DVec3) -> Field {
 }
 
 /// A coarse preset for the slow cases (quartic tori, winding numbers).
-fn coarse(r: f64) -> BooleanConfig<'static> {
-    BooleanConfig {
+fn coarse(r: f64) -> Options {
+    Options {
         eps: tp_ops::tp_octree::Eps::Relative(r),
-        ..BooleanConfig::fast()
+        ..Options::fast()
     }
 }
 
@@ -61,7 +61,7 @@ fn cube_mesh_minus_k_cylinders_has_genus_k() {
             &Operand::Mesh(cube.clone()),
             &Operand::Field(holes),
             Op::Difference,
-            &BooleanConfig::fast(),
+            &Options::fast(),
         )
         .unwrap();
         let c = &out.certificate;
@@ -131,7 +131,7 @@ fn hollow_sphere_and_a_bowl() {
         &Operand::Field(outer.clone()),
         &Operand::Field(inner.clone()),
         Op::Difference,
-        &BooleanConfig::fast(),
+        &Options::fast(),
     )
     .unwrap();
     let c = &shell.certificate;
@@ -156,7 +156,7 @@ fn hollow_sphere_and_a_bowl() {
         &Operand::Field(hollow),
         &Operand::Mesh(lower),
         Op::Intersection,
-        &BooleanConfig::fast(),
+        &Options::fast(),
     )
     .unwrap();
     let c = &bowl.certificate;
@@ -188,7 +188,7 @@ fn open_and_empty_operands() {
         &Operand::Mesh(Mesh::empty()),
         &Operand::Field(Arc::new(Sphere { radius: 1.0 })),
         Op::Union,
-        &BooleanConfig::fast(),
+        &Options::fast(),
     )
     .unwrap_err();
     assert!(matches!(err, BooleanError::Sdf { operand: 0, .. }), "{err}");
@@ -201,10 +201,10 @@ fn operations_parse_and_presets_order() {
     assert_eq!("Intersection".parse::<Op>(), Ok(Op::Intersection));
     assert_eq!("minus".parse::<Op>(), Ok(Op::Difference));
     assert!("xor".parse::<Op>().is_err());
-    let e = |c: BooleanConfig<'_>| match c.eps {
+    let e = |c: Options| match c.eps {
         tp_ops::tp_octree::Eps::Relative(r) => r,
         tp_ops::tp_octree::Eps::Absolute(_) => unreachable!(),
     };
-    assert!(e(BooleanConfig::fast()) > e(BooleanConfig::balanced()));
-    assert!(e(BooleanConfig::balanced()) > e(BooleanConfig::precise()));
+    assert!(e(Options::fast()) > e(Options::balanced()));
+    assert!(e(Options::balanced()) > e(Options::precise()));
 }

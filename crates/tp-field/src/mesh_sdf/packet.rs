@@ -343,16 +343,14 @@ impl MeshSdf {
     /// slices with rayon, in packets of 2 x 2 x 2 samples that share one
     /// descent of the hierarchy (see `mesh_sdf/packet.rs`); each sample is
     /// identical to [`crate::ScalarField::value`] at its point, for any thread
-    /// count. `progress` is called
-    /// with the fraction done; returning `false` from `keep_going` cancels
-    /// (the result is then `None`).
+    /// count. It runs in `exec`'s pool and reports its progress there; when
+    /// `exec`'s token is cancelled the result is `None`.
     pub fn sample_grid(
         &self,
         origin: DVec3,
         spacing: f64,
         dims: [usize; 3],
-        progress: &(dyn Fn(f64) + Sync),
-        keep_going: &(dyn Fn() -> bool + Sync),
+        exec: &crate::exec::Exec,
     ) -> Option<Vec<f64>> {
         use rayon::prelude::*;
         let [nx, ny, nz] = dims;
@@ -361,20 +359,20 @@ impl MeshSdf {
             return Some(out);
         }
         let done = std::sync::atomic::AtomicUsize::new(0);
-        let cancelled = std::sync::atomic::AtomicBool::new(false);
         let slabs = nz.div_ceil(2);
-        out.par_chunks_mut(2 * nx * ny)
-            .enumerate()
-            .for_each(|(k, slab)| {
-                if cancelled.load(std::sync::atomic::Ordering::Relaxed) || !keep_going() {
-                    cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
-                    return;
-                }
-                self.sample_slab(origin, spacing, [nx, ny], 2 * k, slab);
-                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                progress(d as f64 / slabs as f64);
-            });
-        (!cancelled.load(std::sync::atomic::Ordering::Relaxed)).then_some(out)
+        exec.install(|| {
+            out.par_chunks_mut(2 * nx * ny)
+                .enumerate()
+                .for_each(|(k, slab)| {
+                    if exec.is_cancelled() {
+                        return;
+                    }
+                    self.sample_slab(origin, spacing, [nx, ny], 2 * k, slab);
+                    let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    exec.progress(d as f32 / slabs as f32);
+                });
+        });
+        (!exec.is_cancelled()).then_some(out)
     }
 
     /// Samples the z-slices `z0..z0 + nzs` (`nzs` 1 or 2) of the grid into

@@ -4,8 +4,6 @@
 //! cells capped, the leaves kept and the split cells' children made the
 //! next level's active cells.
 
-use std::sync::atomic::Ordering;
-
 use rayon::prelude::*;
 use tp_field::{Aabb, DVec3, ScalarField};
 
@@ -28,7 +26,7 @@ struct Frame {
 
 impl Frame {
     /// The frame `o` asks for on `field`.
-    fn new(field: &dyn ScalarField, o: &Options<'_>) -> Result<Frame, OctreeError> {
+    fn new(field: &dyn ScalarField, o: &Options) -> Result<Frame, OctreeError> {
         let solid = o.domain.or_else(|| field.bounds());
         let Some(bounds) = solid.filter(|b| {
             !b.is_empty() && b.min.is_finite() && b.max.is_finite() && b.size().max_element() > 0.0
@@ -186,15 +184,14 @@ impl Octree {
     /// Impossible parameters ([`OctreeError::InvalidEps`],
     /// [`OctreeError::DepthTooLarge`], [`OctreeError::EpsTooSmall`],
     /// [`OctreeError::NoDomain`]), [`OctreeError::CellBudget`],
-    /// [`OctreeError::Cancelled`], and [`OctreeError::Mc`] holding
-    /// [`tp_mc::McError::ThreadPool`] if a dedicated pool cannot be created.
-    pub fn build(field: &dyn ScalarField, options: &Options<'_>) -> Result<Octree, OctreeError> {
-        tp_mc::run_in_pool(options.threads, || Self::build_in_pool(field, options))?
+    /// and [`OctreeError::Cancelled`].
+    pub fn build(field: &dyn ScalarField, options: &Options) -> Result<Octree, OctreeError> {
+        options.exec.install(|| Self::build_in_pool(field, options))
     }
 
-    fn build_in_pool(field: &dyn ScalarField, o: &Options<'_>) -> Result<Octree, OctreeError> {
+    fn build_in_pool(field: &dyn ScalarField, o: &Options) -> Result<Octree, OctreeError> {
         let mut tree = Octree::empty(Frame::new(field, o)?);
-        let cancelled = || o.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let cancelled = || o.exec.is_cancelled();
         let mut active = Active {
             cells: vec![[0; 3]],
             owner: vec![0],
@@ -229,9 +226,7 @@ impl Octree {
                     level: level + 1,
                 });
             }
-            if let Some(p) = o.progress {
-                p((level + 1) as f32 / (depth + 1) as f32);
-            }
+            o.exec.progress((level + 1) as f32 / (depth + 1) as f32);
             if active.cells.is_empty() {
                 break;
             }

@@ -2,7 +2,7 @@
 //! leaves are: the tolerance, the options, the criteria and the kinds of
 //! leaves.
 
-use std::sync::atomic::AtomicBool;
+use tp_field::exec::Exec;
 
 use tp_field::Aabb;
 
@@ -29,9 +29,11 @@ pub enum Eps {
     Relative(f64),
 }
 
-/// Options of [`Octree::build`](super::Octree::build) and [`crate::extract`].
-#[derive(Clone, Copy)]
-pub struct Options<'a> {
+/// Options of [`Octree::build`](super::Octree::build) and [`crate::extract`],
+/// and the one extraction config every application of tp-ops takes
+/// (presets [`Options::fast`], [`Options::balanced`], [`Options::precise`]).
+#[derive(Clone, Debug)]
+pub struct Options {
     /// Hausdorff tolerance (criterion H). Default: 1/64 of the diagonal.
     pub eps: Eps,
     /// Deepest level; default: the `eps` level plus
@@ -48,42 +50,58 @@ pub struct Options<'a> {
     /// larger than `eps` was split (at least 2^20 cells): past that, failing
     /// cells are reported as uncertified instead of split.
     pub max_cells: usize,
-    /// Worker threads: `None` uses rayon's global pool. The output does
-    /// not depend on it.
-    pub threads: Option<usize>,
-    /// Checked between levels and per cell; when set the build stops with
-    /// [`OctreeError::Cancelled`].
-    pub cancel: Option<&'a AtomicBool>,
-    /// Called with the fraction done (`0..=1`), possibly from worker
-    /// threads.
-    pub progress: Option<&'a (dyn Fn(f32) + Sync)>,
+    /// Where it runs and how it is watched: the worker pool (the output
+    /// does not depend on it), the cancel token (checked between levels
+    /// and per cell; the build then stops with [`OctreeError::Cancelled`])
+    /// and the progress sink (the fraction done).
+    pub exec: Exec,
 }
 
-impl Default for Options<'_> {
+/// The default is [`Options::fast`].
+impl Default for Options {
     fn default() -> Self {
         Options {
             eps: Eps::Relative(1.0 / 64.0),
             max_depth: None,
             domain: None,
             max_cells: 40_000_000,
-            threads: None,
-            cancel: None,
-            progress: None,
+            exec: Exec::default(),
         }
     }
 }
 
-impl std::fmt::Debug for Options<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Options")
-            .field("eps", &self.eps)
-            .field("max_depth", &self.max_depth)
-            .field("domain", &self.domain)
-            .field("max_cells", &self.max_cells)
-            .field("threads", &self.threads)
-            .field("cancel", &self.cancel.is_some())
-            .field("progress", &self.progress.is_some())
-            .finish()
+impl Options {
+    /// The defaults with `eps` the fraction `r` of the solid's diagonal.
+    #[must_use]
+    pub fn relative(r: f64) -> Self {
+        Options {
+            eps: Eps::Relative(r),
+            ..Options::default()
+        }
+    }
+
+    /// A quick look: `eps` 1/64 of the diagonal.
+    #[must_use]
+    pub fn fast() -> Self {
+        Self::relative(1.0 / 64.0)
+    }
+
+    /// The everyday preset: `eps` 1/256 of the diagonal.
+    #[must_use]
+    pub fn balanced() -> Self {
+        Self::relative(1.0 / 256.0)
+    }
+
+    /// Fine output: `eps` 1/1024 of the diagonal.
+    #[must_use]
+    pub fn precise() -> Self {
+        Self::relative(1.0 / 1024.0)
+    }
+
+    /// The same options running in `exec`.
+    #[must_use]
+    pub fn with_exec(self, exec: Exec) -> Self {
+        Options { exec, ..self }
     }
 }
 

@@ -22,6 +22,7 @@
 //! (Illinois regula falsi).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+use tp_field::exec::Exec;
 
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh, ScalarField};
@@ -77,28 +78,29 @@ struct Leaves<'a> {
 /// welded, indexed, oriented mesh (vertices in increasing key order) and
 /// the number of cells whose boundary curves could not be closed into
 /// loops (zero when every leaf is certified; a non-zero count makes the
-/// output uncertified). Output does not depend on the thread count;
-/// `settings.threads`, `cancel` and `progress` are honoured.
+/// output uncertified). Output does not depend on the thread count; it
+/// runs in `exec`'s pool, stops when its token is cancelled and reports
+/// its progress.
 ///
 /// # Errors
-/// [`OctreeError::Cancelled`], [`OctreeError::Mc`] for a thread pool that
-/// cannot be created or non-finite positions.
+/// [`OctreeError::Cancelled`], [`OctreeError::Mc`] for non-finite
+/// positions.
 pub fn polygonize(
     tree: &Octree,
     field: &dyn ScalarField,
-    settings: &tp_mc::Settings<'_>,
+    exec: &Exec,
 ) -> Result<(Mesh, usize), OctreeError> {
-    polygonize_with(tree, field, settings, true)
+    polygonize_with(tree, field, exec, true)
 }
 
 /// [`polygonize`], with plain leaves polygonized from the table or not.
 fn polygonize_with(
     tree: &Octree,
     field: &dyn ScalarField,
-    settings: &tp_mc::Settings<'_>,
+    exec: &Exec,
     use_plain: bool,
 ) -> Result<(Mesh, usize), OctreeError> {
-    tp_mc::run_in_pool(settings.threads, || {
+    exec.install(|| {
         let leaves = Leaves {
             tree,
             field,
@@ -106,9 +108,9 @@ fn polygonize_with(
             failures: AtomicUsize::new(0),
             use_plain,
         };
-        let mesh = leaves.run(settings)?;
+        let mesh = leaves.run(exec)?;
         Ok((mesh, leaves.failures.load(Ordering::Relaxed)))
-    })?
+    })
 }
 
 impl Leaves<'_> {
@@ -137,7 +139,7 @@ impl Leaves<'_> {
         })
     }
 
-    fn run(&self, settings: &tp_mc::Settings<'_>) -> Result<Mesh, OctreeError> {
+    fn run(&self, exec: &Exec) -> Result<Mesh, OctreeError> {
         const BLOCK: usize = 4096;
         let cells: Vec<usize> = self
             .tree
@@ -157,7 +159,7 @@ impl Leaves<'_> {
         let parts: Vec<Option<Loops>> = (0..blocks)
             .into_par_iter()
             .map_init(Scratch::default, |sc, b| {
-                if settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                if exec.is_cancelled() {
                     return None;
                 }
                 let mut loops = Loops::default();
@@ -178,9 +180,7 @@ impl Leaves<'_> {
                     }
                 }
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = settings.progress {
-                    p(d as f32 / blocks as f32);
-                }
+                exec.progress(d as f32 / blocks as f32);
                 Some(loops)
             })
             .collect();

@@ -111,7 +111,7 @@ fn coarse_next_to_fine(case: u8, face: u8, rng: &mut Rng) -> (tp_field::Mesh, us
         kind: LeafKind::Surface,
     }));
     let tree = Octree::from_parts(3, leaves, &samples);
-    polygonize(&tree, &Flat, &tp_mc::Settings::default()).unwrap()
+    polygonize(&tree, &Flat, &tp_field::exec::Exec::new()).unwrap()
 }
 
 /// Every Marching Cubes case of a coarse cell, with finer neighbours on
@@ -290,9 +290,9 @@ fn plain_leaves_polygonize_as_the_general_path() {
             ..crate::Options::default()
         };
         let tree = Octree::build(&**f, &options).unwrap();
-        let settings = tp_mc::Settings::default();
-        let fast = polygonize_with(&tree, &**f, &settings, true).unwrap();
-        let slow = polygonize_with(&tree, &**f, &settings, false).unwrap();
+        let exec = tp_field::exec::Exec::new();
+        let fast = polygonize_with(&tree, &**f, &exec, true).unwrap();
+        let slow = polygonize_with(&tree, &**f, &exec, false).unwrap();
         // (Compared whole, without printing the meshes.)
         let same = fast.1 == slow.1
             && fast.0.triangles() == slow.0.triangles()

@@ -227,7 +227,7 @@ fn print_certificate(c: &Certificate, seconds: f64) {
 }
 
 /// The warnings about the input on stderr.
-pub fn print_warnings(warnings: &[String]) {
+pub fn print_warnings(warnings: &[tp_field::Warning]) {
     for w in warnings {
         eprintln!("tp: warning: {w}");
     }

@@ -161,7 +161,8 @@ pub struct CertificateJson<'a> {
     samples: usize,
     patch_failures: usize,
     problems: &'a [String],
-    warnings: &'a [String],
+    /// The warnings as the user reads them.
+    warnings: Vec<String>,
     seconds: f64,
     mesh: MeshJson<'a>,
 }
@@ -224,7 +225,7 @@ impl<'a> CertificateJson<'a> {
             samples: c.samples,
             patch_failures: c.patch_failures,
             problems: &c.problems,
-            warnings: &c.warnings,
+            warnings: c.warnings.iter().map(ToString::to_string).collect(),
             seconds,
             mesh: MeshJson::new(file, &c.topology),
         }

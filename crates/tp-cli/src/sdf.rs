@@ -147,7 +147,7 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
                 "spacing": h,
                 "queries": total,
                 "sign": method,
-                "warning": sdf.warning(),
+                "warning": sdf.warning().map(ToString::to_string),
                 "build_seconds": build,
                 "sample_seconds": sample,
                 "queries_per_second": total as f64 / sample,

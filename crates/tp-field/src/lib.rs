@@ -42,6 +42,7 @@ pub mod poly;
 mod primitives;
 pub mod testing;
 mod transform;
+mod warning;
 
 #[cfg(feature = "io")]
 pub mod scene;
@@ -65,5 +66,6 @@ pub use tp_mesh::{
     TopologyError, TopologyReport, TriangleId, UnionFind, VertexId, WeldReport, Welded,
 };
 pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};
+pub use warning::Warning;
 
 pub use glam::{DAffine3, DMat3, DQuat, DVec3};

@@ -27,6 +27,7 @@
 //!   surface, with orientation predicates and a consistent symbolic
 //!   perturbation of the segment for hits on shared edges and vertices.
 
+use crate::Warning;
 use glam::DVec3;
 
 mod closest;
@@ -156,7 +157,7 @@ pub struct MeshSdf {
     method: SignMethod,
     beta: f64,
     bounds: Aabb,
-    warning: Option<String>,
+    warning: Option<Warning>,
     skipped: usize,
     margin: f64,
     /// The mesh was verified to bound a solid (a closed oriented manifold
@@ -213,18 +214,12 @@ impl MeshSdf {
             SignMode::Auto | SignMode::WindingNumber => SignMethod::WindingNumber,
             SignMode::Pseudonormal => SignMethod::Pseudonormal,
         };
-        let warning = (!solid).then(|| {
-            format!(
-                "mesh is not a closed oriented manifold ({} boundary, {} non-manifold, {} misoriented edges, {} degenerate triangles): sign from the {}",
-                report.boundary_edges,
-                report.nonmanifold_edges,
-                report.misoriented_edges,
-                report.degenerate_triangles,
-                match method {
-                    SignMethod::WindingNumber => "generalized winding number",
-                    SignMethod::Pseudonormal => "pseudonormals, as requested (may be wrong)",
-                }
-            )
+        let warning = (!solid).then_some(Warning::NotClosedManifold {
+            boundary_edges: report.boundary_edges,
+            nonmanifold_edges: report.nonmanifold_edges,
+            misoriented_edges: report.misoriented_edges,
+            degenerate_triangles: report.degenerate_triangles,
+            sign: method,
         });
 
         let mut sdf = MeshSdf {
@@ -287,10 +282,10 @@ impl MeshSdf {
             sdf.solid = pairs.is_empty() && skipped == 0;
             if let Some(&(a, b)) = pairs.first() {
                 sdf.method = SignMethod::WindingNumber;
-                sdf.warning = Some(format!(
-                    "mesh self-intersects ({} triangle pairs, e.g. triangles {a} and {b}): sign from the generalized winding number",
-                    pairs.len()
-                ));
+                sdf.warning = Some(Warning::SelfIntersecting {
+                    pairs: pairs.len(),
+                    example: [a, b],
+                });
             }
         }
         Ok(sdf)
@@ -304,8 +299,8 @@ impl MeshSdf {
 
     /// A warning when the mesh is not a closed oriented manifold.
     #[must_use]
-    pub fn warning(&self) -> Option<&str> {
-        self.warning.as_deref()
+    pub fn warning(&self) -> Option<&Warning> {
+        self.warning.as_ref()
     }
 
     /// Zero-area triangles left out (they bound nothing).

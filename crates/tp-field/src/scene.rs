@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::{
     Capsule, Complement, Cone, Cuboid, Cylinder, Difference, Ellipsoid, Field, Intersection,
     Offset, Plane, Poly3, Polynomial, Quadric, Similarity, Sphere, Torus, Transformed, Union,
+    Warning,
 };
 
 /// A rotation by `degrees` about `axis` (right-handed).
@@ -299,7 +300,7 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::build`].
-    pub fn build_with_warnings(&self) -> Result<(Field, Vec<String>), SceneError> {
+    pub fn build_with_warnings(&self) -> Result<(Field, Vec<Warning>), SceneError> {
         let warnings = std::cell::RefCell::new(Vec::new());
         let field = self.build_node(&self.root, "", &warnings)?;
         Ok((field, warnings.into_inner()))
@@ -333,7 +334,7 @@ impl Scene {
         &self,
         node: &Node,
         path: &str,
-        warn: &std::cell::RefCell<Vec<String>>,
+        warn: &std::cell::RefCell<Vec<Warning>>,
     ) -> Result<Field, SceneError> {
         let join = |name: &str| {
             if path.is_empty() {
@@ -502,7 +503,7 @@ impl Scene {
         &self,
         node: &str,
         file: &Path,
-        warn: &std::cell::RefCell<Vec<String>>,
+        warn: &std::cell::RefCell<Vec<Warning>>,
     ) -> Result<Field, SceneError> {
         let full = self.base_dir.join(file);
         let mesh = crate::io::read_mesh(&full).map_err(|source| SceneError::Mesh {
@@ -515,7 +516,7 @@ impl Scene {
         if let Some(w) = sdf.warning() {
             let at = if node.is_empty() { "mesh" } else { node };
             warn.borrow_mut()
-                .push(format!("{at} ({}): {w}", full.display()));
+                .push(w.clone().about(format!("{at} ({})", full.display())));
         }
         Ok(Arc::new(sdf))
     }

@@ -77,7 +77,10 @@ fn corpus_distances_and_signs() {
             if self_intersecting {
                 assert_eq!(sdf.sign_method(), SignMethod::WindingNumber, "{name}");
                 assert!(
-                    sdf.warning().is_some_and(|w| w.contains("self-intersects")),
+                    matches!(
+                        sdf.warning(),
+                        Some(tp_field::Warning::SelfIntersecting { .. })
+                    ),
                     "{name}"
                 );
             } else {

@@ -172,7 +172,7 @@ fn self_intersecting_meshes_use_the_winding_number_with_a_warning() {
     assert_eq!(sdf.sign_method(), SignMethod::WindingNumber);
     assert!(!sdf.self_intersections().is_empty());
     assert!(
-        sdf.warning().unwrap().contains("self-intersects"),
+        matches!(sdf.warning(), Some(tp_field::Warning::SelfIntersecting { pairs, .. }) if *pairs > 0),
         "{:?}",
         sdf.warning()
     );
@@ -275,7 +275,10 @@ fn open_meshes_use_the_winding_number_with_a_warning() {
     assert_eq!(sdf.sign_method(), SignMethod::WindingNumber);
     assert!(!sdf.sign_is_crossing_parity());
     assert!(
-        sdf.warning().unwrap().contains("boundary"),
+        matches!(
+            sdf.warning(),
+            Some(tp_field::Warning::NotClosedManifold { boundary_edges, .. }) if *boundary_edges > 0
+        ),
         "{:?}",
         sdf.warning()
     );

@@ -84,7 +84,7 @@ pub struct Certificate {
     /// manifold (its sign comes from the winding number). Filled by callers
     /// that know the inputs (`tp_ops`, the CLI); empty from
     /// [`crate::extract`].
-    pub warnings: Vec<String>,
+    pub warnings: Vec<tp_field::Warning>,
 }
 
 impl Certificate {

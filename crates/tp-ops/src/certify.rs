@@ -23,7 +23,7 @@ pub fn certify(solid: Solid, config: &Options) -> Result<Extraction, BooleanErro
 /// As [`tp_octree::extract`].
 pub fn evaluate_field(
     field: &dyn ScalarField,
-    warnings: Vec<String>,
+    warnings: Vec<tp_field::Warning>,
     config: &Options,
 ) -> Result<Extraction, BooleanError> {
     let mut out = tp_octree::extract(field, config)?;

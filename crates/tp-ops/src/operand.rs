@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use tp_field::io::{self, Format};
 use tp_field::scene::{Scene, SceneError};
-use tp_field::{shapes, Field, Mesh, MeshSdf, SdfError};
+use tp_field::{shapes, Field, Mesh, MeshSdf, SdfError, Warning};
 
 use crate::LoadError;
 
@@ -42,7 +42,7 @@ impl std::fmt::Debug for Operand {
 /// assert_eq!(torus.label, "@torus");
 /// assert!(torus.warnings.is_empty());
 /// let tube = Solid::load("@open-cylinder")?;
-/// assert!(tube.warnings[0].starts_with("@open-cylinder: "));
+/// assert!(tube.warnings[0].to_string().starts_with("@open-cylinder: mesh is not a closed"));
 /// # Ok::<(), tp_ops::LoadError>(())
 /// ```
 #[derive(Clone)]
@@ -52,7 +52,7 @@ pub struct Solid {
     /// The name of the solid in errors and warnings (its path, `@NAME`).
     pub label: String,
     /// Warnings about the input that do not stop the evaluation.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 impl std::fmt::Debug for Solid {
@@ -94,7 +94,7 @@ impl Solid {
         let sdf = MeshSdf::new(mesh)?;
         let warnings = sdf
             .warning()
-            .map(|w| format!("{label}: {w}"))
+            .map(|w| w.clone().about(label.clone()))
             .into_iter()
             .collect();
         Ok(Solid {

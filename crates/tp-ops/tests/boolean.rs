@@ -181,7 +181,11 @@ fn open_and_empty_operands() {
     .unwrap();
     let c = &out.certificate;
     assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
-    assert!(c.warnings[0].starts_with("operand 0:"), "{:?}", c.warnings);
+    assert!(
+        c.warnings[0].to_string().starts_with("operand 0:"),
+        "{:?}",
+        c.warnings
+    );
     assert!(c.topology.components.len() == 1 || !c.certified);
 
     let err = boolean(

@@ -1,0 +1,85 @@
+//! What a user should know about an input that was accepted: the
+//! [`Warning`]s that fields record and certificates carry, formatted by
+//! whoever shows them (the CLI prints their `Display`).
+
+use std::fmt;
+
+use crate::SignMethod;
+
+/// A fact about an accepted input that changes what the result means.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// The mesh is not a closed oriented manifold, so it bounds no solid by
+    /// itself: its sign comes from `sign` (the generalized winding number
+    /// unless pseudonormals were forced).
+    NotClosedManifold {
+        /// Edges with one triangle.
+        boundary_edges: usize,
+        /// Edges with more than two triangles.
+        nonmanifold_edges: usize,
+        /// Edges whose two triangles run the same way.
+        misoriented_edges: usize,
+        /// Triangles of zero area.
+        degenerate_triangles: usize,
+        /// Where the sign comes from.
+        sign: SignMethod,
+    },
+    /// The mesh is a closed oriented manifold that intersects itself: its
+    /// sign comes from the generalized winding number.
+    SelfIntersecting {
+        /// Pairs of triangles that intersect.
+        pairs: usize,
+        /// The first pair (triangle ids, lower first).
+        example: [u32; 2],
+    },
+    /// A warning about one input of several: `input` names it (a path,
+    /// `@NAME`, a scene node and its file).
+    About {
+        /// The input.
+        input: String,
+        /// What is to be known about it.
+        warning: Box<Warning>,
+    },
+}
+
+impl Warning {
+    /// This warning, said of `input`.
+    #[must_use]
+    pub fn about(self, input: impl Into<String>) -> Warning {
+        Warning::About {
+            input: input.into(),
+            warning: Box::new(self),
+        }
+    }
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::NotClosedManifold {
+                boundary_edges,
+                nonmanifold_edges,
+                misoriented_edges,
+                degenerate_triangles,
+                sign,
+            } => write!(
+                f,
+                "mesh is not a closed oriented manifold ({boundary_edges} boundary, \
+                 {nonmanifold_edges} non-manifold, {misoriented_edges} misoriented edges, \
+                 {degenerate_triangles} degenerate triangles): sign from the {}",
+                match sign {
+                    SignMethod::WindingNumber => "generalized winding number",
+                    SignMethod::Pseudonormal => "pseudonormals, as requested (may be wrong)",
+                }
+            ),
+            Warning::SelfIntersecting { pairs, example } => write!(
+                f,
+                "mesh self-intersects ({pairs} triangle pairs, e.g. triangles {} and {}): \
+                 sign from the generalized winding number",
+                example[0], example[1]
+            ),
+            Warning::About { input, warning } => write!(f, "{input}: {warning}"),
+        }
+    }
+}

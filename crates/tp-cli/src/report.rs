@@ -3,7 +3,6 @@
 //! of `tp extract`, `tp boolean` and `tp csg`.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 
 use anyhow::Result;
 use serde::Serialize;
@@ -273,97 +272,8 @@ pub fn yes(b: bool) -> &'static str {
     }
 }
 
-/// The report as a readable table.
+/// The report as a readable table under the input's name (the table is
+/// [`TopologyReport::table`]).
 pub fn table(input: &str, r: &TopologyReport, max_components: usize) -> String {
-    let mut s = String::new();
-    let genus = r.genus.map_or_else(|| "-".to_string(), |g| g.to_string());
-    let _ = writeln!(s, "{input}");
-    let row = |s: &mut String, k: &str, v: String| {
-        let _ = writeln!(s, "  {k:<22}{v}");
-    };
-    row(
-        &mut s,
-        "vertices",
-        format!(
-            "{} (unreferenced {}, duplicate {})",
-            r.vertices, r.unreferenced_vertices, r.duplicate_vertices
-        ),
-    );
-    row(
-        &mut s,
-        "triangles",
-        format!("{} (degenerate {})", r.triangles, r.degenerate_triangles),
-    );
-    row(
-        &mut s,
-        "edges",
-        format!(
-            "{} (boundary {}, non-manifold {}, misoriented {})",
-            r.edges, r.boundary_edges, r.nonmanifold_edges, r.misoriented_edges
-        ),
-    );
-    row(
-        &mut s,
-        "non-manifold vertices",
-        r.nonmanifold_vertices.to_string(),
-    );
-    row(&mut s, "components", r.components.len().to_string());
-    row(&mut s, "euler characteristic", r.euler.to_string());
-    row(&mut s, "genus", genus);
-    row(&mut s, "closed", yes(r.closed).into());
-    row(&mut s, "manifold", yes(r.manifold).into());
-    row(&mut s, "oriented", yes(r.oriented).into());
-    row(
-        &mut s,
-        "volume",
-        if r.closed {
-            format!("{:.6e}", r.volume)
-        } else {
-            format!("- (open; signed sum {:.6e})", r.volume)
-        },
-    );
-    row(&mut s, "area", format!("{:.6e}", r.area));
-    if !r.bounds.is_empty() {
-        let (a, b) = (r.bounds.min, r.bounds.max);
-        row(
-            &mut s,
-            "bounds",
-            format!(
-                "[{:.6}, {:.6}, {:.6}] .. [{:.6}, {:.6}, {:.6}]",
-                a.x, a.y, a.z, b.x, b.y, b.z
-            ),
-        );
-    }
-    if r.components.len() > 1 {
-        let _ = writeln!(
-            s,
-            "  {:>9} {:>10} {:>9} {:>7} {:>6} {:>7} {:>9} {:>14}",
-            "component", "triangles", "vertices", "euler", "genus", "closed", "manifold", "volume"
-        );
-        for (i, c) in r.components.iter().enumerate().take(max_components) {
-            let g = c.genus.map_or_else(|| "-".to_string(), |g| g.to_string());
-            let v = if c.closed {
-                format!("{:.6e}", c.volume)
-            } else {
-                "-".into()
-            };
-            let _ = writeln!(
-                s,
-                "  {i:>9} {:>10} {:>9} {:>7} {g:>6} {:>7} {:>9} {v:>14}",
-                c.triangles,
-                c.vertices,
-                c.euler,
-                yes(c.closed),
-                yes(c.manifold)
-            );
-        }
-        if r.components.len() > max_components {
-            let _ = writeln!(
-                s,
-                "  ... {} more components (--max-components N)",
-                r.components.len() - max_components
-            );
-        }
-    }
-    s
+    format!("{input}\n{}", r.table(max_components))
 }

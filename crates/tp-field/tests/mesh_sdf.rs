@@ -594,3 +594,36 @@ fn csg_of_mesh_and_primitives_conforms() {
     let r = check(&part, &c).unwrap_or_else(|e| panic!("{e}"));
     assert!(r.piece_crossings > 0, "{r:?}");
 }
+
+/// Meshes and points with coordinates up to `f32::MAX` (a "cut-away" box
+/// of an exported CAD part at +-3.4e38): the packet paths (`values`,
+/// `sample_grid`) give what one point at a time gives, with the right
+/// sign, instead of overflowing their `f32` lanes.
+#[test]
+fn coordinates_near_the_f32_limit_are_answered_exactly() {
+    for half in [3.4e38, 1e30, 1e19, 1.0] {
+        let sdf = MeshSdf::new(&shapes::cuboid(DVec3::splat(2.0 * half))).unwrap();
+        let mut rng = Rng::new(3);
+        let points: Vec<DVec3> = (0..64)
+            .map(|_| half * rng.point_in(&Aabb::new(DVec3::splat(-1.5), DVec3::splat(1.5))))
+            .chain([
+                DVec3::splat(0.25 * half),
+                DVec3::splat(1e30),
+                DVec3::splat(-3e38),
+            ])
+            .collect();
+        let mut batch = vec![0.0; points.len()];
+        sdf.values(&points, &mut batch);
+        for (p, v) in points.iter().zip(&batch) {
+            assert_eq!(*v, sdf.value(*p), "half {half} at {p}");
+            let inside = p.abs().max_element() < half;
+            assert_eq!(*v < 0.0, inside, "half {half} at {p}: {v}");
+        }
+        let (origin, h) = (DVec3::splat(-1.25 * half), 0.5 * half);
+        let grid = sdf.sample_grid(origin, h, [6, 5, 4], &Exec::new()).unwrap();
+        for (i, v) in grid.iter().enumerate() {
+            let p = origin + h * DVec3::new((i % 6) as f64, ((i / 6) % 5) as f64, (i / 30) as f64);
+            assert_eq!(*v, sdf.value(p), "half {half}, grid point {i}");
+        }
+    }
+}

@@ -212,3 +212,22 @@ fn operations_parse_and_presets_order() {
     assert!(e(Options::fast()) > e(Options::balanced()));
     assert!(e(Options::balanced()) > e(Options::precise()));
 }
+
+/// A "cut-away" box of an exported CAD part, corners at +-3.4e38, minus a
+/// unit torus (a pair that made the mesh distance's f32 packets panic):
+/// an answer, with the box's topology where it is certified, never a
+/// panic.
+#[test]
+fn operands_near_the_f32_limit_give_an_answer() {
+    let big = Operand::Mesh(shapes::cuboid(DVec3::splat(6.8e38)));
+    let torus = Operand::Field(Arc::new(Torus {
+        major: 1.0,
+        minor: 0.25,
+    }) as Field);
+    for op in [Op::Difference, Op::Union] {
+        let out = boolean(&big, &torus, op, &coarse(1.0 / 16.0)).unwrap();
+        let c = &out.certificate;
+        assert!(c.topology.closed, "{op:?}: {:?}", c.problems);
+        assert!(c.certified || !c.uncertified.is_empty(), "{op:?}");
+    }
+}

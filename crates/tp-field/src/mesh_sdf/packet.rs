@@ -31,6 +31,11 @@ pub(super) const LANES: usize = 8;
 /// A closest point: squared distance, triangle slot, point, feature.
 pub(super) type Hit = (f64, usize, DVec3, Feature);
 
+/// Coordinates below this magnitude keep the `f32` lanes' squared
+/// distances finite (`(2 * 1e18)^2 * 3` is far below `f32::MAX`, 3.4e38);
+/// at or above it the packets fall back to one `f64` query per point.
+pub(super) const F32_LANES_LIMIT: f64 = 1e18;
+
 /// A triangle in `f32` for a vectorized lower bound on the distance to it:
 /// corner 0, edges `e_k = v_{k+1} - v_k`, their inverse squared lengths,
 /// the in-plane inward edge normals `m_k = n x e_k` and the unit normal.
@@ -198,7 +203,10 @@ impl<V: Lane8> Lanes<V> {
 impl MeshSdf {
     /// The closest points of the surface to the active points of a packet
     /// (bit `i` of `active` for `p[i]`), each lane starting from its seed
-    /// triangle slot if any. Active lanes always get a hit.
+    /// triangle slot if any. Active lanes always get a hit. Where the
+    /// `f32` lanes could overflow (coordinates of the mesh or the points
+    /// at or above [`F32_LANES_LIMIT`]), each point is queried alone in
+    /// `f64`, with the same answer.
     pub(super) fn closest_packet(
         &self,
         p: &[DVec3; LANES],
@@ -206,6 +214,14 @@ impl MeshSdf {
         seeds: &[Option<usize>; LANES],
         stack: &mut Vec<(u32, u32, u8)>,
     ) -> [Option<Hit>; LANES] {
+        let big = |x: f64| x >= F32_LANES_LIMIT;
+        if big(self.scale) || p.iter().any(|q| big(q.abs().max_element())) {
+            return std::array::from_fn(|i| {
+                (active >> i & 1 == 1)
+                    .then(|| self.closest_seeded(p[i], f64::INFINITY, seeds[i]))
+                    .flatten()
+            });
+        }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.

@@ -8,7 +8,7 @@ use clap::Args;
 use tp_field::scene::Scene;
 use tp_ops::{Op, Solid};
 
-use crate::certify::{certify, CertifyArgs};
+use crate::certify::{certify, check_output, CertifyArgs};
 
 #[derive(Args)]
 pub struct BooleanArgs {
@@ -34,6 +34,7 @@ pub struct CsgArgs {
 }
 
 pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
+    check_output(&args.cert.output, &[&args.a, &args.b], args.cert.force)?;
     let a = Solid::load(&args.a)?;
     let b = Solid::load(&args.b)?;
     let solid = args
@@ -44,6 +45,7 @@ pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
 }
 
 pub fn run_csg(args: &CsgArgs) -> Result<ExitCode> {
+    check_output(&args.cert.output, &[&args.scene], args.cert.force)?;
     let scene = Scene::from_path(&args.scene)?;
     certify(Solid::from_scene(&scene, &args.scene)?, &args.cert)
 }

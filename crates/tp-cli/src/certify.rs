@@ -41,6 +41,10 @@ pub struct CertifyArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Write the output even when it is one of the inputs (the same file,
+    /// also through links), which is refused otherwise.
+    #[arg(long)]
+    pub force: bool,
     /// Print one JSON object: `certified`, `uncertified_cells`,
     /// `hausdorff_bound`, `leaf_cells`, `max_depth_reached`, `seconds`, the
     /// certificate's details, `warnings`, and `mesh` with the keys of
@@ -99,26 +103,83 @@ fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
     })
 }
 
-/// Writes `mesh` to a temporary file beside `path` and renames it, so a
-/// failure never leaves a half-written output.
-pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    // Keep the extension last so the writer picks the right format.
-    let tmp = match path.extension() {
-        Some(ext) => {
-            let mut t = tmp.into_os_string();
-            t.push(".");
-            t.push(ext);
-            PathBuf::from(t)
+/// Checks a mesh output path before any work is done: a known mesh
+/// format, not a directory, in a directory that exists, and not one of
+/// `inputs` (the same file, also through links; built-in `@NAME` inputs
+/// are no files) unless `force`.
+pub fn check_output(output: &Path, inputs: &[&str], force: bool) -> Result<()> {
+    if output.is_dir() {
+        bail!(
+            "{}: is a directory; give a file name such as part.obj",
+            output.display()
+        );
+    }
+    if io::Format::from_path(output).is_none() {
+        let extension = output.extension().map(|e| e.to_string_lossy().into_owned());
+        return Err(io::WriteError::UnknownFormat {
+            path: output.to_path_buf(),
+            extension,
         }
-        None => tmp,
+        .into());
+    }
+    let dir = output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        bail!("{}: no such directory", dir.display());
+    }
+    let files: Vec<&Path> = inputs
+        .iter()
+        .filter(|i| !i.starts_with('@'))
+        .map(Path::new)
+        .collect();
+    refuse_input_as_output(output, &files, force)
+}
+
+/// Refuses an output that is one of the `inputs` (the same file, also
+/// through links), unless `force`.
+pub fn refuse_input_as_output(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
+    match inputs.iter().find(|i| same_file(i, output)) {
+        Some(input) if !force => bail!(
+            "{}: the output is the input {}; give another output (or --force to overwrite it)",
+            output.display(),
+            input.display()
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// Whether `a` and `b` name the same existing file (through links too).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
+        return false;
     };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        if (ma.dev(), ma.ino()) == (mb.dev(), mb.ino()) {
+            return true;
+        }
+    }
+    let _ = (ma, mb);
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// Writes `mesh` to a temporary file beside `path` and renames it, so a
+/// failure never leaves a half-written output. The temporary name is
+/// short (`.tp-PID.tmp.EXT`), whatever the length of the output's.
+pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
+    if path.file_name().is_none() {
+        bail!("{}: not a file path", path.display());
+    }
+    // Keep the extension last so the writer picks the right format.
+    let mut tmp_name = std::ffi::OsString::from(format!(".tp-{}.tmp", std::process::id()));
+    if let Some(ext) = path.extension() {
+        tmp_name.push(".");
+        tmp_name.push(ext);
+    }
+    let tmp = path.with_file_name(tmp_name);
     let result = io::write_mesh(&tmp, mesh)
         .with_context(|| format!("writing {}", path.display()))
         .and_then(|()| {

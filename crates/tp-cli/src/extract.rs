@@ -14,7 +14,8 @@ use tp_mc::{extract_field, Grid, Interpolation, Settings};
 use tp_ops::Solid;
 
 use crate::certify::{
-    certify, exec_with_bar, print_warnings, progress_bar, write_atomically, CertifyArgs,
+    certify, check_output, exec_with_bar, print_warnings, progress_bar, write_atomically,
+    CertifyArgs,
 };
 use crate::report::{print_json, table, UniformJson};
 
@@ -41,6 +42,7 @@ pub struct ExtractArgs {
 }
 
 pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
+    check_output(&args.cert.output, &[&args.input], args.cert.force)?;
     match args.uniform {
         Some(n) => run_uniform(args, n),
         None => certify(Solid::load(&args.input)?, &args.cert),

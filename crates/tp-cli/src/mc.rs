@@ -63,6 +63,9 @@ pub struct McArgs {
     /// it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// Write the output even when it is the input grid (refused otherwise).
+    #[arg(long)]
+    force: bool,
     /// Print the output's topology report as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -70,6 +73,7 @@ pub struct McArgs {
 
 pub fn run(args: &McArgs) -> Result<ExitCode> {
     let input = &args.input;
+    crate::certify::refuse_input_as_output(&args.output, &[input.as_path()], args.force)?;
     let array = npy::read_npy(input).with_context(|| format!("reading {}", input.display()))?;
     let shape = array
         .grid_dims()

@@ -51,12 +51,16 @@ pub struct SdfArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Write the output even when it is the input mesh (refused otherwise).
+    #[arg(long)]
+    force: bool,
     /// Print a JSON summary (grid, timings, sign method) on stdout.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: &SdfArgs) -> Result<ExitCode> {
+    crate::certify::refuse_input_as_output(&args.output, &[args.mesh.as_path()], args.force)?;
     if args.res < 2 || args.res > 4096 {
         bail!("--res must be between 2 and 4096, got {}", args.res);
     }

@@ -556,3 +556,124 @@ fn boolean_and_csg_end_to_end() {
     ]);
     assert_eq!(run.status.code(), Some(2));
 }
+
+/// An output that is one of the inputs (also through a link) is refused
+/// before any work and the input is left as it was; `--force` writes it.
+#[test]
+fn outputs_that_are_inputs_are_refused() {
+    let mesh = temp("refuse-input.obj");
+    let out = tp(&[
+        "extract",
+        "@torus",
+        "--eps-rel",
+        "1/8",
+        "-o",
+        mesh.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let before = std::fs::read(&mesh).unwrap();
+    let link = temp("refuse-link.obj");
+    let _ = std::fs::remove_file(&link);
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&mesh, &link).unwrap();
+    #[cfg(not(unix))]
+    std::fs::copy(&mesh, &link).unwrap();
+    let m = mesh.to_str().unwrap();
+    let npy = temp("refuse-input.npy");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["extract", m, "-o", m],
+        vec!["extract", m, "--uniform", "16", "-o", m],
+        vec!["boolean", "@sphere", m, "--op", "union", "-o", m],
+        vec!["sdf", m, "--res", "8", "-o", m],
+        #[cfg(unix)]
+        vec!["extract", link.to_str().unwrap(), "-o", m],
+    ];
+    for args in &cases {
+        let out = tp(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("the output is the input"), "{args:?}: {err}");
+        assert_eq!(
+            std::fs::read(&mesh).unwrap(),
+            before,
+            "{args:?} changed the input"
+        );
+    }
+    let sdf = tp(&["sdf", m, "--res", "8", "-o", npy.to_str().unwrap()]);
+    assert!(
+        sdf.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sdf.stderr)
+    );
+    let n = npy.to_str().unwrap();
+    let out = tp(&["mc", n, "-o", n]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let forced = tp(&["extract", m, "--eps-rel", "1/8", "-o", m, "--force"]);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+}
+
+/// A bad output path (no format, an unknown one, a directory, a missing
+/// directory) is an error before any work; a file name of 250 bytes is
+/// written (the temporary file's name does not grow with it), and no
+/// temporary file is left.
+#[test]
+fn output_paths_are_checked_first() {
+    let dir = temp("out-dir");
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing = dir.join("no-such-dir").join("a.obj");
+    for (out, want) in [
+        (dir.join("out"), "no file extension"),
+        (dir.join("o.xyz"), "unknown mesh format \"xyz\""),
+        (dir.clone(), "is a directory"),
+        (missing, "no such directory"),
+    ] {
+        let t0 = std::time::Instant::now();
+        let res = tp(&[
+            "extract",
+            "@genus3",
+            "--eps-rel",
+            "1/256",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(1), "{out:?}: {err}");
+        assert!(err.contains(want), "{out:?}: {err}");
+        // 1/256 of @genus3 takes seconds; the check comes first.
+        assert!(t0.elapsed().as_secs_f64() < 5.0, "{out:?} checked late");
+    }
+    let long = dir.join(format!("{}.obj", "n".repeat(246)));
+    let res = tp(&[
+        "extract",
+        "@torus",
+        "--eps-rel",
+        "1/8",
+        "-o",
+        long.to_str().unwrap(),
+    ]);
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    assert!(long.is_file());
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}

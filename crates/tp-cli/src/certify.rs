@@ -56,6 +56,10 @@ pub struct CertifyArgs {
 /// Exit code when the mesh was written but is not certified.
 pub const EXIT_UNCERTIFIED: u8 = 3;
 
+/// Exit code when Ctrl-C (SIGINT) or SIGTERM stopped the run: the shell's
+/// 128 + SIGINT. Nothing was written and no temporary file is left.
+pub const EXIT_CANCELLED: u8 = 130;
+
 /// A number (`0.002`) or a fraction of two numbers (`1/512`).
 fn parse_fraction(s: &str) -> Result<f64, NotANumber> {
     let num = |t: &str| {
@@ -170,6 +174,13 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// failure never leaves a half-written output. The temporary name is
 /// short (`.tp-PID.tmp.EXT`), whatever the length of the output's.
 pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
+    write_unless_cancelled(path, mesh, &Cancel::new()).map(|_| ())
+}
+
+/// [`write_atomically`], unless `cancel` fires before the rename: then the
+/// temporary file is removed, `path` is left as it was, and the answer is
+/// `false`.
+pub fn write_unless_cancelled(path: &Path, mesh: &tp_field::Mesh, cancel: &Cancel) -> Result<bool> {
     if path.file_name().is_none() {
         bail!("{}: not a file path", path.display());
     }
@@ -183,9 +194,14 @@ pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
     let result = io::write_mesh(&tmp, mesh)
         .with_context(|| format!("writing {}", path.display()))
         .and_then(|()| {
-            std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+            if cancel.is_cancelled() {
+                return Ok(false);
+            }
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("writing {}", path.display()))
+                .map(|()| true)
         });
-    if result.is_err() {
+    if !matches!(result, Ok(true)) {
         let _ = std::fs::remove_file(&tmp);
     }
     result
@@ -236,7 +252,8 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     print_warnings(&solid.warnings);
     let label = solid.label.clone();
     let bar = progress_bar("extracting");
-    let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel_on_ctrl_c());
+    let cancel = cancel_on_ctrl_c();
+    let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone());
     let config = Options {
         eps,
         max_depth: args.max_depth,
@@ -247,12 +264,18 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);
     bar.finish_and_clear();
+    let cancelled = || {
+        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
+        Ok(ExitCode::from(EXIT_CANCELLED))
+    };
     if let Err(BooleanError::Octree(OctreeError::Cancelled)) = out {
-        bail!("cancelled (Ctrl-C); nothing was written");
+        return cancelled();
     }
     let out = out.context(label)?;
     let seconds = t0.elapsed().as_secs_f64();
-    write_atomically(&args.output, &out.mesh)?;
+    if !write_unless_cancelled(&args.output, &out.mesh, &cancel)? {
+        return cancelled();
+    }
     let c = &out.certificate;
     let name = args.output.display().to_string();
     if args.json {

@@ -16,9 +16,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// What the exit code says, for every subcommand.
+const EXIT_CODES: &str = "Exit codes: 0 done (for extract, boolean and csg: certified); \
+3 mesh written but not certified; 1 error (bad input, I/O); 2 usage; \
+130 cancelled by Ctrl-C or SIGTERM (nothing written, no temporary file left).";
+
 /// Topology-preserving isosurface extraction.
 #[derive(Parser)]
-#[command(name = "tp", version, about, long_about = None)]
+#[command(name = "tp", version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

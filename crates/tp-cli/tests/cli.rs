@@ -677,3 +677,49 @@ fn output_paths_are_checked_first() {
         .collect();
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
+
+/// SIGTERM and SIGINT stop a certified run with exit code 130 (the
+/// shell's for Ctrl-C), at any moment of it: no output, and no temporary
+/// file left beside it.
+#[cfg(unix)]
+#[test]
+fn signals_cancel_with_exit_code_130_and_leave_nothing() {
+    for (signal, after) in [("-TERM", 0.3), ("-INT", 1.0), ("-TERM", 2.0)] {
+        let dir = temp(&format!("signal-{}-{after}", &signal[1..]));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("sphere.obj");
+        let child = Command::new(env!("CARGO_BIN_EXE_tp"))
+            .args([
+                "extract",
+                "@sphere",
+                "--eps-rel",
+                "1/1500",
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs_f64(after));
+        let sent = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let done = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(
+            done.status.code(),
+            Some(130),
+            "{signal} at {after} s: {err}"
+        );
+        assert!(err.contains("cancelled"), "{err}");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(Result::ok)
+            .collect();
+        assert!(left.is_empty(), "{signal} at {after} s left {left:?}");
+    }
+}

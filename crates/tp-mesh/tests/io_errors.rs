@@ -785,3 +785,38 @@ fn path_errors() {
     assert!(source.downcast_ref::<std::io::Error>().is_some());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A directory, or a device that never ends (a link to `/dev/zero` named
+/// like a mesh), is refused at once with the reason, not read.
+#[test]
+fn paths_that_are_no_regular_files_are_refused() {
+    let dir = std::env::temp_dir().join(format!("tp-io-nonregular-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
+    let mut cases = vec![
+        (dir.join("folder.obj"), "is a directory"),
+        (dir.clone(), "is a directory"),
+    ];
+    #[cfg(unix)]
+    {
+        let link = dir.join("zero.stl");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        cases.push((link, "not a regular file"));
+    }
+    for (path, want) in cases {
+        let t0 = std::time::Instant::now();
+        let err = read_mesh(&path).unwrap_err();
+        assert!(
+            matches!(err.kind(), ReadErrorKind::Io(_)),
+            "{path:?}: {err}"
+        );
+        let text = format!("{err}: {}", std::error::Error::source(&err).unwrap());
+        assert!(text.contains(want), "{path:?}: {text}");
+        assert!(t0.elapsed().as_secs_f64() < 2.0, "{path:?} was read");
+        let forced = tp_mesh::io::read_mesh_as(&path, Format::Obj).unwrap_err();
+        assert!(
+            matches!(forced.kind(), ReadErrorKind::Io(_)),
+            "{path:?}: {forced}"
+        );
+    }
+}

@@ -424,6 +424,7 @@ fn io_write_message(path: Option<&Path>) -> String {
 /// format's reader; every error names the path.
 pub fn read_mesh(path: impl AsRef<Path>) -> Result<Mesh, ReadError> {
     let path = path.as_ref();
+    regular_file(path, None)?;
     let Some(format) = Format::from_path(path) else {
         let extension = path.extension().map(|e| e.to_string_lossy().into_owned());
         return Err(
@@ -440,6 +441,7 @@ pub fn read_mesh(path: impl AsRef<Path>) -> Result<Mesh, ReadError> {
 /// format's reader; every error names the path.
 pub fn read_mesh_as(path: impl AsRef<Path>, format: Format) -> Result<Mesh, ReadError> {
     let path = path.as_ref();
+    regular_file(path, Some(format))?;
     let bytes = fs::read(path)
         .map_err(|e| ReadError::new(Some(format), ReadErrorKind::Io(e)).with_path(path))?;
     let base_dir = match path.parent() {
@@ -447,6 +449,24 @@ pub fn read_mesh_as(path: impl AsRef<Path>, format: Format) -> Result<Mesh, Read
         other => other,
     };
     read_bytes(&bytes, format, base_dir).map_err(|e| e.with_path(path))
+}
+
+/// Refuses a path that is not a regular file (through links): a directory,
+/// or a device or pipe (`/dev/zero`), which a reader would read without
+/// end. A missing file passes here and fails when read.
+fn regular_file(path: &Path, format: Option<Format>) -> Result<(), ReadError> {
+    let Ok(meta) = fs::metadata(path) else {
+        return Ok(());
+    };
+    let reason = if meta.is_dir() {
+        "is a directory"
+    } else if !meta.is_file() {
+        "not a regular file (a device or a pipe)"
+    } else {
+        return Ok(());
+    };
+    let e = std::io::Error::other(reason);
+    Err(ReadError::new(format, ReadErrorKind::Io(e)).with_path(path))
 }
 
 /// Reads a mesh from bytes in memory. A glTF that refers to external buffer

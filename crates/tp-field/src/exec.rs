@@ -174,12 +174,6 @@ impl Exec {
         }
     }
 
-    /// Whether anyone listens to [`Exec::progress`].
-    #[must_use]
-    pub fn has_progress(&self) -> bool {
-        self.progress.is_some()
-    }
-
     /// The context for one phase that covers `start..end` of this
     /// context's progress (same pool, same token).
     #[must_use]

@@ -155,18 +155,19 @@ pub fn refuse_input_as_output(output: &Path, inputs: &[&Path], force: bool) -> R
 }
 
 /// Whether `a` and `b` name the same existing file (through links too).
+/// On Unix by device and inode, which also catches hard links.
+#[cfg(unix)]
 fn same_file(a: &Path, b: &Path) -> bool {
-    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
-        return false;
-    };
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt as _;
-        if (ma.dev(), ma.ino()) == (mb.dev(), mb.ino()) {
-            return true;
-        }
+    use std::os::unix::fs::MetadataExt as _;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(ma), Ok(mb)) => (ma.dev(), ma.ino()) == (mb.dev(), mb.ino()),
+        _ => false,
     }
-    let _ = (ma, mb);
+}
+
+/// Whether `a` and `b` name the same existing file (through links too).
+#[cfg(not(unix))]
+fn same_file(a: &Path, b: &Path) -> bool {
     matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 

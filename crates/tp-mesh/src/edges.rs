@@ -51,26 +51,21 @@ impl EdgeMap {
     /// The edges of all the mesh's triangles.
     #[must_use]
     pub fn new(mesh: &Mesh) -> Self {
-        Self::build(
-            mesh,
-            (0..mesh.triangle_count() as u32)
-                .collect::<Vec<_>>()
-                .as_slice(),
-        )
+        Self::build(mesh, 0..mesh.triangle_count() as u32)
     }
 
     /// The edges of the triangles `keep` (indices into the mesh, each once).
     #[must_use]
     pub fn of_triangles(mesh: &Mesh, keep: &[u32]) -> Self {
-        Self::build(mesh, keep)
+        Self::build(mesh, keep.iter().copied())
     }
 
-    fn build(mesh: &Mesh, keep: &[u32]) -> Self {
+    fn build(mesh: &Mesh, keep: impl ExactSizeIterator<Item = u32>) -> Self {
         let tris = mesh.triangles();
         // `(edge key, side code)`: key `lo << 32 | hi`, code `(3 t + k) << 1
         // | forward`, so sorting orders sides by triangle and slot.
         let mut half: Vec<(u64, u32)> = Vec::with_capacity(3 * keep.len());
-        for &t in keep {
+        for t in keep {
             let tri = tris[t as usize];
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);

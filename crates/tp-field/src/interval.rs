@@ -5,7 +5,8 @@
 //! floating-point rounding: each computed endpoint is widened outward by one
 //! ulp (`next_down`/`next_up`), which covers the half-ulp error of a
 //! correctly rounded `+ - * / sqrt`. Exact operations (negation, `abs`,
-//! `min`, `max`) are not widened.
+//! `min`, `max`, and sums and differences whose two-sum residual is zero)
+//! are not widened.
 //!
 //! # NaN policy
 //! An `Interval` never holds a NaN endpoint. Wherever a NaN would arise (a
@@ -36,6 +37,37 @@ fn down(x: f64) -> f64 {
 #[inline]
 fn up(x: f64) -> f64 {
     x.next_up()
+}
+
+/// Whether the float sum `s = a + b` is the exact sum: its two-sum
+/// residual is zero (and nothing overflowed).
+#[inline]
+fn sum_is_exact(a: f64, b: f64, s: f64) -> bool {
+    let bb = s - a;
+    s.is_finite() && (a - (s - bb)) + (b - bb) == 0.0
+}
+
+/// `a + b` rounded down: the float sum itself when it is exact (a plane
+/// through a lattice point stays exactly zero there), else one ulp below.
+#[inline]
+fn sum_down(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if sum_is_exact(a, b, s) {
+        s
+    } else {
+        down(s)
+    }
+}
+
+/// `a + b` rounded up, as [`sum_down`].
+#[inline]
+fn sum_up(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if sum_is_exact(a, b, s) {
+        s
+    } else {
+        up(s)
+    }
 }
 
 impl Interval {
@@ -281,7 +313,7 @@ impl Add for Interval {
     type Output = Interval;
     #[inline]
     fn add(self, o: Interval) -> Interval {
-        Interval::checked(down(self.lo + o.lo), up(self.hi + o.hi))
+        Interval::checked(sum_down(self.lo, o.lo), sum_up(self.hi, o.hi))
     }
 }
 
@@ -289,7 +321,7 @@ impl Sub for Interval {
     type Output = Interval;
     #[inline]
     fn sub(self, o: Interval) -> Interval {
-        Interval::checked(down(self.lo - o.hi), up(self.hi - o.lo))
+        Interval::checked(sum_down(self.lo, -o.hi), sum_up(self.hi, -o.lo))
     }
 }
 

@@ -32,6 +32,7 @@
 //!   winding number elsewhere (with a warning).
 
 mod bvh;
+pub mod coplanar;
 mod csg;
 pub mod exec;
 mod field;

@@ -1,6 +1,7 @@
 //! E: the exact number of surface crossings of a cell's edges, at most
 //! two (two only with a witness of the other sign between them).
 
+use tp_field::coplanar::coincidence;
 use tp_field::mesh_sdf::CrossingTriangle;
 use tp_field::{Aabb, DVec3, RootCount, ScalarField};
 
@@ -151,47 +152,136 @@ pub(crate) fn edge_crossings(
         return None;
     }
     // Keep only crossings where the whole field can vanish.
-    let mut kept: [[f64; 2]; 2] = [[0.0; 2]; 2];
-    let mut kept_piece = None;
-    let mut n = 0usize;
+    let mut kept: Vec<([f64; 2], &Prep<'_>)> = Vec::new();
     for p in preps.iter().copied().filter(near) {
         for [t0, t1] in p.brackets(a, b)? {
             let sub = Aabb::new(a.lerp(b, t0), a.lerp(b, t1));
             if field.interval(&sub).contains_zero() {
-                if n == 2 {
-                    return None;
-                }
-                kept[n] = [t0, t1];
-                kept_piece = Some(p);
-                n += 1;
+                kept.push(([t0, t1], p));
             }
         }
     }
+    let n = kept.len();
     if n == usize::from(differ) {
         // One kept crossing of a triangle with a sign change: the field's
         // crossing is in its bracket, which holds the triangle's.
-        let at = match kept_piece {
-            Some(p) if n == 1 && want_at => p.crossing_parameter(a, b),
+        let at = match kept.first() {
+            Some((_, p)) if n == 1 && want_at => p.crossing_parameter(a, b),
             _ => None,
         };
         return Some(EdgeCrossings { at, ..single });
     }
-    if n != 2 || differ == 1 {
-        return None;
+    if n == 2 && differ == 0 {
+        let (mut k0, mut k1) = (kept[0].0, kept[1].0);
+        if k1[0] < k0[0] {
+            std::mem::swap(&mut k0, &mut k1);
+        }
+        if k0[1] < k1[0] {
+            let split = 0.5 * (k0[1] + k1[0]);
+            let w = field.value(a.lerp(b, split));
+            if w.is_finite() && w != 0.0 && (w < 0.0) != neg_a {
+                return Some(EdgeCrossings {
+                    count: 2,
+                    split,
+                    at: None,
+                });
+            }
+        }
     }
-    if kept[1][0] < kept[0][0] {
-        kept.swap(0, 1);
+    coincident_crossings(field, &mut kept, a, b, neg_a, neg_b, want_at)
+}
+
+/// E's last resort on the segment `a -> b` (ADR 0011): crossings at one
+/// point of pieces that provably lie in one plane (coincident faces of
+/// different operands) are one crossing point, and the result crosses
+/// there exactly when the field's sign differs on the two sides. The
+/// field is evaluated between the groups of overlapping brackets (where it
+/// cannot vanish) and the sign changes are counted. `None` when brackets
+/// of pieces not in one plane overlap, when a coincident crossing is on a
+/// triangle's edge (a rim, not a flat point), or when there are more than
+/// two sign changes.
+fn coincident_crossings(
+    field: &dyn ScalarField,
+    kept: &mut [([f64; 2], &Prep<'_>)],
+    a: DVec3,
+    b: DVec3,
+    neg_a: bool,
+    neg_b: bool,
+    want_at: bool,
+) -> Option<EdgeCrossings> {
+    kept.sort_by(|x, y| x.0[0].total_cmp(&y.0[0]));
+    // Groups of overlapping brackets: (range, first member, members).
+    let mut groups: Vec<([f64; 2], usize, usize)> = Vec::new();
+    for (k, &([t0, t1], _)) in kept.iter().enumerate() {
+        match groups.last_mut() {
+            Some((r, _, len)) if t0 <= r[1] => {
+                r[1] = r[1].max(t1);
+                *len += 1;
+            }
+            _ => groups.push(([t0, t1], k, 1)),
+        }
     }
-    if kept[0][1] >= kept[1][0] {
-        return None;
+    for &(_, first, len) in &groups {
+        if len == 1 {
+            continue;
+        }
+        let members = &kept[first..first + len];
+        let lead = members[0].1.piece();
+        let flat = members.iter().all(|(_, p)| {
+            (std::ptr::eq(p.piece(), lead) || coincidence(lead, p.piece()).is_some())
+                && p.crosses_inside(a, b)
+        });
+        if !flat {
+            return None;
+        }
     }
-    let split = 0.5 * (kept[0][1] + kept[1][0]);
-    let w = field.value(a.lerp(b, split));
-    (w.is_finite() && w != 0.0 && (w < 0.0) != neg_a).then_some(EdgeCrossings {
-        count: 2,
-        split,
-        at: None,
-    })
+    // Signs: the ends, and a point between consecutive groups.
+    let mut signs = Vec::with_capacity(groups.len() + 1);
+    signs.push((neg_a, 0.0));
+    for w in groups.windows(2) {
+        let t = 0.5 * (w[0].0[1] + w[1].0[0]);
+        let v = field.value(a.lerp(b, t));
+        if !v.is_finite() || v == 0.0 {
+            return None;
+        }
+        signs.push((v < 0.0, t));
+    }
+    signs.push((neg_b, 1.0));
+    let changes: Vec<usize> = (1..signs.len())
+        .filter(|&i| signs[i].0 != signs[i - 1].0)
+        .collect();
+    match changes.len() {
+        0 => Some(EdgeCrossings {
+            count: 0,
+            split: 0.5,
+            at: None,
+        }),
+        1 => {
+            let (_, first, len) = groups[changes[0] - 1];
+            let at = want_at
+                .then(|| {
+                    kept[first..first + len]
+                        .iter()
+                        .find_map(|(_, p)| p.crossing_parameter(a, b))
+                })
+                .flatten();
+            Some(EdgeCrossings {
+                count: 1,
+                split: 0.5,
+                at,
+            })
+        }
+        2 => {
+            // The ends agree; the sign between is the other one somewhere.
+            let split = signs.iter().find(|s| s.0 != neg_a).map(|s| s.1)?;
+            Some(EdgeCrossings {
+                count: 2,
+                split,
+                at: None,
+            })
+        }
+        _ => None,
+    }
 }
 
 /// [`edge_crossings`] for a segment on its own: fetches the pieces that

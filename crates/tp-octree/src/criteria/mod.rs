@@ -21,6 +21,7 @@ mod cell;
 mod edge;
 mod face;
 mod prep;
+mod regular;
 mod star;
 #[cfg(test)]
 mod tests;
@@ -124,7 +125,7 @@ pub(crate) fn check_cell(
     vals: &[f64; 8],
     mut shared: Option<(&mut Shared, Corner)>,
 ) -> Result<CellInfo, Criterion> {
-    use tp_mc::cube::{EDGES, FACE_EDGES};
+    use tp_mc::cube::EDGES;
     // Corner `c` of the octant `o` of the group's 3x3x3 lattice as a slot
     // index, with an axis.
     let slot = |o: Corner, c: usize, axis: usize| {
@@ -184,7 +185,6 @@ pub(crate) fn check_cell(
     let scale = b.min.abs().max(b.max.abs()).max_element();
     let tau = 1e-9 * b.size().max_element() + 1e-13 * scale;
     let lipschitz = field.lipschitz().filter(|l| l.is_finite() && *l >= 0.0);
-    // F on the six faces.
     let faces = Faces {
         field,
         preps,
@@ -196,8 +196,41 @@ pub(crate) fn check_cell(
         scale,
         tau,
     };
-    let mut touching: Vec<&Prep<'_>> = Vec::with_capacity(preps.len());
+    let shared = shared.as_mut().map(|(sh, o)| (&mut **sh, *o));
+    match faces_and_cell(&faces, &counts, shared, &mut info) {
+        Ok(()) => Ok(info),
+        // Coincident faces of different operands (ADR 0011): the star
+        // tests again, on the planes that carry the regularized surface.
+        Err(e) => match regular::regular_pieces(field, preps, b, tau) {
+            Some(lp) => {
+                let faces = Faces {
+                    preps: &lp,
+                    ..faces
+                };
+                faces_and_cell(&faces, &counts, None, &mut info).map(|()| info)
+            }
+            None => Err(e),
+        },
+    }
+}
+
+/// F on the six faces and C on the cell, with the star tests run on
+/// `faces.preps`; records the faces' answers in `info`, and with `shared`
+/// reuses and records them for the cell's siblings.
+fn faces_and_cell(
+    faces: &Faces<'_, '_>,
+    counts: &[u8; 12],
+    mut shared: Option<(&mut Shared, Corner)>,
+    info: &mut CellInfo,
+) -> Result<(), Criterion> {
+    use tp_mc::cube::FACE_EDGES;
+    let slot = |o: Corner, c: usize, axis: usize| {
+        Shared::index(axis, GroupSlot::of_corner(o, Corner::new(c)))
+    };
+    let mut touching: Vec<&Prep<'_>> = Vec::with_capacity(faces.preps.len());
     let mut face_neg = [false; 6];
+    info.multi = 0;
+    info.face_neg = 0;
     for f in 0..6 {
         let crossings: u8 = FACE_EDGES[f].iter().map(|&e| counts[usize::from(e)]).sum();
         let (axis, side) = (f / 2, f % 2);
@@ -224,18 +257,19 @@ pub(crate) fn check_cell(
     // C: a star point on a side whose opposite part of the cell boundary is
     // a union of disks, one per boundary loop (the surface in the cell is
     // then homeomorphic to that part: one disk per loop).
-    let disks =
-        [true, false].map(|inside| boundary_is_disks_memo(&neg, &counts, &face_neg, inside));
+    let neg = faces.neg;
+    let disks = [true, false].map(|inside| boundary_is_disks_memo(neg, counts, &face_neg, inside));
     let required = match disks {
         [false, false] => return Err(Criterion::Cell),
         [true, true] => None,
         [inside, _] => Some(inside),
     };
+    let (preps, b, tau) = (faces.preps, faces.b, faces.tau);
     if star_fast(preps, b, None, required, tau)
         .or_else(|| star_ok(preps, b, None, required, tau))
         .is_none()
     {
         return Err(Criterion::Cell);
     }
-    Ok(info)
+    Ok(())
 }

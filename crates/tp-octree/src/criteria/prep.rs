@@ -2,8 +2,9 @@
 //! siblings: world-frame data, and the exact sides of each triangle's plane
 //! of the lattice points its edges and faces are tested at.
 
+use tp_field::coplanar::line_crosses_inside;
 use tp_field::mesh_sdf::{triangle_box_overlap, CrossingTriangle};
-use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, Poly3, RootCount};
+use tp_field::{Aabb, DAffine3, DMat3, DVec3, Piece, PieceSurface, Poly3, RootCount};
 
 use crate::octree::lattice::{Corner, GroupSlot};
 use crate::DVec2;
@@ -240,6 +241,90 @@ impl Prep<'_> {
         let (sa, sb) = (n.dot(la - local[0]), n.dot(lb - local[0]));
         let s = sa / (sa - sb);
         (s.is_finite() && (0.0..=1.0).contains(&s)).then_some(s)
+    }
+
+    /// The axis a planar piece is normal to and its exact coordinate there:
+    /// a triangle in world coordinates with three equal coordinates, or a
+    /// linear polynomial `+-x_k + c` in a translated frame whose plane's
+    /// position computes without rounding.
+    pub(super) fn axis_plane(&self) -> Option<(usize, f64)> {
+        let piece = self.piece();
+        match &piece.surface {
+            PieceSurface::Triangle(t) if piece.to_local == DAffine3::IDENTITY => (0..3)
+                .find_map(|k| (t[0][k] == t[1][k] && t[1][k] == t[2][k]).then_some((k, t[0][k]))),
+            PieceSurface::Algebraic(poly) if piece.to_local.matrix3 == DMat3::IDENTITY => {
+                if poly.degree() != 1 {
+                    return None;
+                }
+                let (mut n, mut c) = ([0.0f64; 3], 0.0);
+                for &(k, e) in poly.terms() {
+                    match e {
+                        [0, 0, 0] => c = k,
+                        [1, 0, 0] => n[0] = k,
+                        [0, 1, 0] => n[1] = k,
+                        [0, 0, 1] => n[2] = k,
+                        _ => return None,
+                    }
+                }
+                let axis = (0..3).find(|&k| n[k] != 0.0)?;
+                if (0..3).any(|k| k != axis && n[k] != 0.0) || n[axis].abs() != 1.0 {
+                    return None;
+                }
+                // n (x + t) + c = 0 with n = +-1: x = -n c - t, exactly or not at all.
+                let (u, v) = (-n[axis] * c, -piece.to_local.translation[axis]);
+                let s = u + v;
+                let bb = s - u;
+                let err = (u - (s - bb)) + (v - bb);
+                (s.is_finite() && err == 0.0).then_some((axis, s))
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether `p` is on the outside of this piece or on it (its oriented
+    /// value `>= 0`), decided exactly: for a triangle in world coordinates
+    /// by the exact orientation predicate, for a plane normal to an axis
+    /// ([`Prep::axis_plane`]) by comparing coordinates. `None` for other
+    /// pieces.
+    pub(super) fn exactly_outside(&self, p: DVec3) -> Option<bool> {
+        let piece = self.piece();
+        let side = match &piece.surface {
+            PieceSurface::Triangle(t) if piece.to_local == DAffine3::IDENTITY => {
+                CrossingTriangle::new(t).side(p)
+            }
+            PieceSurface::Algebraic(poly) => {
+                let (axis, at) = self.axis_plane()?;
+                // The polynomial is +-x_axis + c: its sign at p is that of
+                // its coefficient times p - at.
+                let k = poly.terms().iter().find(|(_, e)| e[axis] == 1)?.0;
+                let d = p[axis] - at;
+                if d == 0.0 {
+                    0.0
+                } else {
+                    k.signum() * d.signum()
+                }
+            }
+            _ => return None,
+        };
+        let side = if piece.flipped { -side } else { side };
+        Some(side >= 0.0)
+    }
+
+    /// Whether the line of the world segment `a -> b` crosses this piece
+    /// inside (for a triangle, not through an edge or a vertex, exactly in
+    /// its frame); `true` for other pieces, whose boundaries within a
+    /// solid's face are other pieces' crossings.
+    pub(super) fn crosses_inside(&self, a: DVec3, b: DVec3) -> bool {
+        let Prep::Tri { piece, local, .. } = self else {
+            return true;
+        };
+        let m = &piece.to_local;
+        let (la, lb) = if *m == DAffine3::IDENTITY {
+            (a, b)
+        } else {
+            (m.transform_point3(a), m.transform_point3(b))
+        };
+        line_crosses_inside(la, lb, local)
     }
 
     /// Certified brackets `[t0, t1]` (parameters along the world segment

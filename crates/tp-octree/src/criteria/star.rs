@@ -176,6 +176,12 @@ fn star_ok_in(
                     return None;
                 };
                 if !m.accepts(tau) {
+                    let mut p = c;
+                    p[u] = m.point.x;
+                    p[v] = m.point.y;
+                    if !inside && m.delta > -tau && touching_star(preps, b, p, tau) {
+                        return Some(false);
+                    }
                     continue;
                 }
                 let mut p = c;
@@ -201,6 +207,9 @@ fn star_ok_in(
                     return None;
                 };
                 if !m.accepts(tau) {
+                    if !inside && m.delta > -tau && touching_star(preps, b, m.point, tau) {
+                        return Some(false);
+                    }
                     continue;
                 }
                 m.point
@@ -211,6 +220,51 @@ fn star_ok_in(
         }
     }
     None
+}
+
+/// The star test's outside side with no margin, under ADR 0011's rule
+/// that the result is shrunk by an infinitesimal amount (a point on the
+/// surface is outside): whether `guess` (the LP's best point, with every
+/// slack above `-tau`), moved exactly onto the planes it is within `tau`
+/// of, lies exactly outside or on every piece, within the (possibly flat)
+/// box `b`. After the shrink every plane passes strictly inside such a
+/// point, so every ray from it crosses the shrunk surface at most once,
+/// entering. This is where two solids touch along an edge or at a corner:
+/// the star point is on the contact, outside both. Only planes whose
+/// position is exact ([`Prep::axis_plane`]) can be snapped to; curved
+/// pieces need their radial certificate with a margin as before.
+fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool {
+    let mut p = guess;
+    let mut fixed = [None::<f64>; 3];
+    for q in preps {
+        let Some((n, d)) = q.tangent(b.center()) else {
+            continue;
+        };
+        if !matches!(q, Prep::Tri { .. }) && q.axis_plane().is_none() {
+            continue;
+        }
+        let len = n.length();
+        if (n.dot(guess) - d) / len > tau {
+            continue;
+        }
+        let Some((axis, at)) = q.axis_plane() else {
+            return false;
+        };
+        match fixed[axis] {
+            Some(x) if x != at => return false,
+            _ => fixed[axis] = Some(at),
+        }
+        p[axis] = at;
+    }
+    if (0..3).any(|a| p[a] < b.min[a] || p[a] > b.max[a]) {
+        return false;
+    }
+    preps.iter().all(|q| match (q.exactly_outside(p), q) {
+        (Some(out), _) => out,
+        // A triangle in another frame: its plane's slack, with margin.
+        (None, Prep::Tri { n, d, .. }) => (n.dot(p) - d) / n.length() > tau,
+        (None, _) => q.radial_ok(p, false, b),
+    })
 }
 
 /// The corner or centre of `b` with the largest slack, if it exceeds `tau`:

@@ -458,3 +458,74 @@ fn boundary_topology_rule() {
     assert!(boundary_is_disks(&pos, &strip, &no_faces, false));
     assert!(!boundary_is_disks(&pos, &strip, &no_faces, true));
 }
+
+fn unit_cube(at: DVec3) -> Field {
+    Arc::new(
+        Transformed::new(
+            tp_field::Cuboid { size: DVec3::ONE },
+            Similarity::translation(at),
+        )
+        .unwrap(),
+    )
+}
+
+/// The signed crossings of the segment `p -> q` of a union of two cubes,
+/// the second moved by `at`.
+fn cube_pair_crossings(at: DVec3, p: DVec3, q: DVec3) -> Option<u8> {
+    let u = Union::new(vec![unit_cube(DVec3::ZERO), unit_cube(at)]).unwrap();
+    let mut pieces = Vec::new();
+    assert!(u.pieces(&Aabb::new(p, q), &mut pieces));
+    let preps = prepare(&pieces, None);
+    let refs: Vec<_> = preps.iter().collect();
+    let (na, nb) = (u.value(p) < 0.0, u.value(q) < 0.0);
+    super::edge_crossings(&u, &refs, p, q, na, nb, None).map(|x| x.count)
+}
+
+/// ADR 0011: crossings of faces of two operands that lie exactly in one
+/// plane are one point, crossed where the field's sign changes there: a
+/// shared face (inside on both sides) is not crossed, coplanar tops of
+/// overlapping cubes are crossed once; faces 1e-14 apart are two
+/// crossings closer than their brackets, which is not certified.
+#[test]
+fn coincident_faces_cross_at_one_point() {
+    let through = |x: f64| (DVec3::new(x - 0.1, 0.1, 0.2), DVec3::new(x + 0.1, 0.1, 0.2));
+    let (p, q) = through(0.5);
+    assert_eq!(cube_pair_crossings(DVec3::X, p, q), Some(0));
+    // Overlapping by half, tops at z = 0.5 in one plane: one crossing.
+    let (p, q) = (DVec3::new(0.3, 0.1, 0.4), DVec3::new(0.3, 0.1, 0.6));
+    assert_eq!(
+        cube_pair_crossings(DVec3::new(0.5, 0.0, 0.0), p, q),
+        Some(1)
+    );
+    for gap in [1e-14, -1e-14] {
+        let (p, q) = through(0.5);
+        assert_eq!(
+            cube_pair_crossings(DVec3::new(1.0 + gap, 0.0, 0.0), p, q),
+            None
+        );
+    }
+}
+
+/// ADR 0011: a cell across a shared face certifies (the face carries none
+/// of the regularized surface), a cell across the shared edge of two cubes
+/// touching along it certifies with its star point on the edge (the
+/// result shrunk), and the same cells with the cubes overlapping or apart
+/// by less than the star tests' margin do not.
+#[test]
+fn cells_across_contacts() {
+    let pair = |at: DVec3| Union::new(vec![unit_cube(DVec3::ZERO), unit_cube(at)]).unwrap();
+    let cell = |c: DVec3| Aabb::new(c - DVec3::splat(0.013), c + DVec3::splat(0.011));
+    assert_eq!(
+        check(&pair(DVec3::X), &cell(DVec3::new(0.5, 0.1, 0.2))),
+        Ok(())
+    );
+    let edge = DVec3::new(0.5, 0.5, 0.1);
+    let i = info(&pair(DVec3::new(1.0, 1.0, 0.0)), &cell(edge)).unwrap();
+    // The faces pierced by the edge separate the two cubes' corners.
+    assert_eq!(i.multi, 0b11_0000);
+    assert_eq!(i.face_neg & i.multi, 0);
+    for d in [1e-13, -1e-13] {
+        let at = DVec3::new(1.0 + d, 1.0 + d, 0.0);
+        assert!(check(&pair(at), &cell(edge)).is_err(), "{d}");
+    }
+}

@@ -188,6 +188,16 @@ pub trait Surface: Send + Sync {
     fn sign_is_crossing_parity(&self) -> bool {
         false
     }
+
+    /// The field's own frame, when it is a node placed by a similarity:
+    /// `Some((m, inner))` when the field is `s * inner(m^-1 p)` (`s` the
+    /// similarity's scale), so that the octree can extract `inner` in its
+    /// frame and map the mesh by `m`. There a placed part's faces are
+    /// aligned with the lattice and the coincident faces of its operands
+    /// lie exactly in one plane (ADR 0011). The default has none.
+    fn placed(&self) -> Option<(crate::Similarity, &dyn ScalarField)> {
+        None
+    }
 }
 
 /// The geometry of a [`Piece`].

@@ -159,6 +159,9 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
 }
 
 impl<F: ScalarField> Surface for Transformed<F> {
+    fn placed(&self) -> Option<(Similarity, &dyn ScalarField)> {
+        Some((self.similarity, &self.node))
+    }
     fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
         let Some(node) = self.node.surface() else {
             return false;

@@ -78,6 +78,7 @@
 mod certificate;
 mod criteria;
 mod error;
+mod frame;
 pub mod lp;
 mod octree;
 mod polygonize;
@@ -108,10 +109,17 @@ pub struct Extraction {
 ///
 /// The mesh is produced even when some cells are uncertified; check
 /// [`Certificate::certified`]. Output is identical for any thread count.
+/// A field placed by a similarity (a scene turned as a whole) is extracted
+/// in its node's frame and the mesh mapped back, unless `options` fix a
+/// world domain (ADR 0011).
 ///
 /// # Errors
 /// As [`Octree::build`], and [`OctreeError::Mc`] if polygonization fails.
 pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction, OctreeError> {
+    // A placed node is extracted in its own frame (ADR 0011).
+    if let Some((sim, node, local)) = frame::node_frame(field, options) {
+        return frame::to_world(&sim, extract(node, &local)?);
+    }
     let tree = Octree::build(
         field,
         &Options {

@@ -58,6 +58,40 @@ fn prism(r: f64, h: f64, n: usize) -> Mesh {
     Mesh::new(p, t).unwrap()
 }
 
+/// A unit cube mesh centred at `at`, then turned by `turn`; every face is
+/// cut along the diagonal from its corner of lower coordinates to its
+/// corner of higher ones, so two such cubes sharing a face share its two
+/// triangles, vertex for vertex (as exported parts sharing a face do).
+fn turned_cube_mesh(at: DVec3, turn: DQuat) -> Mesh {
+    let corner = |i: usize, j: usize, k: usize| {
+        let local = at + DVec3::new(i as f64 - 0.5, j as f64 - 0.5, k as f64 - 0.5);
+        turn * local
+    };
+    let mut p = Vec::new();
+    for i in 0..2 {
+        for j in 0..2 {
+            for k in 0..2 {
+                p.push(corner(i, j, k));
+            }
+        }
+    }
+    let v = |i: u32, j: u32, k: u32| 4 * i + 2 * j + k;
+    // Each face counter-clockwise from outside, from its lowest corner.
+    let quads = [
+        [v(0, 0, 0), v(0, 0, 1), v(0, 1, 1), v(0, 1, 0)],
+        [v(1, 0, 0), v(1, 1, 0), v(1, 1, 1), v(1, 0, 1)],
+        [v(0, 0, 0), v(1, 0, 0), v(1, 0, 1), v(0, 0, 1)],
+        [v(0, 1, 0), v(0, 1, 1), v(1, 1, 1), v(1, 1, 0)],
+        [v(0, 0, 0), v(0, 1, 0), v(1, 1, 0), v(1, 0, 0)],
+        [v(0, 0, 1), v(1, 0, 1), v(1, 1, 1), v(0, 1, 1)],
+    ];
+    let t = quads
+        .iter()
+        .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
+        .collect();
+    Mesh::new(p, t).unwrap()
+}
+
 fn mesh_solid(m: &Mesh, label: &str) -> Solid {
     Solid::from_mesh(m, label).unwrap()
 }
@@ -158,6 +192,70 @@ fn table_rows_as_meshes() {
         .unwrap();
     let out = certify(posts, &at_128()).unwrap();
     check("two posts", &out, 2, 0, 2.0 * 0.09);
+}
+
+/// A turn off every axis.
+fn turn() -> DQuat {
+    DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.65)
+}
+
+/// The table's rows turned as a whole, as primitives (a scene whose root
+/// is a rotation is extracted in its node's frame) and, for the shared
+/// face and corner, as turned meshes sharing those vertices (and the
+/// face's triangles). Turned meshes touching along an edge have no exact
+/// point on the edge for the star test: never certified wrong.
+#[test]
+fn table_rows_turned_off_the_axes() {
+    let turned = |f: Field| -> Field {
+        let s = Similarity {
+            rotation: turn(),
+            translation: DVec3::new(0.1, -0.2, 0.3),
+            scale: 1.0,
+        };
+        Arc::new(Transformed::new(f, s).unwrap())
+    };
+    let o = DVec3::ZERO;
+    let union = |b: Field| -> Field { Arc::new(Union::new(vec![cube(o), b]).unwrap()) };
+    for (name, moved, comps) in [
+        ("shared face", DVec3::X, 1),
+        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2),
+        ("shared corner", DVec3::ONE, 2),
+    ] {
+        let out = certify(field_of(turned(union(cube(moved)))), &at_128()).unwrap();
+        check(name, &out, comps, 0, 2.0);
+    }
+    let tube: Field = Arc::new(
+        Difference::new(
+            Arc::new(Cylinder {
+                radius: 1.0,
+                height: 1.0,
+            }),
+            vec![Arc::new(Cylinder {
+                radius: 0.8,
+                height: 1.0,
+            })],
+        )
+        .unwrap(),
+    );
+    let out = certify(field_of(turned(tube)), &at_128()).unwrap();
+    check("tube", &out, 1, 1, std::f64::consts::PI * 0.36);
+    let d = DVec3::new(0.3, 0.3, 0.0);
+    let posts: Field = Arc::new(Difference::new(cube(o), vec![cube(d), cube(-d)]).unwrap());
+    let out = certify(field_of(turned(posts)), &at_128()).unwrap();
+    check("two posts", &out, 2, 0, 2.0 * 0.09);
+    // Meshes.
+    let a = mesh_solid(&turned_cube_mesh(o, turn()), "a");
+    for (name, moved, comps, certifies) in [
+        ("shared face", DVec3::X, 1, true),
+        ("shared corner", DVec3::ONE, 2, true),
+        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2, false),
+    ] {
+        let b = mesh_solid(&turned_cube_mesh(moved, turn()), "b");
+        let out = certify(Op::Union.combine(&a, &b).unwrap(), &at_128()).unwrap();
+        if certifies || out.certificate.certified {
+            check(name, &out, comps, 0, 2.0);
+        }
+    }
 }
 
 /// Contacts that are not exact coincidences are not perturbed: a gap or an

@@ -17,12 +17,13 @@
 //! touching along an edge) fails. Every step that depends on rounding is
 //! done with a margin and fails rather than guesses.
 
-use tp_field::coplanar::{coincidence, Coincidence};
-use tp_field::{Aabb, DVec3, ScalarField};
+use tp_field::coplanar::{coincidence, line_crosses_inside, Coincidence};
+use tp_field::mesh_sdf::CrossingTriangle;
+use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, RootCount, ScalarField};
 
 use super::prep::Prep;
 
-/// At most this many distinct planes in a cell are analysed.
+/// At most this many distinct planes in a cell are cut into facets.
 const MAX_PLANES: usize = 4;
 
 /// One plane of the cell's pieces, with its members.
@@ -56,11 +57,19 @@ pub(super) fn regular_pieces<'p>(
         if !both(plane) {
             continue;
         }
-        let [lead_side, other_side] = if curved {
+        let [lead_side, other_side] = if let Some(t) = one_triangle(preps, plane) {
+            // The same triangle in both solids (a face they share, with its
+            // vertices): its own inside decides, wherever the planes of
+            // the other pieces are.
+            triangle_sides(field, preps, plane, &t, b, mu)?
+        } else if curved {
             // Curved pieces cut the plane along curves: only the field's
             // enclosures on the two halves of the cell can tell.
             half_cell_sides(field, preps, plane, b)?
         } else {
+            if planes.len() > MAX_PLANES {
+                return None;
+            }
             let others: Vec<(DVec3, f64)> = planes
                 .iter()
                 .enumerate()
@@ -84,6 +93,140 @@ pub(super) fn regular_pieces<'p>(
             .map(|(p, _)| *p)
             .collect(),
     )
+}
+
+/// The triangle every member of `plane` is, when they are all the same
+/// triangle in world coordinates (the same three vertices, in any order).
+fn one_triangle(preps: &[&Prep<'_>], plane: &Plane) -> Option<[DVec3; 3]> {
+    let tri = |k: usize| match preps[k].piece() {
+        Piece {
+            surface: PieceSurface::Triangle(t),
+            to_local,
+            ..
+        } if *to_local == DAffine3::IDENTITY => Some(*t),
+        _ => None,
+    };
+    let t = tri(plane.members[0].0)?;
+    let key = |t: &[DVec3; 3]| {
+        let mut k = t.map(|p| p.to_array().map(f64::to_bits));
+        k.sort_unstable();
+        k
+    };
+    let k0 = key(&t);
+    plane
+        .members
+        .iter()
+        .all(|&(k, _)| tri(k).is_some_and(|u| key(&u) == k0))
+        .then_some(t)
+}
+
+/// [`facet_sides`] for a plane whose members are all the triangle `t`:
+/// its inside within `b` is one facet when no other piece cuts through it
+/// (each other triangle meets its plane only where it shares vertices with
+/// it, or not at all), classified at a point inside it from which a short
+/// segment along the normal crosses no other piece. `None` otherwise.
+fn triangle_sides(
+    field: &dyn ScalarField,
+    preps: &[&Prep<'_>],
+    plane: &Plane,
+    t: &[DVec3; 3],
+    b: &Aabb,
+    mu: f64,
+) -> Option<[bool; 2]> {
+    let member = |k: usize| plane.members.iter().any(|m| m.0 == k);
+    for (k, q) in preps.iter().enumerate() {
+        if member(k) {
+            continue;
+        }
+        let PieceSurface::Triangle(u) = &q.piece().surface else {
+            return None;
+        };
+        if q.piece().to_local != DAffine3::IDENTITY {
+            return None;
+        }
+        if !misses_inside(u, t) {
+            return None;
+        }
+    }
+    let poly = clip_triangle(t, b)?;
+    let c = poly.iter().copied().sum::<DVec3>() / poly.len() as f64;
+    if !line_crosses_inside(c - plane.n, c + plane.n, t) {
+        return None;
+    }
+    let eta = 0.125 * mu;
+    let (below, above) = (c - eta * plane.n, c + eta * plane.n);
+    let inside = |p: DVec3| (0..3).all(|a| p[a] >= b.min[a] && p[a] <= b.max[a]);
+    if !inside(below) || !inside(above) {
+        return None;
+    }
+    for (k, q) in preps.iter().enumerate() {
+        let want = usize::from(member(k));
+        if q.piece().count_crossings(below, above) != RootCount::Exact(want) {
+            return None;
+        }
+    }
+    let (fb, fa) = (field.value(below), field.value(above));
+    if !(fb.is_finite() && fa.is_finite()) || fb == 0.0 || fa == 0.0 {
+        return None;
+    }
+    Some([fb < 0.0 && fa > 0.0, fb > 0.0 && fa < 0.0])
+}
+
+/// Whether the triangle `u` provably does not meet the inside of the
+/// triangle `t`, exactly: its vertices other than those it shares with `t`
+/// are strictly on one side of `t`'s plane; or it shares one vertex `v`
+/// with `t` and its plane does not separate `t`'s other two vertices (then
+/// the line where the planes meet leaves `v` outside `t`).
+fn misses_inside(u: &[DVec3; 3], t: &[DVec3; 3]) -> bool {
+    let plane_t = CrossingTriangle::new(t);
+    let own: Vec<f64> = u
+        .iter()
+        .filter(|p| !t.contains(p))
+        .map(|&p| plane_t.side(p))
+        .collect();
+    if own.is_empty() {
+        return false;
+    }
+    if own.iter().all(|&x| x > 0.0) || own.iter().all(|&x| x < 0.0) {
+        return true;
+    }
+    if own.len() != 2 || own.contains(&0.0) {
+        return false;
+    }
+    let plane_u = CrossingTriangle::new(u);
+    let rest: Vec<f64> = t
+        .iter()
+        .filter(|p| !u.contains(p))
+        .map(|&p| plane_u.side(p))
+        .collect();
+    rest.len() == 2 && rest[0] * rest[1] >= 0.0
+}
+
+/// The part of the triangle `t` inside the box `b` (clipped by its six
+/// planes), if it has at least three vertices.
+fn clip_triangle(t: &[DVec3; 3], b: &Aabb) -> Option<Vec<DVec3>> {
+    let mut poly = t.to_vec();
+    for axis in 0..3 {
+        for (sign, at) in [(1.0, b.max[axis]), (-1.0, b.min[axis])] {
+            // Keep sign * (x - at) <= 0.
+            let mut next = Vec::with_capacity(poly.len() + 1);
+            for i in 0..poly.len() {
+                let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+                let (sp, sq) = (sign * (p[axis] - at), sign * (q[axis] - at));
+                if sp <= 0.0 {
+                    next.push(p);
+                }
+                if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
+                    next.push(p.lerp(q, sp / (sp - sq)));
+                }
+            }
+            poly = next;
+            if poly.len() < 3 {
+                return None;
+            }
+        }
+    }
+    Some(poly)
 }
 
 /// [`facet_sides`] for a plane normal to an axis when other pieces are
@@ -129,7 +272,7 @@ fn unit_plane(p: &Prep<'_>, c: DVec3) -> Option<(DVec3, f64)> {
 
 /// The cell's planar pieces grouped by the plane they provably lie in, and
 /// whether other (curved) pieces are present; `None` for a piece of an
-/// unknown kind or too many planes.
+/// unknown kind.
 fn group_planes(preps: &[&Prep<'_>], b: &Aabb) -> Option<(Vec<Plane>, bool)> {
     let c = b.center();
     let mut planes: Vec<Plane> = Vec::new();
@@ -151,9 +294,6 @@ fn group_planes(preps: &[&Prep<'_>], b: &Aabb) -> Option<(Vec<Plane>, bool)> {
         match found {
             Some((pl, same)) => pl.members.push((k, same)),
             None => {
-                if planes.len() == MAX_PLANES {
-                    return None;
-                }
                 planes.push(Plane {
                     n,
                     d,

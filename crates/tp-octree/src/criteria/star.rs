@@ -234,36 +234,49 @@ fn star_ok_in(
 /// position is exact ([`Prep::axis_plane`]) can be snapped to; curved
 /// pieces need their radial certificate with a margin as before.
 fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool {
+    // The pieces whose planes pass within `tau` of the guess.
+    let tight: Vec<&Prep<'_>> = preps
+        .iter()
+        .copied()
+        .filter(|q| {
+            let planar = matches!(q, Prep::Tri { .. }) || q.axis_plane().is_some();
+            planar
+                && q.tangent(b.center())
+                    .is_some_and(|(n, d)| (n.dot(guess) - d) / n.length() <= tau)
+        })
+        .collect();
+    let within = |p: &DVec3| (0..3).all(|a| p[a] >= b.min[a] && p[a] <= b.max[a]);
+    let outside_all = |p: DVec3| {
+        preps.iter().all(|q| match (q.exactly_outside(p), q) {
+            (Some(out), _) => out,
+            // A triangle in another frame: its plane's slack, with margin.
+            (None, Prep::Tri { n, d, .. }) => (n.dot(p) - d) / n.length() > tau,
+            (None, _) => q.radial_ok(p, false, b),
+        })
+    };
+    // The guess moved onto the tight planes normal to an axis.
     let mut p = guess;
     let mut fixed = [None::<f64>; 3];
-    for q in preps {
-        let Some((n, d)) = q.tangent(b.center()) else {
-            continue;
-        };
-        if !matches!(q, Prep::Tri { .. }) && q.axis_plane().is_none() {
-            continue;
+    let snapped = tight.iter().all(|q| match q.axis_plane() {
+        Some((axis, at)) if fixed[axis].is_none_or(|x| x == at) => {
+            fixed[axis] = Some(at);
+            p[axis] = at;
+            true
         }
-        let len = n.length();
-        if (n.dot(guess) - d) / len > tau {
-            continue;
-        }
-        let Some((axis, at)) = q.axis_plane() else {
-            return false;
-        };
-        match fixed[axis] {
-            Some(x) if x != at => return false,
-            _ => fixed[axis] = Some(at),
-        }
-        p[axis] = at;
+        _ => false,
+    });
+    if snapped && within(&p) && outside_all(p) {
+        return true;
     }
-    if (0..3).any(|a| p[a] < b.min[a] || p[a] > b.max[a]) {
-        return false;
-    }
-    preps.iter().all(|q| match (q.exactly_outside(p), q) {
-        (Some(out), _) => out,
-        // A triangle in another frame: its plane's slack, with margin.
-        (None, Prep::Tri { n, d, .. }) => (n.dot(p) - d) / n.length() > tau,
-        (None, _) => q.radial_ok(p, false, b),
+    // A vertex the tight triangles share (solids meeting at a corner of
+    // turned meshes).
+    tight.iter().any(|q| match q.piece().surface {
+        tp_field::PieceSurface::Triangle(t)
+            if q.piece().to_local == tp_field::DAffine3::IDENTITY =>
+        {
+            t.iter().any(|v| within(v) && outside_all(*v))
+        }
+        _ => false,
     })
 }
 

@@ -33,6 +33,14 @@ pub enum Warning {
         /// The first pair (triangle ids, lower first).
         example: [u32; 2],
     },
+    /// The mesh was repaired exactly before use (`Mesh::repaired`):
+    /// vertices at equal positions merged, triangles of zero area dropped.
+    Repaired {
+        /// Vertices merged into an earlier one at the same position.
+        merged_vertices: usize,
+        /// Triangles dropped (collapsed by the merge or of zero area).
+        dropped_triangles: usize,
+    },
     /// A warning about one input of several: `input` names it (a path,
     /// `@NAME`, a scene node and its file).
     About {
@@ -78,6 +86,14 @@ impl fmt::Display for Warning {
                 "mesh self-intersects ({pairs} triangle pairs, e.g. triangles {} and {}): \
                  sign from the generalized winding number",
                 example[0], example[1]
+            ),
+            Warning::Repaired {
+                merged_vertices,
+                dropped_triangles,
+            } => write!(
+                f,
+                "mesh repaired: {merged_vertices} vertices at the position of another merged, \
+                 {dropped_triangles} triangles of zero area dropped"
             ),
             Warning::About { input, warning } => write!(f, "{input}: {warning}"),
         }

@@ -38,6 +38,7 @@
 mod aabb;
 mod edges;
 pub mod exact;
+mod fill;
 mod manifold;
 mod mesh;
 mod report_table;
@@ -58,6 +59,6 @@ pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use report_table::ReportTable;
 pub use topology::{ComponentReport, TopologyReport};
 pub use union_find::UnionFind;
-pub use weld::{WeldReport, Welded};
+pub use weld::{Repaired, WeldReport, Welded};
 
 pub use glam::{DAffine3, DMat3, DQuat, DVec3};

@@ -129,8 +129,81 @@ fn cluster(p: &[DVec3], tol: f64) -> Vec<u32> {
     (0..p.len() as u32).map(|i| sets.find(i)).collect()
 }
 
+/// An exported mesh repaired exactly ([`Mesh::repaired`]) and what changed.
+#[derive(Clone, Debug)]
+pub struct Repaired {
+    /// The repaired mesh.
+    pub mesh: Mesh,
+    /// Vertices at exactly the position of an earlier one, merged into it.
+    pub merged_vertices: usize,
+    /// Triangles dropped: collapsed by the merge, or of zero area (exactly
+    /// collinear corners).
+    pub dropped_triangles: usize,
+}
+
+impl Mesh {
+    /// The exact repairs a mesh exported by another program usually needs
+    /// before it bounds a solid: vertices at exactly equal positions
+    /// merged ([`Mesh::weld`] with tolerance 0; nothing moves) and
+    /// triangles of zero area dropped (they bound nothing). `None` when
+    /// nothing needed repair.
+    #[must_use]
+    pub fn repaired(&self) -> Option<Repaired> {
+        let welded = self.weld(0.0).ok()?;
+        let m = welded.mesh;
+        let keep: Vec<[u32; 3]> = m
+            .triangles()
+            .iter()
+            .copied()
+            .filter(|&t| !crate::topology::is_degenerate(&m, t))
+            .collect();
+        let dropped = welded.report.collapsed_triangles + (m.triangles().len() - keep.len());
+        let merged = welded.report.merged_vertices;
+        if merged == 0 && dropped == 0 {
+            return None;
+        }
+        let mesh = Mesh::new(m.positions().to_vec(), keep).ok()?;
+        Some(Repaired {
+            mesh,
+            merged_vertices: merged,
+            dropped_triangles: dropped,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn repair_welds_exact_duplicates_and_drops_flat_triangles() {
+        use glam::DVec3;
+        // A triangle soup of a cube (every triangle its own corners) and a
+        // zero-area triangle along an edge.
+        let cube = crate::shapes::cuboid(DVec3::ONE);
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        for tri in cube.triangles() {
+            let k = p.len() as u32;
+            p.extend(tri.iter().map(|&i| cube.positions()[i as usize]));
+            t.push([k, k + 1, k + 2]);
+        }
+        let k = p.len() as u32;
+        p.extend([
+            DVec3::splat(-0.5),
+            DVec3::new(0.0, -0.5, -0.5),
+            DVec3::new(0.5, -0.5, -0.5),
+        ]);
+        t.push([k, k + 1, k + 2]);
+        let soup = crate::Mesh::new(p, t).unwrap();
+        assert!(!soup.report().closed);
+        let r = soup.repaired().unwrap();
+        assert_eq!(r.dropped_triangles, 1);
+        assert_eq!(r.merged_vertices, 36 + 3 - 8 - 1);
+        let rep = r.mesh.report();
+        assert!(rep.closed && rep.manifold && rep.oriented, "{rep:?}");
+        assert_eq!(rep.triangles, 12);
+        assert!(cube.repaired().is_none());
+    }
+
     use super::*;
     use crate::shapes;
 

@@ -133,7 +133,8 @@ impl Certificate {
         }
         if patch_failures > 0 {
             problems.push(format!(
-                "{patch_failures} cells' boundary curves could not be closed into loops (next to uncertified cells)"
+                "{patch_failures} cells' boundary curves could not be closed into loops (next to uncertified cells); \
+                 the holes they left are closed by fans"
             ));
         }
         if topology.triangles > 0 && !(topology.closed && topology.manifold && topology.oriented) {

@@ -84,19 +84,35 @@ impl Solid {
         })
     }
 
-    /// The signed distance of `mesh`, with a warning `"{label}: ..."` when
-    /// it is not a closed oriented manifold or self-intersects.
+    /// The signed distance of `mesh`, repaired exactly first (vertices at
+    /// equal positions merged, triangles of zero area dropped;
+    /// `Mesh::repaired`), with a warning `"{label}: ..."` for the repair
+    /// and when it is not a closed oriented manifold or self-intersects
+    /// (its sign then comes from the winding number).
     ///
     /// # Errors
     /// [`SdfError`] if the mesh has no triangle of non-zero area.
     pub fn from_mesh(mesh: &Mesh, label: impl Into<String>) -> Result<Solid, SdfError> {
         let label = label.into();
+        // Exported meshes often repeat vertices and carry slivers of zero
+        // area: repaired exactly first, so the solid is the one meant.
+        let repaired = mesh.repaired();
+        let mut warnings = Vec::new();
+        let mesh = match &repaired {
+            Some(r) => {
+                warnings.push(
+                    Warning::Repaired {
+                        merged_vertices: r.merged_vertices,
+                        dropped_triangles: r.dropped_triangles,
+                    }
+                    .about(label.clone()),
+                );
+                &r.mesh
+            }
+            None => mesh,
+        };
         let sdf = MeshSdf::new(mesh)?;
-        let warnings = sdf
-            .warning()
-            .map(|w| w.clone().about(label.clone()))
-            .into_iter()
-            .collect();
+        warnings.extend(sdf.warning().map(|w| w.clone().about(label.clone())));
         Ok(Solid {
             field: Arc::new(sdf),
             label,

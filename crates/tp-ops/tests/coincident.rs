@@ -203,7 +203,8 @@ fn turn() -> DQuat {
 /// is a rotation is extracted in its node's frame) and, for the shared
 /// face and corner, as turned meshes sharing those vertices (and the
 /// face's triangles). Turned meshes touching along an edge have no exact
-/// point on the edge for the star test: never certified wrong.
+/// point on the edge for the star test: never certified wrong, and the
+/// mesh written is closed all the same.
 #[test]
 fn table_rows_turned_off_the_axes() {
     let turned = |f: Field| -> Field {
@@ -255,6 +256,10 @@ fn table_rows_turned_off_the_axes() {
         if certifies || out.certificate.certified {
             check(name, &out, comps, 0, 2.0);
         }
+        // Certified or not, the mesh written is closed (holes beside
+        // uncertified cells are fanned shut).
+        let t = &out.certificate.topology;
+        assert!(t.closed && t.oriented, "{name}: {t:?}");
     }
 }
 

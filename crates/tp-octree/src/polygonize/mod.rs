@@ -78,7 +78,9 @@ struct Leaves<'a> {
 /// welded, indexed, oriented mesh (vertices in increasing key order) and
 /// the number of cells whose boundary curves could not be closed into
 /// loops (zero when every leaf is certified; a non-zero count makes the
-/// output uncertified). Output does not depend on the thread count; it
+/// output uncertified). The holes such cells leave are closed by fans
+/// from their centroids (`Mesh::fill_holes`), so the mesh is closed
+/// wherever its boundary curves form loops. Output does not depend on the thread count; it
 /// runs in `exec`'s pool, stops when its token is cancelled and reports
 /// its progress.
 ///
@@ -108,8 +110,20 @@ fn polygonize_with(
             failures: AtomicUsize::new(0),
             use_plain,
         };
-        let mesh = leaves.run(exec)?;
-        Ok((mesh, leaves.failures.load(Ordering::Relaxed)))
+        let mut mesh = leaves.run(exec)?;
+        let failures = leaves.failures.load(Ordering::Relaxed);
+        // The polygons of a cell whose curves do not close are left out;
+        // the holes they leave (and any crack beside an uncertified leaf)
+        // are closed by fans, so the output is never an open mesh.
+        if failures > 0
+            || tree
+                .leaves()
+                .iter()
+                .any(|l| matches!(l.kind, LeafKind::Uncertified(_)))
+        {
+            mesh.fill_holes();
+        }
+        Ok((mesh, failures))
     })
 }
 

@@ -8,6 +8,7 @@ mod demo;
 mod extract;
 mod info;
 mod mc;
+mod offset;
 mod report;
 mod sdf;
 
@@ -17,7 +18,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 /// What the exit code says, for every subcommand.
-const EXIT_CODES: &str = "Exit codes: 0 done (for extract, boolean and csg: certified); \
+const EXIT_CODES: &str = "Exit codes: 0 done (for extract, boolean, csg and offset: certified); \
 3 mesh written but not certified; 1 error (bad input, I/O); 2 usage; \
 130 cancelled by Ctrl-C or SIGTERM (nothing written, no temporary file left).";
 
@@ -58,6 +59,11 @@ enum Command {
     /// docs/scene-format.md) by the certified octree, with the report of
     /// `tp extract`.
     Csg(boolean::CsgArgs),
+    /// A solid grown or shrunk by a signed distance (its Minkowski sum with
+    /// a ball, or the erosion by one), by the certified octree, with the
+    /// report of `tp extract` (same JSON, same exit codes). Certified for
+    /// meshes.
+    Offset(offset::OffsetArgs),
     /// The certified pipeline on a built-in scene (a mesh plate minus
     /// algebraic holes, with a thin wall, next to a ball across a small
     /// gap), printed next to uniform-grid Marching Cubes of the same
@@ -88,6 +94,7 @@ fn main() -> ExitCode {
         Command::Extract(args) => extract::run(&args),
         Command::Boolean(args) => boolean::run_boolean(&args),
         Command::Csg(args) => boolean::run_csg(&args),
+        Command::Offset(args) => offset::run(&args),
         Command::Demo { out } => demo::run(out),
         Command::Selftest { out } => info::demo(out),
     };

@@ -189,6 +189,15 @@ pub trait Surface: Send + Sync {
         false
     }
 
+    /// Whether the field's magnitude is the exact Euclidean distance to the
+    /// union of its pieces (a mesh's distance field): then an offset of it
+    /// by `r` is the set at distance `r`, whose pieces are the pieces'
+    /// offsets (planes, cylinders and spheres; `Offset`). The default is
+    /// false.
+    fn is_distance(&self) -> bool {
+        false
+    }
+
     /// The field's own frame, when it is a node placed by a similarity:
     /// `Some((m, inner))` when the field is `s * inner(m^-1 p)` (`s` the
     /// similarity's scale), so that the octree can extract `inner` in its

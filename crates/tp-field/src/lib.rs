@@ -39,6 +39,7 @@ mod field;
 mod interval;
 pub mod mesh_sdf;
 mod num;
+mod offset;
 pub mod poly;
 mod primitives;
 pub mod testing;
@@ -53,6 +54,7 @@ pub use csg::{CsgError, Difference, Field, Intersection, Union};
 pub use field::{Piece, PieceSurface, ScalarField, Surface};
 pub use interval::Interval;
 pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
+pub use offset::Offset;
 pub use poly::{Poly3, RootCount};
 pub use primitives::{
     Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
@@ -66,7 +68,7 @@ pub use tp_mesh::{
     Aabb, ClosedManifold, ComponentReport, EdgeId, EdgeMap, ManifoldError, Mesh, MeshError, Side,
     TopologyError, TopologyReport, TriangleId, UnionFind, VertexId, WeldReport, Welded,
 };
-pub use transform::{Complement, Offset, Similarity, TransformError, Transformed};
+pub use transform::{Complement, Similarity, TransformError, Transformed};
 pub use warning::Warning;
 
 pub use glam::{DAffine3, DMat3, DQuat, DVec3};

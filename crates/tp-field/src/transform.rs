@@ -1,5 +1,5 @@
-//! Placement and modification of fields: [`Transformed`], [`Offset`],
-//! [`Complement`].
+//! Placement and modification of fields: [`Transformed`] and
+//! [`Complement`] (the offset is `offset.rs`).
 
 use glam::{DAffine3, DQuat, DVec3};
 
@@ -177,53 +177,6 @@ impl<F: ScalarField> Surface for Transformed<F> {
         self.node
             .surface()?
             .meets_surface(&map_box(&self.to_local, b))
-    }
-}
-
-/// `f - distance`: grows the solid by `distance` (shrinks it for a negative
-/// one). Exact for exact distance fields.
-#[derive(Clone, Debug)]
-pub struct Offset<F> {
-    /// The field being offset.
-    pub node: F,
-    /// The offset distance.
-    pub distance: f64,
-}
-
-impl<F: ScalarField> ScalarField for Offset<F> {
-    fn value(&self, p: DVec3) -> f64 {
-        self.node.value(p) - self.distance
-    }
-    fn interval(&self, b: &Aabb) -> Interval {
-        self.node.interval(b) - self.distance
-    }
-    fn gradient(&self, p: DVec3) -> DVec3 {
-        self.node.gradient(p)
-    }
-    fn lipschitz(&self) -> Option<f64> {
-        self.node.lipschitz()
-    }
-    fn bounds(&self) -> Option<Aabb> {
-        // Shrinking keeps the solid inside the old one; growing needs the
-        // field to bound the distance from below, which is not promised.
-        if self.distance <= 0.0 {
-            self.node.bounds()
-        } else {
-            None
-        }
-    }
-    fn surface(&self) -> Option<&dyn Surface> {
-        // An offset surface is not the zero set of the child's pieces.
-        (self.distance == 0.0 && self.node.surface().is_some()).then_some(self as &dyn Surface)
-    }
-}
-
-impl<F: ScalarField> Surface for Offset<F> {
-    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        self.node.surface().is_some_and(|s| s.pieces(b, out))
-    }
-    fn meets_surface(&self, b: &Aabb) -> Option<bool> {
-        self.node.surface()?.meets_surface(b)
     }
 }
 

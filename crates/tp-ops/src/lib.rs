@@ -15,10 +15,10 @@
 //!
 //! Layout: `operand.rs` (operands and the loader), `error.rs`,
 //! `certify.rs` (the certified extraction), and one file per application
-//! (`boolean.rs`).
+//! (`boolean.rs`, `minkowski.rs`: so far offsets by a signed distance).
 //!
-//! Minkowski sums, simplification and remeshing are planned (see
-//! `docs/ARCHITECTURE.md`).
+//! Minkowski sums of two solids, simplification and remeshing are planned
+//! (see `docs/ARCHITECTURE.md`).
 //!
 //! ```
 //! use std::sync::Arc;
@@ -37,11 +37,13 @@
 mod boolean;
 mod certify;
 mod error;
+mod minkowski;
 mod operand;
 
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
 pub use error::{BooleanError, LoadError, ParseOpError};
+pub use minkowski::{offset, OffsetError};
 pub use operand::{load_mesh, Operand, Solid};
 pub use tp_octree::{Eps, Options};
 

@@ -68,6 +68,9 @@ impl ScalarField for MeshSdf {
 }
 
 impl Surface for MeshSdf {
+    fn is_distance(&self) -> bool {
+        true
+    }
     fn sign_is_crossing_parity(&self) -> bool {
         self.solid
     }

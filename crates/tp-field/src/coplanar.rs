@@ -113,7 +113,8 @@ fn non_degenerate(t: &[DVec3; 3]) -> bool {
 
 /// The normal and constant of a polynomial of degree exactly one,
 /// `n . p + c`.
-fn linear_parts(p: &crate::Poly3) -> Option<(DVec3, f64)> {
+#[must_use]
+pub fn linear_parts(p: &crate::Poly3) -> Option<(DVec3, f64)> {
     if p.degree() != 1 {
         return None;
     }
@@ -131,8 +132,10 @@ fn linear_parts(p: &crate::Poly3) -> Option<(DVec3, f64)> {
 }
 
 /// `n . t + c` if every product and sum is exact in `f64` (error-free
-/// transformations leave no residual), else `None`.
-fn exact_dot_plus(n: DVec3, t: DVec3, c: f64) -> Option<f64> {
+/// transformations leave no residual), else `None`: the world constant of
+/// the plane `n . q + c = 0` in a frame translated by `t` (`q = p + t`).
+#[must_use]
+pub fn exact_dot_plus(n: DVec3, t: DVec3, c: f64) -> Option<f64> {
     let mut acc = c;
     for i in 0..3 {
         let p = n[i] * t[i];

@@ -119,6 +119,23 @@ fn check(name: &str, out: &Extraction, components: usize, genus: u32, volume: f6
     );
 }
 
+/// A cylinder minus a narrower one of the same height: a tube.
+fn tube() -> Field {
+    let cylinder = |radius: f64| -> Field {
+        Arc::new(Cylinder {
+            radius,
+            height: 1.0,
+        })
+    };
+    Arc::new(Difference::new(cylinder(1.0), vec![cylinder(0.8)]).unwrap())
+}
+
+/// A cube minus two cubes of its height moved diagonally: two posts.
+fn posts() -> Field {
+    let d = DVec3::new(0.3, 0.3, 0.0);
+    Arc::new(Difference::new(cube(DVec3::ZERO), vec![cube(d), cube(-d)]).unwrap())
+}
+
 fn field_of(f: Field) -> Solid {
     Solid::from_field(f, "scene")
 }
@@ -139,25 +156,10 @@ fn table_rows_as_primitives() {
         check(name, &out, comps, 0, 2.0);
     }
     // A tube: the caps of the subtracted cylinder lie in the part's.
-    let tube: Field = Arc::new(
-        Difference::new(
-            Arc::new(Cylinder {
-                radius: 1.0,
-                height: 1.0,
-            }),
-            vec![Arc::new(Cylinder {
-                radius: 0.8,
-                height: 1.0,
-            })],
-        )
-        .unwrap(),
-    );
-    let out = certify(field_of(tube), &at_128()).unwrap();
+    let out = certify(field_of(tube()), &at_128()).unwrap();
     check("tube", &out, 1, 1, std::f64::consts::PI * 0.36);
     // Two cuts of the full height leave two posts.
-    let d = DVec3::new(0.3, 0.3, 0.0);
-    let posts: Field = Arc::new(Difference::new(cube(o), vec![cube(d), cube(-d)]).unwrap());
-    let out = certify(field_of(posts), &at_128()).unwrap();
+    let out = certify(field_of(posts()), &at_128()).unwrap();
     check("two posts", &out, 2, 0, 2.0 * 0.09);
 }
 
@@ -225,24 +227,9 @@ fn table_rows_turned_off_the_axes() {
         let out = certify(field_of(turned(union(cube(moved)))), &at_128()).unwrap();
         check(name, &out, comps, 0, 2.0);
     }
-    let tube: Field = Arc::new(
-        Difference::new(
-            Arc::new(Cylinder {
-                radius: 1.0,
-                height: 1.0,
-            }),
-            vec![Arc::new(Cylinder {
-                radius: 0.8,
-                height: 1.0,
-            })],
-        )
-        .unwrap(),
-    );
-    let out = certify(field_of(turned(tube)), &at_128()).unwrap();
+    let out = certify(field_of(turned(tube())), &at_128()).unwrap();
     check("tube", &out, 1, 1, std::f64::consts::PI * 0.36);
-    let d = DVec3::new(0.3, 0.3, 0.0);
-    let posts: Field = Arc::new(Difference::new(cube(o), vec![cube(d), cube(-d)]).unwrap());
-    let out = certify(field_of(turned(posts)), &at_128()).unwrap();
+    let out = certify(field_of(turned(posts())), &at_128()).unwrap();
     check("two posts", &out, 2, 0, 2.0 * 0.09);
     // Meshes.
     let a = mesh_solid(&turned_cube_mesh(o, turn()), "a");

@@ -2,7 +2,7 @@
 //! siblings: world-frame data, and the exact sides of each triangle's plane
 //! of the lattice points its edges and faces are tested at.
 
-use tp_field::coplanar::line_crosses_inside;
+use tp_field::coplanar::{exact_dot_plus, line_crosses_inside, linear_parts};
 use tp_field::mesh_sdf::{triangle_box_overlap, CrossingTriangle};
 use tp_field::{Aabb, DAffine3, DMat3, DVec3, Piece, PieceSurface, Poly3, RootCount};
 
@@ -253,29 +253,15 @@ impl Prep<'_> {
             PieceSurface::Triangle(t) if piece.to_local == DAffine3::IDENTITY => (0..3)
                 .find_map(|k| (t[0][k] == t[1][k] && t[1][k] == t[2][k]).then_some((k, t[0][k]))),
             PieceSurface::Algebraic(poly) if piece.to_local.matrix3 == DMat3::IDENTITY => {
-                if poly.degree() != 1 {
-                    return None;
-                }
-                let (mut n, mut c) = ([0.0f64; 3], 0.0);
-                for &(k, e) in poly.terms() {
-                    match e {
-                        [0, 0, 0] => c = k,
-                        [1, 0, 0] => n[0] = k,
-                        [0, 1, 0] => n[1] = k,
-                        [0, 0, 1] => n[2] = k,
-                        _ => return None,
-                    }
-                }
+                let (n, c) = linear_parts(poly)?;
                 let axis = (0..3).find(|&k| n[k] != 0.0)?;
                 if (0..3).any(|k| k != axis && n[k] != 0.0) || n[axis].abs() != 1.0 {
                     return None;
                 }
-                // n (x + t) + c = 0 with n = +-1: x = -n c - t, exactly or not at all.
-                let (u, v) = (-n[axis] * c, -piece.to_local.translation[axis]);
-                let s = u + v;
-                let bb = s - u;
-                let err = (u - (s - bb)) + (v - bb);
-                (s.is_finite() && err == 0.0).then_some((axis, s))
+                // n (x + t) + c = 0 with n = +-1: x = -n (n . t + c), exactly
+                // or not at all.
+                let k = exact_dot_plus(n, piece.to_local.translation, c)?;
+                Some((axis, -n[axis] * k))
             }
             _ => None,
         }

@@ -23,6 +23,9 @@ use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, RootCount, ScalarFiel
 
 use super::prep::Prep;
 
+/// At most this many pieces in a cell are grouped by plane.
+const MAX_PIECES: usize = 64;
+
 /// At most this many distinct planes in a cell are cut into facets.
 const MAX_PLANES: usize = 4;
 
@@ -47,6 +50,11 @@ pub(super) fn regular_pieces<'p>(
     b: &Aabb,
     mu: f64,
 ) -> Option<Vec<&'p Prep<'p>>> {
+    // Coincident faces come in cells with a few pieces; a cell with many
+    // (a fine mesh's corner) is not worth the pairwise tests.
+    if preps.len() > MAX_PIECES {
+        return None;
+    }
     let (planes, curved) = group_planes(preps, b)?;
     let both = |p: &Plane| p.members.iter().any(|m| m.1) && p.members.iter().any(|m| !m.1);
     if !planes.iter().any(both) {

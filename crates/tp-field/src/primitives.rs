@@ -323,10 +323,14 @@ impl Capsule {
             0.5 * self.height + self.radius,
         )))
     }
-    /// The side `x^2 + y^2 - r^2` and the two cap spheres.
+    /// The side `x^2 + y^2 - r^2` and the two cap spheres; of height 0
+    /// (a ball), the ball alone.
     #[must_use]
     pub fn patches(&self) -> Vec<Poly3> {
         let (r2, c) = (self.radius * self.radius, 0.5 * self.height);
+        if c == 0.0 {
+            return vec![z_ball(0.0, r2)];
+        }
         vec![z_cylinder(r2), z_ball(c, r2), z_ball(-c, r2)]
     }
 }

@@ -393,6 +393,18 @@ impl Scene {
                         format!("height must be finite and non-negative, got {height}"),
                     ));
                 }
+                // Between a ball (height 0) and a capsule there is a range
+                // where the two caps are too close for any test to tell
+                // apart: refused, not silently uncertifiable.
+                if *height > 0.0 && *height < 1e-9 * radius {
+                    return Err(self.invalid(
+                        &p,
+                        format!(
+                            "height {height} is below 1e-9 of the radius {radius}: \
+                             use height 0 (a ball) or a sphere"
+                        ),
+                    ));
+                }
                 Arc::new(Capsule {
                     radius,
                     height: *height,

@@ -41,6 +41,9 @@ pub enum Warning {
         /// Triangles dropped (collapsed by the merge or of zero area).
         dropped_triangles: usize,
     },
+    /// The mesh is a closed manifold wound inside out (its triangles
+    /// counter-clockwise seen from inside): its triangles were flipped.
+    InsideOut,
     /// A warning about one input of several: `input` names it (a path,
     /// `@NAME`, a scene node and its file).
     About {
@@ -94,6 +97,10 @@ impl fmt::Display for Warning {
                 f,
                 "mesh repaired: {merged_vertices} vertices at the position of another merged, \
                  {dropped_triangles} triangles of zero area dropped"
+            ),
+            Warning::InsideOut => write!(
+                f,
+                "mesh is inside out (negative volume): its triangles were flipped"
             ),
             Warning::About { input, warning } => write!(f, "{input}: {warning}"),
         }

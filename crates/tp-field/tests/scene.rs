@@ -216,3 +216,17 @@ fn mesh_paths_are_relative_to_the_scene_file() {
     assert_eq!(field.value(DVec3::new(2.0, 0.0, 0.0)), 1.5);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn capsules_too_short_to_tell_their_caps_apart_are_refused() {
+    let e = json_error(r#"{"capsule": {"radius": 1, "height": 1e-12}}"#);
+    let text = e.to_string();
+    assert!(
+        text.contains("capsule") && text.contains("below 1e-9"),
+        "{text}"
+    );
+    // Height 0 is a ball, accepted.
+    let s = Scene::from_json_str(r#"{"capsule": {"radius": 1, "height": 0}}"#, None).unwrap();
+    let f = s.build().unwrap();
+    assert_eq!(f.value(DVec3::new(2.0, 0.0, 0.0)), 1.0);
+}

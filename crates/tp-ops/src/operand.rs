@@ -88,7 +88,8 @@ impl Solid {
     /// equal positions merged, triangles of zero area dropped;
     /// `Mesh::repaired`), with a warning `"{label}: ..."` for the repair
     /// and when it is not a closed oriented manifold or self-intersects
-    /// (its sign then comes from the winding number).
+    /// (its sign then comes from the winding number); a closed manifold
+    /// wound inside out (negative volume) is turned round, with a warning.
     ///
     /// # Errors
     /// [`SdfError`] if the mesh has no triangle of non-zero area.
@@ -111,7 +112,15 @@ impl Solid {
             }
             None => mesh,
         };
-        let sdf = MeshSdf::new(mesh)?;
+        let mut sdf = MeshSdf::new(mesh)?;
+        // A closed manifold wound inside out bounds the infinite outside:
+        // turned the right way round, with a warning.
+        if sdf.warning().is_none() && mesh.signed_volume() < 0.0 {
+            let mut turned = mesh.clone();
+            turned.flip();
+            sdf = MeshSdf::new(&turned)?;
+            warnings.push(Warning::InsideOut.about(label.clone()));
+        }
         warnings.extend(sdf.warning().map(|w| w.clone().about(label.clone())));
         Ok(Solid {
             field: Arc::new(sdf),

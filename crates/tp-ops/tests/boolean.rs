@@ -231,3 +231,66 @@ fn operands_near_the_f32_limit_give_an_answer() {
         assert!(c.certified || !c.uncertified.is_empty(), "{op:?}");
     }
 }
+
+/// A closed mesh wound inside out is turned round with a warning, so every
+/// command treats it as the solid it encloses: extracted alone its volume
+/// is positive, and its union with a ball far away is two components.
+#[test]
+fn inside_out_meshes_are_turned_round() {
+    let mut cube = shapes::cuboid(DVec3::ONE);
+    cube.flip();
+    assert!(cube.signed_volume() < 0.0);
+    let solid = tp_ops::Solid::from_mesh(&cube, "cube").unwrap();
+    assert!(
+        solid
+            .warnings
+            .iter()
+            .any(|w| w.to_string().contains("inside out")),
+        "{:?}",
+        solid.warnings
+    );
+    let out = tp_ops::certify(solid, &Options::fast()).unwrap();
+    let c = &out.certificate;
+    assert!(c.certified, "{:?}", c.problems);
+    assert!((c.topology.volume - 1.0).abs() < c.hausdorff_bound * c.topology.area);
+    let ball = placed(
+        Arc::new(Sphere { radius: 0.5 }),
+        DQuat::IDENTITY,
+        DVec3::new(3.0, 0.1, 0.2),
+    );
+    let out = boolean(
+        &Operand::Mesh(cube),
+        &Operand::Field(ball),
+        Op::Union,
+        &Options::fast(),
+    )
+    .unwrap();
+    let c = &out.certificate;
+    assert!(c.certified, "{:?}", c.problems);
+    assert_eq!(c.topology.components.len(), 2);
+    assert!(c.topology.volume > 0.0);
+}
+
+/// A capsule of height 0 is a ball: certified, one component of genus 0,
+/// the ball's volume (its pieces are the ball alone, not two coincident
+/// caps and a tangent side).
+#[test]
+fn a_capsule_of_height_zero_is_a_ball() {
+    let capsule: Field = Arc::new(tp_ops::tp_field::Capsule {
+        radius: 0.5,
+        height: 0.0,
+    });
+    let out = tp_ops::certify(
+        tp_ops::Solid::from_field(capsule, "capsule"),
+        &Options::fast(),
+    )
+    .unwrap();
+    let c = &out.certificate;
+    assert!(c.certified, "{:?}", c.problems);
+    assert_eq!(
+        (c.topology.components.len(), c.topology.genus),
+        (1, Some(0))
+    );
+    let volume = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
+    assert!((c.topology.volume - volume).abs() < c.hausdorff_bound * c.topology.area);
+}

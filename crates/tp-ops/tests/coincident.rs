@@ -415,7 +415,7 @@ fn oracle(v: &Voxels) -> (usize, i64, f64) {
 #[test]
 fn snapped_boxes_match_the_voxel_count() {
     let mut rng = Rng(23);
-    let (mut certified, cases) = (0, 40);
+    let (mut certified, mut runs_total, cases) = (0, 0, 40);
     for case in 0..cases {
         let mut field: Option<Field> = None;
         let mut voxels: Voxels = vec![false; N * N * N];
@@ -455,22 +455,44 @@ fn snapped_boxes_match_the_voxel_count() {
         if shells == 0 {
             continue;
         }
-        let out = certify(field_of(field.unwrap()), &Options::relative(1.0 / 64.0)).unwrap();
-        let c = &out.certificate;
-        if !c.certified {
-            continue;
+        // As built, and every fourth case turned as a whole (extracted in
+        // its node's frame).
+        let field = field.unwrap();
+        let turned: Field = Arc::new(
+            Transformed::new(
+                field.clone(),
+                Similarity {
+                    rotation: turn(),
+                    translation: DVec3::new(0.3, -0.1, 0.2),
+                    scale: 1.0,
+                },
+            )
+            .unwrap(),
+        );
+        let runs = if case % 4 == 0 {
+            vec![field, turned]
+        } else {
+            vec![field]
+        };
+        for f in runs {
+            runs_total += 1;
+            let out = certify(field_of(f), &Options::relative(1.0 / 64.0)).unwrap();
+            let c = &out.certificate;
+            if !c.certified {
+                continue;
+            }
+            certified += 1;
+            let t = &c.topology;
+            assert_eq!(t.components.len(), shells, "case {case}");
+            assert_eq!(t.euler, chi, "case {case}");
+            let slack = c.hausdorff_bound * t.area;
+            assert!((t.volume - volume).abs() <= slack, "case {case}");
         }
-        certified += 1;
-        let t = &c.topology;
-        assert_eq!(t.components.len(), shells, "case {case}");
-        assert_eq!(t.euler, chi, "case {case}");
-        let slack = c.hausdorff_bound * t.area;
-        assert!((t.volume - volume).abs() <= slack, "case {case}");
     }
-    eprintln!("{certified} of {cases} snapped cases certified");
+    eprintln!("{certified} of {runs_total} snapped runs certified");
     assert!(
-        certified >= cases * 3 / 4,
-        "{certified} of {cases} certified"
+        certified >= runs_total * 3 / 4,
+        "{certified} of {runs_total} certified"
     );
 }
 

@@ -771,3 +771,49 @@ fn offset_grows_and_shrinks_a_mesh() {
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("finite"));
 }
+
+#[test]
+fn empty_results_are_certified_and_read_back() {
+    // Two boxes apart intersected, and a box minus a larger one: both are
+    // the empty solid, a certified empty mesh (exit 0) that `tp info`
+    // reads back with no triangles.
+    for (name, scene) in [
+        (
+            "apart",
+            r#"{"intersection": [{"box": {"size": [1, 1, 1]}}, {"transform": {"translate": [5, 0, 0], "node": {"box": {"size": [1, 1, 1]}}}}]}"#,
+        ),
+        (
+            "minus",
+            r#"{"difference": [{"box": {"size": [1, 1, 1]}}, {"box": {"size": [2, 2, 2]}}]}"#,
+        ),
+    ] {
+        let path = temp(&format!("empty-{name}.json"));
+        std::fs::write(&path, scene).unwrap();
+        let out = temp(&format!("empty-{name}.obj"));
+        let run = tp(&[
+            "csg",
+            path.to_str().unwrap(),
+            "--json",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+        assert_eq!(v["certified"], true, "{name}");
+        assert_eq!(v["mesh"]["triangles"], 0, "{name}");
+        let info = tp(&["info", "--json", out.to_str().unwrap()]);
+        assert_eq!(
+            info.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&info.stderr)
+        );
+        let v: Value = serde_json::from_slice(&info.stdout).unwrap();
+        assert_eq!(v["triangles"], 0, "{name}");
+    }
+}

@@ -166,8 +166,6 @@ fn stl_errors() {
             ReadErrorKind::Truncated { location: Location::Line(4), .. },
             "file ends inside a facet"
         ),
-        case!("empty binary", read_stl(&stl_binary(&[], 0)), ReadErrorKind::Empty, "stl: no triangles"),
-        case!("empty ascii", read_stl(b"solid t\nendsolid t\n"), ReadErrorKind::Empty, "no triangles"),
     ]);
 }
 
@@ -309,24 +307,6 @@ fn obj_errors() {
             },
             "line 4"
         ),
-        case!(
-            "no faces",
-            obj(V3.into()),
-            ReadErrorKind::Empty,
-            "obj: no triangles"
-        ),
-        case!(
-            "only lines",
-            obj(format!("{V3}l 1 2 3\n")),
-            ReadErrorKind::Empty,
-            "no triangles"
-        ),
-        case!(
-            "empty file",
-            obj(String::new()),
-            ReadErrorKind::Empty,
-            "no triangles"
-        ),
     ]);
 }
 
@@ -357,25 +337,41 @@ fn ply_errors() {
         case!(
             "not ply",
             read_ply(b"plyx\nformat ascii 1.0\nend_header\n"),
-            ReadErrorKind::Syntax { location: Location::Line(1), .. },
+            ReadErrorKind::Syntax {
+                location: Location::Line(1),
+                ..
+            },
             "line 1"
         ),
         case!(
             "header garbage",
-            read_ply(PLY_HEAD.replace("property float y", "propertee float y").as_bytes()),
-            ReadErrorKind::Syntax { location: Location::Line(5), .. },
+            read_ply(
+                PLY_HEAD
+                    .replace("property float y", "propertee float y")
+                    .as_bytes()
+            ),
+            ReadErrorKind::Syntax {
+                location: Location::Line(5),
+                ..
+            },
             "ply: line 5: unknown header keyword \"propertee\""
         ),
         case!(
             "unknown type",
             read_ply(PLY_HEAD.replace("float z", "flaot z").as_bytes()),
-            ReadErrorKind::Syntax { location: Location::Line(6), .. },
+            ReadErrorKind::Syntax {
+                location: Location::Line(6),
+                ..
+            },
             "line 6: unknown property type \"flaot\""
         ),
         case!(
             "bad count",
             read_ply(PLY_HEAD.replace("vertex 3", "vertex three").as_bytes()),
-            ReadErrorKind::Syntax { location: Location::Line(3), .. },
+            ReadErrorKind::Syntax {
+                location: Location::Line(3),
+                ..
+            },
             "line 3: bad element count"
         ),
         case!(
@@ -387,13 +383,23 @@ fn ply_errors() {
         case!(
             "missing end_header",
             read_ply(PLY_HEAD.replace("end_header\n", "").as_bytes()),
-            ReadErrorKind::Truncated { location: Location::Line(8), .. },
+            ReadErrorKind::Truncated {
+                location: Location::Line(8),
+                ..
+            },
             "ply: line 8: truncated: file ends inside the header (no end_header)"
         ),
         case!(
             "missing x",
-            read_ply(PLY_HEAD.replace("property float x\n", "property float w\n").as_bytes()),
-            ReadErrorKind::Syntax { location: Location::Line(3), .. },
+            read_ply(
+                PLY_HEAD
+                    .replace("property float x\n", "property float w\n")
+                    .as_bytes()
+            ),
+            ReadErrorKind::Syntax {
+                location: Location::Line(3),
+                ..
+            },
             "vertex element has no \"x\" property"
         ),
         case!(
@@ -411,19 +417,28 @@ fn ply_errors() {
         case!(
             "truncated ascii body",
             ply("0 0 0\n1 0 0\n"),
-            ReadErrorKind::Truncated { location: Location::Line(12), .. },
+            ReadErrorKind::Truncated {
+                location: Location::Line(12),
+                ..
+            },
             "line 12: truncated: file ends inside vertex 2 of 3"
         ),
         case!(
             "bad ascii value",
             ply("0 0 0\n1 0 0\n0 one 0\n3 0 1 2\n"),
-            ReadErrorKind::Syntax { location: Location::Line(12), .. },
+            ReadErrorKind::Syntax {
+                location: Location::Line(12),
+                ..
+            },
             "line 12: bad float value \"one\" in vertex 2"
         ),
         case!(
             "ascii nan",
             ply("0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"),
-            ReadErrorKind::NonFinite { vertex: 1, location: Location::Line(11) },
+            ReadErrorKind::NonFinite {
+                vertex: 1,
+                location: Location::Line(11)
+            },
             "line 11: vertex 1"
         ),
         case!(
@@ -435,32 +450,32 @@ fn ply_errors() {
         case!(
             "face index out of range",
             ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
-            ReadErrorKind::IndexOutOfRange { face: 0, index: 3, vertex_count: 3, location: Location::Line(13) },
+            ReadErrorKind::IndexOutOfRange {
+                face: 0,
+                index: 3,
+                vertex_count: 3,
+                location: Location::Line(13)
+            },
             "line 13: face 0 refers to vertex 3, but there are 3 vertices"
         ),
         case!(
             "negative face index",
             read_ply(&ply_binary(&TRI, &[0, -1, 2])),
-            ReadErrorKind::IndexOutOfRange { index: -1, location: Location::Element(_), .. },
+            ReadErrorKind::IndexOutOfRange {
+                index: -1,
+                location: Location::Element(_),
+                ..
+            },
             "face 0"
         ),
         case!(
             "face with 2 vertices",
             ply("0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
-            ReadErrorKind::Syntax { location: Location::Line(13), .. },
+            ReadErrorKind::Syntax {
+                location: Location::Line(13),
+                ..
+            },
             "line 13: face 0 has 2 vertices, need at least 3"
-        ),
-        case!(
-            "no faces",
-            read_ply(format!("{}0 0 0\n1 0 0\n0 1 0\n", PLY_HEAD.replace("face 1", "face 0")).as_bytes()),
-            ReadErrorKind::Empty,
-            "ply: no triangles"
-        ),
-        case!(
-            "no face element",
-            read_ply(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n0 0 0\n"),
-            ReadErrorKind::Empty,
-            "no triangles"
         ),
     ]);
 }
@@ -704,24 +719,6 @@ fn gltf_errors() {
             ReadErrorKind::Syntax { .. },
             "2 triangle indices are not a multiple of 3"
         ),
-        case!(
-            "no meshes",
-            read_gltf(br#"{"asset": {"version": "2.0"}}"#, None),
-            ReadErrorKind::Empty,
-            "gltf: no triangles"
-        ),
-        case!(
-            "only points",
-            gltf(|j| j["meshes"][0]["primitives"][0]["mode"] = 0.into()),
-            ReadErrorKind::Empty,
-            "no triangles"
-        ),
-        case!(
-            "empty glb",
-            read_gltf(&glb(br#"{"asset": {"version": "2.0"}}"#, None), None),
-            ReadErrorKind::Empty,
-            "glb: no triangles"
-        ),
     ]);
 }
 
@@ -818,5 +815,30 @@ fn paths_that_are_no_regular_files_are_refused() {
             matches!(forced.kind(), ReadErrorKind::Io(_)),
             "{path:?}: {forced}"
         );
+    }
+}
+
+/// A well-formed file without triangles is the empty mesh, in every
+/// format (a certified empty Boolean result is written so, and read back).
+#[test]
+fn files_without_triangles_are_the_empty_mesh() {
+    const V3: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    let obj = |s: String| read_obj(s.as_bytes());
+    let gltf = |edit: fn(&mut serde_json::Value)| read_gltf(&gltf_json(edit), None);
+    let cases: Vec<(&str, Result<tp_mesh::Mesh, ReadError>)> = vec![
+        ("empty binary", read_stl(&stl_binary(&[], 0))),
+        ("empty ascii", read_stl(b"solid t\nendsolid t\n")),
+        ("no faces", obj(V3.into())),
+        ("only lines", obj(format!("{V3}l 1 2 3\n"))),
+        ("empty file", obj(String::new())),
+        ("no faces", read_ply(format!("{}0 0 0\n1 0 0\n0 1 0\n", PLY_HEAD.replace("face 1", "face 0")).as_bytes())),
+        ("no face element", read_ply(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n0 0 0\n")),
+        ("no meshes", read_gltf(br#"{"asset": {"version": "2.0"}}"#, None)),
+        ("only points", gltf(|j| j["meshes"][0]["primitives"][0]["mode"] = 0.into())),
+        ("empty glb", read_gltf(&glb(br#"{"asset": {"version": "2.0"}}"#, None), None)),
+    ];
+    for (name, result) in cases {
+        let mesh = result.unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(mesh.is_empty(), "{name}");
     }
 }

@@ -66,14 +66,12 @@ fn obj_huge_absolute_normal_index() {
     ));
 }
 
-/// tobj reads `l` lines of three or more vertices as faces.
+/// tobj reads `l` lines of three or more vertices as faces: a polyline
+/// alone is the empty mesh, not a triangle.
 #[test]
 fn obj_polyline_is_not_a_face() {
     let input = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n";
-    assert!(matches!(
-        assert_error(read_obj(input)),
-        ReadErrorKind::Empty
-    ));
+    assert!(read_obj(input).unwrap().is_empty());
 }
 
 /// tobj fails when only some vertices carry colours (it indexes colours by

@@ -252,16 +252,14 @@ fn writers_reject_coordinates_beyond_f32() {
 }
 
 #[test]
-fn empty_meshes_write_but_do_not_read() {
+fn empty_meshes_write_and_read_back() {
     let empty = Mesh::empty();
     for (format, encoding, _, _) in CASES {
         let mut bytes = Vec::new();
         write_mesh_to(&mut bytes, &empty, format, encoding).unwrap();
-        let err = read_mesh_bytes(&bytes, format).unwrap_err();
-        assert!(
-            matches!(err.kind(), ReadErrorKind::Empty),
-            "{format} {encoding:?}: {err}"
-        );
+        let back = read_mesh_bytes(&bytes, format)
+            .unwrap_or_else(|e| panic!("{format} {encoding:?}: {e}"));
+        assert!(back.is_empty(), "{format} {encoding:?}");
     }
 }
 

@@ -162,6 +162,28 @@ impl Certificate {
         }
     }
 
+    /// The certificate of an empty solid (its bounds are empty): certified,
+    /// no cells, no surface.
+    #[must_use]
+    pub fn empty(eps: f64) -> Self {
+        Certificate {
+            certified: true,
+            eps,
+            hausdorff_bound: 0.0,
+            domain: tp_field::Aabb::EMPTY,
+            max_depth: 0,
+            max_depth_reached: 0,
+            leaves: LeafCounts::default(),
+            depth_histogram: Vec::new(),
+            uncertified: Vec::new(),
+            patch_failures: 0,
+            samples: 0,
+            topology: tp_field::Mesh::empty().report(),
+            problems: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// Uncertified leaves failing `criterion`.
     #[must_use]
     pub fn uncertified_by(&self, criterion: Criterion) -> usize {

@@ -116,6 +116,18 @@ pub struct Extraction {
 /// # Errors
 /// As [`Octree::build`], and [`OctreeError::Mc`] if polygonization fails.
 pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction, OctreeError> {
+    // A solid whose bounds are empty (an intersection of solids apart, a
+    // part minus a larger one) is empty: a certified empty result.
+    if options.domain.is_none() && field.bounds().is_some_and(|b| b.is_empty()) {
+        let eps = match options.eps {
+            Eps::Absolute(e) => e,
+            Eps::Relative(_) => 0.0,
+        };
+        return Ok(Extraction {
+            mesh: tp_field::Mesh::empty(),
+            certificate: Certificate::empty(eps),
+        });
+    }
     // A placed node is extracted in its own frame (ADR 0011).
     if let Some((sim, node, local)) = frame::node_frame(field, options) {
         return frame::to_world(&sim, extract(node, &local)?);

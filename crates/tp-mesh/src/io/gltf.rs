@@ -42,8 +42,8 @@ const CHUNK_BIN: u32 = 0x004E_4942;
 /// [`ReadErrorKind::Truncated`] for short GLB chunks or buffers,
 /// [`ReadErrorKind::Unsupported`] for sparse accessors, non-float positions,
 /// required extensions and external buffers without `base_dir`,
-/// [`ReadErrorKind::Io`] for an unreadable buffer file, and
-/// [`ReadErrorKind::Empty`] without triangles.
+/// and [`ReadErrorKind::Io`] for an unreadable buffer file; without
+/// triangles, the empty mesh.
 pub fn read_gltf(bytes: &[u8], base_dir: Option<&Path>) -> Result<Mesh, ReadError> {
     let (f, json, blob) = if bytes.starts_with(GLB_MAGIC) {
         let (json, blob) = split_glb(bytes)?;

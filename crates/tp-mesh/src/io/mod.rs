@@ -272,9 +272,6 @@ pub enum ReadErrorKind {
         /// Where.
         location: Location,
     },
-    /// The file is well formed but has no triangles.
-    #[error("no triangles")]
-    Empty,
     /// A valid feature this reader does not handle.
     #[error("unsupported: {feature}")]
     Unsupported {
@@ -637,7 +634,9 @@ fn build(
     })
 }
 
-/// [`build`], rejecting a mesh without triangles.
+/// [`build`]. A file without triangles is the empty mesh (a valid answer,
+/// as the certified empty result of a Boolean is): commands that need a
+/// surface say so themselves.
 fn finish(
     format: Format,
     positions: Vec<DVec3>,
@@ -645,11 +644,7 @@ fn finish(
     vertex_location: impl Fn(u32) -> Location,
     face_location: impl Fn(u32) -> Location,
 ) -> Result<Mesh, ReadError> {
-    let mesh = build(format, positions, triangles, vertex_location, face_location)?;
-    if mesh.is_empty() {
-        return Err(ReadError::new(Some(format), ReadErrorKind::Empty));
-    }
-    Ok(mesh)
+    build(format, positions, triangles, vertex_location, face_location)
 }
 
 /// Shorthand for a [`ReadErrorKind::Syntax`] error.
@@ -748,8 +743,6 @@ mod tests {
             e.to_string(),
             "part.obj: obj: line 12: expected 3 coordinates"
         );
-        let e = ReadError::new(Some(Format::Stl), ReadErrorKind::Empty);
-        assert_eq!(e.to_string(), "stl: no triangles");
         let e = syntax(Format::Ply, Location::Unknown, "bad");
         assert_eq!(e.to_string(), "ply: bad");
     }

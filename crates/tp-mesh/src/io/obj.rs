@@ -31,8 +31,7 @@ const F: Format = Format::Obj;
 /// [`ReadErrorKind::NonFinite`] for a NaN or infinite `v` line (used or not),
 /// [`ReadErrorKind::IndexOutOfRange`] for a face index that is 0 or refers
 /// past the vertices, a face with fewer than 3 vertices is
-/// [`ReadErrorKind::Syntax`], and a file without faces is
-/// [`ReadErrorKind::Empty`].
+/// [`ReadErrorKind::Syntax`]; a file without faces is the empty mesh.
 pub fn read_obj(bytes: &[u8]) -> Result<Mesh, ReadError> {
     let text = String::from_utf8_lossy(bytes);
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);

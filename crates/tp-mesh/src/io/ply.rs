@@ -29,8 +29,8 @@ const F: Format = Format::Ply;
 /// [`ReadErrorKind::Syntax`] naming the line for a malformed header or ASCII
 /// body, [`ReadErrorKind::Truncated`] when the body ends early,
 /// [`ReadErrorKind::NonFinite`], [`ReadErrorKind::IndexOutOfRange`],
-/// [`ReadErrorKind::Syntax`] for faces with fewer than 3 vertices, and
-/// [`ReadErrorKind::Empty`] without faces.
+/// and [`ReadErrorKind::Syntax`] for faces with fewer than 3 vertices;
+/// without faces, the empty mesh.
 pub fn read_ply(bytes: &[u8]) -> Result<Mesh, ReadError> {
     let header = parse_header(bytes)?;
     let vertex_element = header.elements.iter().find(|e| e.name == "vertex");

@@ -26,8 +26,8 @@ const RECORD: usize = 50;
 /// # Errors
 /// [`ReadErrorKind::Truncated`] for a binary file shorter than its count
 /// says, [`ReadErrorKind::Syntax`] naming the line for malformed ASCII,
-/// [`ReadErrorKind::NonFinite`] for NaN or infinite coordinates and
-/// [`ReadErrorKind::Empty`] without facets.
+/// and [`ReadErrorKind::NonFinite`] for NaN or infinite coordinates;
+/// without facets, the empty mesh.
 pub fn read_stl(bytes: &[u8]) -> Result<Mesh, ReadError> {
     let len = bytes.len();
     let declared =

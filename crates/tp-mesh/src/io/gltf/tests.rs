@@ -63,7 +63,7 @@ fn strips_and_fans_become_triangles() {
         });
         let r = read_gltf(json.to_string().as_bytes(), None);
         if expect.is_empty() {
-            assert!(matches!(r.unwrap_err().kind(), ReadErrorKind::Empty));
+            assert!(r.unwrap().is_empty());
         } else {
             assert_eq!(r.unwrap().triangles(), expect.as_slice());
         }

@@ -4,7 +4,7 @@ use tp_mesh::io::{read_mesh_bytes, write_mesh_to, Encoding, Format};
 use tp_mesh::Mesh;
 
 /// Checks what a reader returned, independently of [`Mesh::new`]: a mesh
-/// that was read has at least one triangle, finite coordinates and in-range
+/// that was read (possibly empty) has finite coordinates and in-range
 /// indices, and survives an exact PLY round trip.
 ///
 /// # Panics
@@ -18,11 +18,9 @@ pub fn check(result: Result<Mesh, tp_mesh::io::ReadError>) {
             return;
         }
     };
+    // A file without triangles is the empty mesh (a valid answer); the
+    // rest holds for it too.
     let n = mesh.positions().len();
-    assert!(
-        mesh.triangle_count() > 0,
-        "a mesh without triangles was read"
-    );
     for (v, p) in mesh.positions().iter().enumerate() {
         assert!(
             p.x.is_finite() && p.y.is_finite() && p.z.is_finite(),

@@ -101,13 +101,19 @@ fn orient(t: &[DVec3; 3], p: DVec3) -> f64 {
     robust::orient3d(q(t[0]), q(t[1]), q(t[2]), q(p))
 }
 
-/// Whether the three points are not collinear, exactly (some coordinate
-/// projection has a nonzero area).
+/// Whether the three points are not collinear, exactly.
 fn non_degenerate(t: &[DVec3; 3]) -> bool {
-    (0..3).any(|axis| {
+    !collinear(t[0], t[1], t[2])
+}
+
+/// Whether `p` lies exactly on the line through `a` and `b` (every
+/// coordinate projection of the three points has zero area).
+#[must_use]
+pub fn collinear(a: DVec3, b: DVec3, p: DVec3) -> bool {
+    (0..3).all(|axis| {
         let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        let q = |p: DVec3| robust::Coord { x: p[u], y: p[v] };
-        robust::orient2d(q(t[0]), q(t[1]), q(t[2])) != 0.0
+        let q = |x: DVec3| robust::Coord { x: x[u], y: x[v] };
+        robust::orient2d(q(a), q(b), q(p)) == 0.0
     })
 }
 

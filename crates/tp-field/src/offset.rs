@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 
 use glam::{DAffine3, DVec3};
 
-use crate::coplanar::{coincidence, Coincidence};
+use crate::coplanar::{coincidence, collinear, Coincidence};
 use crate::field::{Piece, PieceSurface, Surface};
 use crate::mesh_sdf::CrossingTriangle;
 use crate::{Aabb, Interval, Poly3, ScalarField};
@@ -290,16 +290,6 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         out.push(translated(poly, *v));
     }
     true
-}
-
-/// Whether `p` lies exactly on the line through `a` and `b` (every
-/// coordinate projection of the three points has zero area).
-fn collinear(a: DVec3, b: DVec3, p: DVec3) -> bool {
-    (0..3).all(|axis| {
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        let q = |x: DVec3| robust::Coord { x: x[u], y: x[v] };
-        robust::orient2d(q(a), q(b), q(p)) == 0.0
-    })
 }
 
 impl Face {

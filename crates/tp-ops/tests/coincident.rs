@@ -136,6 +136,14 @@ fn posts() -> Field {
     Arc::new(Difference::new(cube(DVec3::ZERO), vec![cube(d), cube(-d)]).unwrap())
 }
 
+/// The cube moved to touch the one at the origin along a face, an edge
+/// and a corner, with the components of their union.
+const CONTACTS: [(&str, DVec3, usize); 3] = [
+    ("shared face", DVec3::X, 1),
+    ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2),
+    ("shared corner", DVec3::ONE, 2),
+];
+
 fn field_of(f: Field) -> Solid {
     Solid::from_field(f, "scene")
 }
@@ -147,11 +155,7 @@ fn field_of(f: Field) -> Solid {
 fn table_rows_as_primitives() {
     let o = DVec3::ZERO;
     let union = |b: Field| -> Field { Arc::new(Union::new(vec![cube(o), b]).unwrap()) };
-    for (name, moved, comps) in [
-        ("shared face", DVec3::X, 1),
-        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2),
-        ("shared corner", DVec3::ONE, 2),
-    ] {
+    for (name, moved, comps) in CONTACTS {
         let out = certify(field_of(union(cube(moved))), &at_128()).unwrap();
         check(name, &out, comps, 0, 2.0);
     }
@@ -168,11 +172,7 @@ fn table_rows_as_primitives() {
 #[test]
 fn table_rows_as_meshes() {
     let a = mesh_solid(&cube_mesh(DVec3::ZERO), "a");
-    for (name, moved, comps) in [
-        ("shared face", DVec3::X, 1),
-        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2),
-        ("shared corner", DVec3::ONE, 2),
-    ] {
+    for (name, moved, comps) in CONTACTS {
         let b = mesh_solid(&cube_mesh(moved), "b");
         let out = certify(Op::Union.combine(&a, &b).unwrap(), &at_128()).unwrap();
         check(name, &out, comps, 0, 2.0);
@@ -219,11 +219,7 @@ fn table_rows_turned_off_the_axes() {
     };
     let o = DVec3::ZERO;
     let union = |b: Field| -> Field { Arc::new(Union::new(vec![cube(o), b]).unwrap()) };
-    for (name, moved, comps) in [
-        ("shared face", DVec3::X, 1),
-        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2),
-        ("shared corner", DVec3::ONE, 2),
-    ] {
+    for (name, moved, comps) in CONTACTS {
         let out = certify(field_of(turned(union(cube(moved)))), &at_128()).unwrap();
         check(name, &out, comps, 0, 2.0);
     }

@@ -163,8 +163,7 @@ fn triangle_sides(
     }
     let eta = 0.125 * mu;
     let (below, above) = (c - eta * plane.n, c + eta * plane.n);
-    let inside = |p: DVec3| (0..3).all(|a| p[a] >= b.min[a] && p[a] <= b.max[a]);
-    if !inside(below) || !inside(above) {
+    if !b.contains(below) || !b.contains(above) {
         return None;
     }
     for (k, q) in preps.iter().enumerate() {
@@ -342,8 +341,7 @@ fn facet_sides(
             return None;
         }
         let (below, above) = (c - eta * plane.n, c + eta * plane.n);
-        let inside = |p: DVec3| (0..3).all(|a| p[a] >= b.min[a] && p[a] <= b.max[a]);
-        if !inside(below) || !inside(above) {
+        if !b.contains(below) || !b.contains(above) {
             return None;
         }
         let (fb, fa) = (field.value(below), field.value(above));

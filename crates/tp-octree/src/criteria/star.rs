@@ -245,7 +245,6 @@ fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool 
                     .is_some_and(|(n, d)| (n.dot(guess) - d) / n.length() <= tau)
         })
         .collect();
-    let within = |p: &DVec3| (0..3).all(|a| p[a] >= b.min[a] && p[a] <= b.max[a]);
     let outside_all = |p: DVec3| {
         preps.iter().all(|q| match (q.exactly_outside(p), q) {
             (Some(out), _) => out,
@@ -265,7 +264,7 @@ fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool 
         }
         _ => false,
     });
-    if snapped && within(&p) && outside_all(p) {
+    if snapped && b.contains(p) && outside_all(p) {
         return true;
     }
     // A vertex the tight triangles share (solids meeting at a corner of
@@ -274,7 +273,7 @@ fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool 
         tp_field::PieceSurface::Triangle(t)
             if q.piece().to_local == tp_field::DAffine3::IDENTITY =>
         {
-            t.iter().any(|v| within(v) && outside_all(*v))
+            t.iter().any(|&v| b.contains(v) && outside_all(v))
         }
         _ => false,
     })

@@ -5,7 +5,7 @@
 //! next level's active cells.
 
 use rayon::prelude::*;
-use tp_field::{Aabb, DVec3, ScalarField};
+use tp_field::{Aabb, DVec3, ScalarField, UnionFind};
 
 use super::classify::{Level, Outcome};
 use super::hints::Hints;
@@ -142,8 +142,16 @@ pub(super) struct Active {
 }
 
 /// The cap on refinement for failing criteria: a tangential contact fails
-/// on a whole surface and would grow fourfold per level. Past the cap the
-/// failing cells of a level are reported instead of split.
+/// on a whole surface and would grow fourfold per level. Failing cells are
+/// grouped into regions: connected sets (across faces, edges and corners)
+/// of eps-level cells with failing descendants. While the cells made by
+/// refining stay within the cap, every failing cell is split; when a level
+/// would exceed it, the regions with the fewest failing cells are split
+/// first, within half of what is left (the rest is kept for their later
+/// levels), and the others' failing cells are reported instead. A runaway
+/// region so stops early while small ones (a near contact, a thin feature)
+/// still refine to the end; no region refines less than when the cap
+/// stopped every region at once.
 #[derive(Default)]
 struct RefineCap {
     /// Cells created so far by splitting failing cells.
@@ -153,25 +161,116 @@ struct RefineCap {
     base: usize,
 }
 
+/// The 26 neighbours of a lattice cell.
+const NEIGHBOURS: [[i32; 3]; 26] = {
+    let mut out = [[0; 3]; 26];
+    let mut k = 0;
+    let mut i = 0;
+    while i < 27 {
+        if i != 13 {
+            out[k] = [i / 9 - 1, (i / 3) % 3 - 1, i % 3 - 1];
+            k += 1;
+        }
+        i += 1;
+    }
+    out
+};
+
+/// Which failing cells of a level are reported rather than split.
+enum Stopped {
+    None,
+    /// Per active cell: true where the cell's region is stopped.
+    Cells(Vec<bool>),
+}
+
+impl Stopped {
+    fn get(&self, i: usize) -> bool {
+        match self {
+            Stopped::None => false,
+            Stopped::Cells(v) => v[i],
+        }
+    }
+}
+
 impl RefineCap {
-    /// Whether the failing cells among `outcomes` (the `active` cells of a
-    /// level, after `leaves` leaves) are kept as uncertified leaves rather
-    /// than split.
-    fn stop(&mut self, outcomes: &[Outcome], leaves: usize, active: usize, max: usize) -> bool {
+    /// Which failing cells among `outcomes` (of the active `cells` of
+    /// `level`, after `leaves` leaves) are kept as uncertified leaves
+    /// rather than split.
+    fn stop(
+        &mut self,
+        outcomes: &[Outcome],
+        cells: &[[u32; 3]],
+        level: u32,
+        eps_level: u32,
+        leaves: usize,
+        max: usize,
+    ) -> Stopped {
         let refine = outcomes
             .par_iter()
             .filter(|o| matches!(o, Outcome::Refine(_)))
             .count();
         if self.base == 0 && !outcomes.par_iter().any(|o| matches!(o, Outcome::Split)) {
             // The eps level: every cell is now at most eps.
-            self.base = leaves + active;
+            self.base = leaves + cells.len();
         }
         let cap = (2 * self.base).max(1 << 20).min(max);
-        let stop = self.refined + 8 * refine > cap;
-        if !stop {
+        if self.refined + 8 * refine <= cap {
             self.refined += 8 * refine;
+            return Stopped::None;
         }
-        stop
+        // Failing cells only occur at or below the eps level.
+        let shift = level.saturating_sub(eps_level);
+        let ancestor = |m: [u32; 3]| m.map(|c| c >> shift);
+        let mut count: FxHashMap<[u32; 3], usize> = FxHashMap::default();
+        for (&m, o) in cells.iter().zip(outcomes) {
+            if matches!(o, Outcome::Refine(_)) {
+                *count.entry(ancestor(m)).or_default() += 1;
+            }
+        }
+        let mut keys: Vec<([u32; 3], usize)> = count.into_iter().collect();
+        keys.sort_unstable();
+        let index: FxHashMap<[u32; 3], u32> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, &(k, _))| (k, i as u32))
+            .collect();
+        let mut sets = UnionFind::new(keys.len());
+        for (i, &(k, _)) in keys.iter().enumerate() {
+            for d in NEIGHBOURS {
+                let n = [0, 1, 2].map(|a| k[a].wrapping_add_signed(d[a]));
+                if let Some(&j) = index.get(&n) {
+                    sets.union(i as u32, j);
+                }
+            }
+        }
+        let mut size = vec![0usize; keys.len()];
+        for (i, &(_, n)) in keys.iter().enumerate() {
+            size[sets.find(i as u32) as usize] += n;
+        }
+        let mut order: Vec<(usize, u32)> = (0..keys.len() as u32)
+            .filter(|&r| sets.find(r) == r)
+            .map(|r| (size[r as usize], r))
+            .collect();
+        order.sort_unstable();
+        let mut budget = cap.saturating_sub(self.refined) / 2;
+        let mut split = vec![false; keys.len()];
+        for (n, root) in order {
+            if 8 * n > budget {
+                break;
+            }
+            budget -= 8 * n;
+            self.refined += 8 * n;
+            split[root as usize] = true;
+        }
+        let split: Vec<bool> = (0..keys.len() as u32)
+            .map(|i| split[sets.find(i) as usize])
+            .collect();
+        Stopped::Cells(
+            cells
+                .par_iter()
+                .map(|&m| index.get(&ancestor(m)).is_none_or(|&i| !split[i as usize]))
+                .collect(),
+        )
     }
 }
 
@@ -214,10 +313,16 @@ impl Octree {
             } else {
                 tree.classify_large_level(&mut fields, &mut active, level, &cancelled)?
             };
-            let n = active.cells.len();
-            let stop_refining = cap.stop(&outcomes, tree.leaves.len(), n, o.max_cells);
+            let stopped = cap.stop(
+                &outcomes,
+                &active.cells,
+                level,
+                tree.eps_level,
+                tree.leaves.len(),
+                o.max_cells,
+            );
             tree.gather_marks(&active, &outcomes, level);
-            active = tree.keep_level(level, &active, outcomes, stop_refining);
+            active = tree.keep_level(level, &active, outcomes, &stopped);
             let cells = tree.leaves.len() + active.cells.len();
             if cells > o.max_cells {
                 return Err(OctreeError::CellBudget {
@@ -377,24 +482,25 @@ impl Octree {
 
     /// Keeps the leaves among the `active` cells of `level` by their
     /// `outcomes`, with what the polygonizer needs of them, and returns the
-    /// children of the others: the next level's active cells. With
-    /// `stop_refining`, the cells failing a criterion are kept as
-    /// uncertified leaves.
+    /// children of the others: the next level's active cells. The cells
+    /// failing a criterion that `stopped` names are kept as uncertified
+    /// leaves.
     fn keep_level(
         &mut self,
         level: u32,
         active: &Active,
         outcomes: Vec<Outcome>,
-        stop_refining: bool,
+        stopped: &Stopped,
     ) -> Active {
         let s = self.lattice_size(level);
         let small = level >= self.eps_level;
         // Room for this level's leaves and the next level's cells at once.
         let splits = outcomes
             .par_iter()
-            .filter(|o| match o {
+            .enumerate()
+            .filter(|(i, o)| match o {
                 Outcome::Split => true,
-                Outcome::Refine(_) => !stop_refining,
+                Outcome::Refine(_) => !stopped.get(*i),
                 _ => false,
             })
             .count();
@@ -407,7 +513,13 @@ impl Octree {
             owner: Vec::with_capacity(8 * splits),
         };
         let extent = 1u32 << self.depth;
-        for ((&m, &id), out) in active.cells.iter().zip(&active.owner).zip(outcomes) {
+        for (i, ((&m, &id), out)) in active
+            .cells
+            .iter()
+            .zip(&active.owner)
+            .zip(outcomes)
+            .enumerate()
+        {
             let (mut case, mut plain) = (0, NOT_PLAIN);
             let kind = match out {
                 Outcome::Leaf(kind) => kind,
@@ -419,7 +531,7 @@ impl Octree {
                     }
                     LeafKind::Surface
                 }
-                Outcome::Refine(c) if stop_refining => LeafKind::Uncertified(c),
+                Outcome::Refine(c) if stopped.get(i) => LeafKind::Uncertified(c),
                 Outcome::Split | Outcome::Refine(_) => {
                     if small {
                         self.hints.mark_beside_split(m, level, s, extent);

@@ -47,8 +47,10 @@ pub struct Options {
     /// Cell budget: subdivision down to `eps` that would exceed it stops
     /// with [`OctreeError::CellBudget`]. Refinement below a failing cell is
     /// capped separately, at twice the size of the tree when the last cell
-    /// larger than `eps` was split (at least 2^20 cells): past that, failing
-    /// cells are reported as uncertified instead of split.
+    /// larger than `eps` was split (at least 2^20 cells). The cap is shared
+    /// by unresolved regions (connected groups of failing cells), smallest
+    /// first: a region that would exceed what is left has its failing cells
+    /// reported as uncertified instead of split, and the others go on.
     pub max_cells: usize,
     /// Where it runs and how it is watched: the worker pool (the output
     /// does not depend on it), the cancel token (checked between levels

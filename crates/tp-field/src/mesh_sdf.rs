@@ -37,6 +37,7 @@ mod hierarchy;
 mod lanes;
 mod packet;
 mod pieces;
+mod shells;
 mod sign;
 
 pub use closest::closest_on_triangle;
@@ -285,6 +286,16 @@ impl MeshSdf {
                 sdf.warning = Some(Warning::SelfIntersecting {
                     pairs: pairs.len(),
                     example: [a, b],
+                });
+            } else if let Some((shell, container, winding)) = shells::nested(mesh, &report) {
+                // A shell inside another of the same orientation: the
+                // pseudonormals would make the inner one a cavity.
+                sdf.method = SignMethod::WindingNumber;
+                sdf.solid = false;
+                sdf.warning = Some(Warning::NestedShells {
+                    shell,
+                    container,
+                    winding,
                 });
             }
         }

@@ -33,6 +33,19 @@ pub enum Warning {
         /// The first pair (triangle ids, lower first).
         example: [u32; 2],
     },
+    /// The mesh is a closed oriented manifold whose shells do not nest as a
+    /// solid's: somewhere its winding number is not 0 or 1 (a shell inside
+    /// another of the same orientation, a shell wound inside out among
+    /// outward ones). Its sign comes from the generalized winding number:
+    /// the solid is where that number is at least 1/2.
+    NestedShells {
+        /// The first triangle of the shell where it was found.
+        shell: u32,
+        /// The first triangle of a shell that contains it, if any.
+        container: Option<u32>,
+        /// The winding number inside or just outside that shell.
+        winding: i64,
+    },
     /// The mesh was repaired exactly before use (`Mesh::repaired`):
     /// vertices at equal positions merged, triangles of zero area dropped.
     Repaired {
@@ -90,6 +103,17 @@ impl fmt::Display for Warning {
                  sign from the generalized winding number",
                 example[0], example[1]
             ),
+            Warning::NestedShells {
+                shell,
+                container,
+                winding,
+            } => {
+                write!(f, "mesh shells do not nest as a solid's (winding number {winding} at the shell of triangle {shell}")?;
+                if let Some(c) = container {
+                    write!(f, ", inside the shell of triangle {c}")?;
+                }
+                write!(f, "): sign from the generalized winding number")
+            }
             Warning::Repaired {
                 merged_vertices,
                 dropped_triangles,

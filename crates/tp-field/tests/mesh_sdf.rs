@@ -627,3 +627,77 @@ fn coordinates_near_the_f32_limit_are_answered_exactly() {
         }
     }
 }
+
+/// Shells that do not nest as a solid's (a winding number other than 0 or
+/// 1 somewhere) take the winding-number sign with a warning; cavities and
+/// parts inside cavities keep the pseudonormals. The windings are known by
+/// construction: each case lists its cubes (centre, half size, outward).
+#[test]
+fn nested_shells_take_the_winding_number() {
+    let cube = |c: DVec3, h: f64, outward: bool| {
+        let mut m = shapes::cuboid(DVec3::splat(2.0 * h))
+            .transformed(&tp_field::DAffine3::from_translation(c))
+            .unwrap();
+        if !outward {
+            m.flip();
+        }
+        m
+    };
+    let o = DVec3::ZERO;
+    let far = DVec3::new(5.0, 0.0, 0.0);
+    // (name, cubes, the winding number expected in the warning (None: no
+    // warning), points with their expected sign as a solid of winding >= 1).
+    type Case = (&'static str, Vec<(DVec3, f64, bool)>, Option<i64>);
+    let cases: [Case; 5] = [
+        (
+            "part in part",
+            vec![(o, 1.0, true), (o, 0.5, true)],
+            Some(2),
+        ),
+        ("cavity", vec![(o, 1.0, true), (o, 0.5, false)], None),
+        (
+            "part in cavity",
+            vec![(o, 1.0, true), (o, 0.6, false), (o, 0.3, true)],
+            None,
+        ),
+        ("apart", vec![(o, 1.0, true), (far, 0.5, true)], None),
+        (
+            "one turned",
+            vec![(o, 1.0, true), (far, 0.5, false)],
+            Some(-1),
+        ),
+    ];
+    for (name, cubes, expected) in cases {
+        let mut mesh = Mesh::empty();
+        for &(c, h, outward) in &cubes {
+            mesh.append(&cube(c, h, outward)).unwrap();
+        }
+        assert!(mesh.report().is_closed_manifold(), "{name}");
+        let sdf = MeshSdf::new(&mesh).unwrap();
+        match expected {
+            Some(w) => {
+                assert_eq!(sdf.sign_method(), SignMethod::WindingNumber, "{name}");
+                assert!(
+                    matches!(sdf.warning(), Some(tp_field::Warning::NestedShells { winding, .. }) if *winding == w),
+                    "{name}: {:?}",
+                    sdf.warning()
+                );
+            }
+            None => {
+                assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
+                assert!(sdf.warning().is_none(), "{name}: {:?}", sdf.warning());
+            }
+        }
+        // The sign at points off every shell is the winding number's,
+        // counted here from the cubes (inside a cube: +1 if outward, -1 if
+        // not).
+        for p in [o, DVec3::splat(0.45), DVec3::splat(0.75), far, far + 0.7] {
+            let w: i32 = cubes
+                .iter()
+                .filter(|(c, h, _)| ((p - *c).abs() - DVec3::splat(*h)).max_element() < 0.0)
+                .map(|&(_, _, outward)| if outward { 1 } else { -1 })
+                .sum();
+            assert_eq!(sdf.value(p) < 0.0, w >= 1, "{name} at {p}");
+        }
+    }
+}

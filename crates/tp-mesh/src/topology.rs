@@ -403,6 +403,13 @@ fn genus_of(closed: bool, euler: i64) -> Option<u32> {
 }
 
 impl Mesh {
+    /// Each triangle's connected component (by shared vertices), numbered
+    /// by lowest triangle index as in [`TopologyReport::components`].
+    #[must_use]
+    pub fn shell_ids(&self) -> Vec<u32> {
+        components(self.triangles(), self.vertex_count()).1
+    }
+
     /// Computes the [`TopologyReport`]: counts, components, Euler
     /// characteristic, genus, orientation, volume and area.
     ///

@@ -271,6 +271,29 @@ fn inside_out_meshes_are_turned_round() {
     assert!(c.topology.volume > 0.0);
 }
 
+/// A part meshed inside another part (two outward shells, one in the
+/// other) is the outer part: certified as one component of the outer
+/// cube's volume, with a warning naming the nesting.
+#[test]
+fn nested_outward_shells_are_their_union() {
+    let mut mesh = shapes::cuboid(DVec3::splat(2.0));
+    mesh.append(&shapes::cuboid(DVec3::ONE)).unwrap();
+    let solid = tp_ops::Solid::from_mesh(&mesh, "nested").unwrap();
+    assert!(
+        solid
+            .warnings
+            .iter()
+            .any(|w| w.to_string().contains("winding number 2")),
+        "{:?}",
+        solid.warnings
+    );
+    let out = tp_ops::certify(solid, &Options::fast()).unwrap();
+    let c = &out.certificate;
+    assert!(c.certified, "{:?}", c.problems);
+    assert_eq!(c.topology.components.len(), 1);
+    assert!((c.topology.volume - 8.0).abs() < c.hausdorff_bound * c.topology.area);
+}
+
 /// A capsule of height 0 is a ball: certified, one component of genus 0,
 /// the ball's volume (its pieces are the ball alone, not two coincident
 /// caps and a tangent side).

@@ -135,6 +135,17 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
             return false;
         }
         let n = if piece.flipped { -n / len } else { n / len };
+        // A face all of whose points are nearer than `reach - rho` or
+        // farther than `reach + rho` from the centre has no feature that
+        // reaches: dropped (with a margin for rounding). Every face around
+        // a feature that reaches is kept, so the tests below that look at
+        // a feature's faces see them all.
+        let (q, _) = crate::mesh_sdf::closest_on_triangle(c, t[0], t[1], t[2]);
+        let far = t.iter().map(|p| p.distance(c)).fold(0.0, f64::max);
+        let margin = 1e-12 * (reach + rho + c.abs().max_element());
+        if q.distance(c) - margin > reach + rho || far + margin < reach - rho {
+            continue;
+        }
         faces.push(Face { piece, t, n });
     }
     // Which features reach distance `reach` somewhere in the ball around
@@ -164,7 +175,7 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
             continue;
         }
         let (q, _) = crate::mesh_sdf::closest_on_triangle(c, a, bb, cc);
-        let same = |&j: &usize| coincidence(&faces[j].piece, &f.piece) == Some(Coincidence::Same);
+        let same = |&j: &usize| same_plane(&faces[j], f);
         if (f.n.dot(c - a) - r).abs() <= rho
             && q.distance(c) - rho <= reach
             && !planes.iter().any(same)
@@ -222,8 +233,7 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
             let third = faces[g].t.iter().copied().find(|p| p != a && p != bb);
             let Some(w) = third else { continue };
             let side = CrossingTriangle::new(&faces[f].t).side(w) * faces[f].piece_sign();
-            let flat = side == 0.0
-                && coincidence(&faces[f].piece, &faces[g].piece) == Some(Coincidence::Same);
+            let flat = side == 0.0 && same_plane(&faces[f], &faces[g]);
             if flat || (r > 0.0 && side > 0.0) || (r < 0.0 && side < 0.0) {
                 continue;
             }
@@ -275,10 +285,9 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         if ahead {
             continue;
         }
-        let flat = by.iter().all(|&k| {
-            k == by[0]
-                || coincidence(&faces[by[0]].piece, &faces[k].piece) == Some(Coincidence::Same)
-        });
+        let flat = by
+            .iter()
+            .all(|&k| k == by[0] || same_plane(&faces[by[0]], &faces[k]));
         if (by.len() > 1 && flat) || !reaches(v.distance(c)) {
             continue;
         }
@@ -290,6 +299,14 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         out.push(translated(poly, *v));
     }
     true
+}
+
+/// Whether two faces lie exactly in one plane with the same orientation.
+/// Their rounded normals must then agree closely, which rules out most
+/// pairs before the exact test; a pair the shortcut misses only keeps a
+/// piece or a test that could have been dropped.
+fn same_plane(f: &Face, g: &Face) -> bool {
+    f.n.dot(g.n) > 0.999 && coincidence(&f.piece, &g.piece) == Some(Coincidence::Same)
 }
 
 impl Face {

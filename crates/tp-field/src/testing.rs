@@ -27,7 +27,44 @@
 
 use glam::DVec3;
 
-use crate::{Aabb, Piece, RootCount, ScalarField, Surface};
+use crate::{Aabb, Mesh, Piece, RootCount, ScalarField, Surface};
+
+/// The distance from `p` to triangle `abc` by brute force, written apart
+/// from [`crate::MeshSdf`] so that tests can judge it: the projection on
+/// the plane if it falls inside, else the nearest point of the three edges.
+#[must_use]
+pub fn triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let n = (b - a).cross(c - a);
+    let nn = n.length_squared();
+    if nn > 0.0 {
+        let q = p - n * ((p - a).dot(n) / nn);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0);
+        if inside {
+            return p.distance(q);
+        }
+    }
+    let seg = |u: DVec3, v: DVec3| {
+        let d = v - u;
+        let t = if d.length_squared() > 0.0 {
+            ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        p.distance(u + t * d)
+    };
+    seg(a, b).min(seg(b, c)).min(seg(c, a))
+}
+
+/// The distance from `p` to the nearest triangle of `mesh`, by brute force
+/// over all of them ([`triangle_distance`]).
+#[must_use]
+pub fn mesh_distance(mesh: &Mesh, p: DVec3) -> f64 {
+    mesh.triangle_positions()
+        .map(|[a, b, c]| triangle_distance(p, a, b, c))
+        .fold(f64::INFINITY, f64::min)
+}
 pub use tp_mesh::testing::{corpus_dir, Rng};
 
 /// What to check, where, and how hard.

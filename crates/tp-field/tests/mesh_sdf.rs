@@ -2,43 +2,10 @@
 
 use tp_field::exec::{Cancel, Exec};
 use tp_field::mesh_sdf::segment_crosses_triangle;
-use tp_field::testing::{check, Conformance, Rng};
+use tp_field::testing::{check, mesh_distance, triangle_distance, Conformance, Rng};
 use tp_field::{
     shapes, Aabb, DVec3, Mesh, MeshSdf, ScalarField, SdfOptions, SignMethod, SignMode, Surface,
 };
-
-/// Distance from `p` to triangle `abc`, computed independently of the
-/// library: the plane projection if it falls inside, else the nearest of
-/// the three edges.
-fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let n = (b - a).cross(c - a);
-    let nn = n.length_squared();
-    if nn > 0.0 {
-        let q = p - n * ((p - a).dot(n) / nn);
-        let inside = [(a, b), (b, c), (c, a)]
-            .iter()
-            .all(|&(u, v)| (v - u).cross(q - u).dot(n) >= 0.0);
-        if inside {
-            return p.distance(q);
-        }
-    }
-    let seg = |u: DVec3, v: DVec3| {
-        let d = v - u;
-        let t = if d.length_squared() > 0.0 {
-            ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        p.distance(u + t * d)
-    };
-    seg(a, b).min(seg(b, c)).min(seg(c, a))
-}
-
-fn brute_distance(m: &Mesh, p: DVec3) -> f64 {
-    m.triangle_positions()
-        .map(|[a, b, c]| point_triangle_distance(p, a, b, c))
-        .fold(f64::INFINITY, f64::min)
-}
 
 /// Exact winding number by summing signed solid angles (computed here with
 /// the l'Huilier-free atan formula written out independently).
@@ -104,7 +71,7 @@ fn distances_match_brute_force() {
         assert_eq!(sdf.sign_method(), SignMethod::Pseudonormal, "{name}");
         assert!(sdf.warning().is_none());
         for p in queries(&m, &mut rng, 1500) {
-            let (ours, brute) = (sdf.unsigned_distance(p), brute_distance(&m, p));
+            let (ours, brute) = (sdf.unsigned_distance(p), mesh_distance(&m, p));
             assert!(
                 (ours - brute).abs() <= 1e-12 * brute.max(1e-300),
                 "{name} at {p}: {ours} vs {brute}"
@@ -461,7 +428,7 @@ fn crossing_points_match_brute_force() {
                 Some(p) => {
                     found += 1;
                     assert_eq!(crossed.len(), 1, "{name}: {a} {b}");
-                    let d = point_triangle_distance(p, crossed[0][0], crossed[0][1], crossed[0][2]);
+                    let d = triangle_distance(p, crossed[0][0], crossed[0][1], crossed[0][2]);
                     assert!(d <= 1e-12 * (1.0 + a.distance(b)), "{name}: {p} is {d} off");
                     let on = (p - a).cross(b - a).length() / a.distance(b);
                     assert!(
@@ -557,7 +524,7 @@ fn grid_samples_match_brute_force_in_both_sign_modes() {
                         ((i / nx) % ny) as f64,
                         (i / (nx * ny)) as f64,
                     );
-                let brute = brute_distance(&m, p);
+                let brute = mesh_distance(&m, p);
                 assert!(
                     (v.abs() - brute).abs() <= 1e-12 * brute.max(1e-300),
                     "{name} {mode:?} sample {i}: {v} vs {brute}"

@@ -4,6 +4,7 @@
 //! cubes grown across their gap and the genus of a square ring whose hole
 //! closes.
 
+use tp_ops::tp_field::testing::mesh_distance;
 use tp_ops::tp_field::{shapes, DAffine3, DVec3, Mesh};
 use tp_ops::tp_octree::Extraction;
 use tp_ops::{certify, offset, Options, Solid};
@@ -100,6 +101,40 @@ fn a_ring_grown_past_its_hole_loses_it() {
         assert!(c.certified, "r {r}: {:?}", c.problems);
         assert_eq!(c.topology.components.len(), 1, "r {r}");
         assert_eq!(c.topology.genus, Some(genus), "r {r}");
+    }
+}
+
+/// A smooth tessellation (a torus of 2,304 triangles, stretched 1.15 in x so
+/// that no point is equidistant from a whole ring of vertices): the two
+/// triangles of each quad lie in one plane only up to rounding, so the
+/// moved planes of neighbours cross a lattice edge at one point as far as
+/// the cell's pieces tell; the pieces of that point's own box settle it.
+/// Grown by 0.3 the hole (about 0.65 across to the nearest point) stays
+/// (genus 1), by 0.9 it closes (genus 0), shrunk by 0.2 the tube stays a
+/// torus; sampled output vertices are at the offset distance from the
+/// mesh within the bound, by brute force over every triangle.
+#[test]
+fn smooth_tessellations_offset_certified() {
+    let torus = shapes::torus(1.0, 0.35, 48, 24)
+        .transformed(&DAffine3::from_scale(DVec3::new(1.15, 1.0, 1.0)))
+        .unwrap();
+    for (r, genus) in [(0.3, 1), (0.9, 0), (-0.2, 1)] {
+        let out = grown(&torus, r, 1.0 / 48.0);
+        let c = &out.certificate;
+        assert!(c.certified, "r {r}: {:?}", c.problems);
+        assert_eq!(c.topology.components.len(), 1, "r {r}");
+        assert_eq!(c.topology.genus, Some(genus), "r {r}");
+        let vertices = out.mesh.positions();
+        let step = (vertices.len() / 150).max(1);
+        for &p in vertices.iter().step_by(step) {
+            let d = mesh_distance(&torus, p);
+            // Shrunk, the vertices are inside: their depth is the distance.
+            assert!(
+                (d - r.abs()).abs() <= c.hausdorff_bound,
+                "r {r}: {p} at {d}, bound {}",
+                c.hausdorff_bound
+            );
+        }
     }
 }
 

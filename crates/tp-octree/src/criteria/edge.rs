@@ -197,7 +197,8 @@ pub(crate) fn edge_crossings(
 /// there exactly when the field's sign differs on the two sides. The
 /// field is evaluated between the groups of overlapping brackets (where it
 /// cannot vanish) and the sign changes are counted. `None` when brackets
-/// of pieces not in one plane overlap, when a coincident crossing is on a
+/// of pieces not in one plane overlap (unless the pieces of their range's
+/// own box cross it at most once), when a coincident crossing is on a
 /// triangle's edge (a rim, not a flat point), or when there are more than
 /// two sign changes.
 fn coincident_crossings(
@@ -221,7 +222,7 @@ fn coincident_crossings(
             _ => groups.push(([t0, t1], k, 1)),
         }
     }
-    for &(_, first, len) in &groups {
+    for &(range, first, len) in &groups {
         if len == 1 {
             continue;
         }
@@ -231,7 +232,7 @@ fn coincident_crossings(
             (std::ptr::eq(p.piece(), lead) || coincidence(lead, p.piece()).is_some())
                 && p.crosses_inside(a, b)
         });
-        if !flat {
+        if !flat && !at_most_one_crossing(field, a.lerp(b, range[0]), a.lerp(b, range[1])) {
             return None;
         }
     }
@@ -282,6 +283,33 @@ fn coincident_crossings(
         }
         _ => None,
     }
+}
+
+/// Whether the surface crosses the segment `a -> b` (the range of a group
+/// of overlapping brackets) at most once, by the pieces of the segment's
+/// own box: they hold the surface there, and a field can list fewer for a
+/// smaller box (an offset's moved planes of two faces almost in one plane,
+/// each only above its own face), so their exact crossings may total one
+/// where those of the cell's pieces did not.
+fn at_most_one_crossing(field: &dyn ScalarField, a: DVec3, b: DVec3) -> bool {
+    let mut pieces = Vec::new();
+    if !field
+        .surface()
+        .is_some_and(|sf| sf.pieces(&Aabb::new(a, b), &mut pieces))
+    {
+        return false;
+    }
+    let mut total = 0;
+    for p in &pieces {
+        match p.count_crossings(a, b) {
+            RootCount::Exact(n) => total += n,
+            _ => return false,
+        }
+        if total > 1 {
+            return false;
+        }
+    }
+    true
 }
 
 /// [`edge_crossings`] for a segment on its own: fetches the pieces that

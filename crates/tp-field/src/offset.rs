@@ -163,7 +163,9 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
     // closest point is inside the face projects into it), so not for a
     // box wholly beyond one of the face's edges. Faces exactly in one
     // plane (a planar quad's two triangles) give it once.
-    let mut planes: Vec<usize> = Vec::new();
+    // Kept planes by their rounded normal: faces exactly in one plane fall
+    // together (two that round apart only give the plane twice).
+    let mut planes: BTreeMap<[i64; 3], Vec<usize>> = BTreeMap::new();
     for (k, f) in faces.iter().enumerate() {
         let [a, bb, cc] = f.t;
         let beyond = (0..3).any(|i| {
@@ -176,11 +178,12 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         }
         let (q, _) = crate::mesh_sdf::closest_on_triangle(c, a, bb, cc);
         let same = |&j: &usize| same_plane(&faces[j], f);
+        let bucket = planes.entry(direction_key(f.n)).or_default();
         if (f.n.dot(c - a) - r).abs() <= rho
             && q.distance(c) - rho <= reach
-            && !planes.iter().any(same)
+            && !bucket.iter().any(same)
         {
-            planes.push(k);
+            bucket.push(k);
             out.push(Piece {
                 surface: PieceSurface::Algebraic(Poly3::linear(f.n, -f.n.dot(a) - r)),
                 to_local: DAffine3::IDENTITY,
@@ -208,7 +211,8 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
             vertices.entry(kp).or_insert((p, Vec::new())).1.push(k);
         }
     }
-    let mut axes: Vec<(DVec3, DVec3)> = Vec::new();
+    // Kept axes by their rounded direction (either way along).
+    let mut axes: BTreeMap<[i64; 3], Vec<(DVec3, DVec3)>> = BTreeMap::new();
     for (a, bb, by) in edges.values() {
         // Only where the edge is the closest feature: beyond the lines of
         // the faces beside it (the in-plane normals of the faces at the
@@ -253,13 +257,19 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         }
         // Collinear edges (a long edge cut at vertices along it) share one
         // infinite cylinder: given once.
-        if axes
+        let line = if u.to_array().into_iter().find(|&x| x != 0.0) < Some(0.0) {
+            -u
+        } else {
+            u
+        };
+        let bucket = axes.entry(direction_key(line)).or_default();
+        if bucket
             .iter()
             .any(|&(p, q): &(DVec3, DVec3)| collinear(p, q, *a) && collinear(p, q, *bb))
         {
             continue;
         }
-        axes.push((*a, *bb));
+        bucket.push((*a, *bb));
         let m = |i: usize, j: usize| f64::from(u8::from(i == j)) - u[i] * u[j];
         let poly = Poly3::quadric(
             [
@@ -299,6 +309,13 @@ fn offset_pieces(node: &dyn Surface, r: f64, b: &Aabb, out: &mut Vec<Piece>) -> 
         out.push(translated(poly, *v));
     }
     true
+}
+
+/// A unit direction rounded to 1e-6 per coordinate: equal for directions
+/// that agree up to rounding (almost always; a pair rounding apart is
+/// only compared with the exact tests no more).
+fn direction_key(u: DVec3) -> [i64; 3] {
+    (u * 1e6).round().to_array().map(|x| x as i64)
 }
 
 /// Whether two faces lie exactly in one plane with the same orientation.

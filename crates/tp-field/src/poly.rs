@@ -193,6 +193,9 @@ impl Poly3 {
     #[must_use]
     pub fn restrict(&self, a: DVec3, b: DVec3) -> UPoly {
         let n = self.degree() as usize;
+        if n < SMALL {
+            return self.restrict_small(a, b, n);
+        }
         let axis = |k: usize| {
             let (ak, bk) = (Interval::point(a[k]), Interval::point(b[k]));
             [ak, bk - ak]
@@ -215,6 +218,43 @@ impl Poly3 {
                 &powers[2][k as usize],
             );
             for (e, v) in m.iter().enumerate() {
+                coef[e] = coef[e] + *v * c;
+            }
+        }
+        UPoly { coef }
+    }
+
+    /// [`Poly3::restrict`] for degree `n < SMALL`, on the stack: the same
+    /// operations in the same order, so the same enclosures.
+    fn restrict_small(&self, a: DVec3, b: DVec3, n: usize) -> UPoly {
+        type Small = [Interval; SMALL];
+        // `p * q` for coefficient counts `lp` and `lq`, as `upoly_mul`.
+        let mul = |p: &Small, lp: usize, q: &Small, lq: usize| -> Small {
+            let mut out = [Interval::ZERO; SMALL];
+            for (i, &x) in p.iter().enumerate().take(lp) {
+                for (j, &y) in q.iter().enumerate().take(lq) {
+                    out[i + j] = out[i + j] + x * y;
+                }
+            }
+            out
+        };
+        let mut powers = [[[Interval::ZERO; SMALL]; SMALL]; 3];
+        for k in 0..3 {
+            let (ak, bk) = (Interval::point(a[k]), Interval::point(b[k]));
+            let mut line = [Interval::ZERO; SMALL];
+            line[0] = ak;
+            line[1] = bk - ak;
+            powers[k][0][0] = Interval::point(1.0);
+            for e in 1..=n {
+                powers[k][e] = mul(&powers[k][e - 1], e, &line, 2);
+            }
+        }
+        let mut coef = vec![Interval::ZERO; n + 1];
+        for &(c, [i, j, k]) in &self.terms {
+            let (i, j, k) = (i as usize, j as usize, k as usize);
+            let xy = mul(&powers[0][i], i + 1, &powers[1][j], j + 1);
+            let m = mul(&xy, i + j + 1, &powers[2][k], k + 1);
+            for (e, v) in m.iter().enumerate().take(i + j + k + 1) {
                 coef[e] = coef[e] + *v * c;
             }
         }
@@ -255,6 +295,9 @@ impl Poly3 {
         self.restrict(a, b).count_roots()
     }
 }
+
+/// Degrees below this restrict on the stack ([`Poly3::restrict`]).
+const SMALL: usize = 5;
 
 fn upoly_mul(p: &[Interval], q: &[Interval]) -> Vec<Interval> {
     let mut out = vec![Interval::ZERO; p.len() + q.len() - 1];

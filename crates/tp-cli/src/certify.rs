@@ -283,6 +283,11 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
         print_json(&CertificateJson::new(c, seconds, &name))?;
     } else {
         print_certificate(c, seconds);
+        if out.mesh.is_empty() {
+            eprintln!(
+                "tp: the result is empty: nothing of the solid is left ({name} has no triangles)"
+            );
+        }
         print!("{}", table(&name, &c.topology, 12));
     }
     Ok(if c.certified {

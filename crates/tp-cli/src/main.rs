@@ -8,6 +8,7 @@ mod demo;
 mod extract;
 mod info;
 mod mc;
+mod minkowski;
 mod offset;
 mod report;
 mod sdf;
@@ -18,7 +19,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 /// What the exit code says, for every subcommand.
-const EXIT_CODES: &str = "Exit codes: 0 done (for extract, boolean, csg and offset: certified); \
+const EXIT_CODES: &str =
+    "Exit codes: 0 done (for extract, boolean, csg, offset and minkowski: certified); \
 3 mesh written but not certified; 1 error (bad input, I/O); 2 usage; \
 130 cancelled by Ctrl-C or SIGTERM (nothing written, no temporary file left).";
 
@@ -64,6 +66,11 @@ enum Command {
     /// report of `tp extract` (same JSON, same exit codes). Certified for
     /// meshes.
     Offset(offset::OffsetArgs),
+    /// The Minkowski sum (or, with `--op difference`, the erosion) of a
+    /// solid and a tool (so far a ball: a scene of one sphere node), by the
+    /// certified octree, with the report of `tp extract` (same JSON, same
+    /// exit codes). Certified for meshes.
+    Minkowski(minkowski::MinkowskiArgs),
     /// The certified pipeline on a built-in scene (a mesh plate minus
     /// algebraic holes, with a thin wall, next to a ball across a small
     /// gap), printed next to uniform-grid Marching Cubes of the same
@@ -95,6 +102,7 @@ fn main() -> ExitCode {
         Command::Boolean(args) => boolean::run_boolean(&args),
         Command::Csg(args) => boolean::run_csg(&args),
         Command::Offset(args) => offset::run(&args),
+        Command::Minkowski(args) => minkowski::run(&args),
         Command::Demo { out } => demo::run(out),
         Command::Selftest { out } => info::demo(out),
     };

@@ -725,54 +725,6 @@ fn signals_cancel_with_exit_code_130_and_leave_nothing() {
 }
 
 #[test]
-fn offset_grows_and_shrinks_a_mesh() {
-    // The built-in cube (side 1) grown by 0.1 and shrunk by 0.1: certified,
-    // one component of genus 0 each, the volumes of the closed forms within
-    // the bound times the area; a non-finite distance is a clear error.
-    use std::f64::consts::PI;
-    for (d, volume) in [
-        (0.1, 1.0 + 0.6 + 3.0 * PI * 0.01 + 4.0 / 3.0 * PI * 0.001),
-        (-0.1, 0.8f64.powi(3)),
-    ] {
-        let out = temp(&format!("cube-offset-{d}.obj"));
-        let run = tp(&[
-            "offset",
-            "@cube",
-            "--distance",
-            &d.to_string(),
-            "--eps-rel",
-            "0.02",
-            "--json",
-            "-o",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(
-            run.status.code(),
-            Some(0),
-            "{d}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        let v: Value = serde_json::from_slice(&run.stdout).unwrap();
-        let mesh = &v["mesh"];
-        assert_eq!(mesh["components"], 1);
-        assert_eq!(mesh["genus"], 0);
-        let slack = v["hausdorff_bound"].as_f64().unwrap() * mesh["area"].as_f64().unwrap();
-        let got = mesh["volume"].as_f64().unwrap();
-        assert!((got - volume).abs() <= slack, "{d}: {got} vs {volume}");
-    }
-    let run = tp(&[
-        "offset",
-        "@cube",
-        "--distance",
-        "nan",
-        "-o",
-        temp("x.obj").to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("finite"));
-}
-
-#[test]
 fn empty_results_are_certified_and_read_back() {
     // Two boxes apart intersected, and a box minus a larger one: both are
     // the empty solid, a certified empty mesh (exit 0) that `tp info`

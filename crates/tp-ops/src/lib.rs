@@ -15,7 +15,8 @@
 //!
 //! Layout: `operand.rs` (operands and the loader), `error.rs`,
 //! `certify.rs` (the certified extraction), and one file per application
-//! (`boolean.rs`, `minkowski.rs`: so far offsets by a signed distance).
+//! (`boolean.rs`, `minkowski.rs`: offsets by a signed distance and sums
+//! with a ball).
 //!
 //! Minkowski sums of two solids, simplification and remeshing are planned
 //! (see `docs/ARCHITECTURE.md`).
@@ -43,7 +44,7 @@ mod operand;
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
 pub use error::{BooleanError, LoadError, ParseOpError};
-pub use minkowski::{offset, OffsetError};
+pub use minkowski::{minkowski, offset, MinkowskiOp, OffsetError, Tool};
 pub use operand::{load_mesh, Operand, Solid};
 pub use tp_octree::{Eps, Options};
 

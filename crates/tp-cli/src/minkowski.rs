@@ -1,0 +1,65 @@
+//! `tp minkowski`: the Minkowski sum or difference of a solid and a tool,
+//! through the certified octree, with the report of `tp extract`.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use tp_field::scene::Scene;
+use tp_ops::{MinkowskiOp, Solid, Tool};
+
+use crate::certify::{certify, check_output, CertifyArgs};
+
+#[derive(Args)]
+pub struct MinkowskiArgs {
+    /// The solid A: a mesh file, `@NAME` for a built-in mesh, or a scene
+    /// file (`.json`, `.toml`).
+    a: String,
+    /// The tool B: so far a ball, given as a scene whose tree is one
+    /// `sphere` node (placed by `transform` nodes: the ball is centred
+    /// where the node is).
+    b: String,
+    /// `sum` (A + B, the points a + b) or `difference` (A - B, the points x
+    /// with x + B inside A: the erosion).
+    #[arg(long, value_name = "OP", default_value = "sum")]
+    op: MinkowskiOp,
+    /// Use -B (B mirrored through the origin): A + (-B) is the
+    /// configuration-space obstacle of A for B.
+    #[arg(long)]
+    negate_b: bool,
+    #[command(flatten)]
+    cert: CertifyArgs,
+}
+
+pub fn run(args: &MinkowskiArgs) -> Result<ExitCode> {
+    check_output(&args.cert.output, &[&args.a, &args.b], args.cert.force)?;
+    let tool = load_tool(&args.b)?;
+    let tool = if args.negate_b { tool.negated() } else { tool };
+    let a = Solid::load(&args.a)?;
+    certify(tp_ops::minkowski(&a, &tool, args.op)?, &args.cert)
+}
+
+/// The tool a path names: a scene file that is one placed sphere.
+fn load_tool(path: &str) -> Result<Tool> {
+    let scene_ext = Path::new(path)
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("json") || e.eq_ignore_ascii_case("toml"));
+    if !scene_ext {
+        bail!(
+            "{path}: the tool B must be a ball so far, given as a scene file (.json or .toml) \
+             whose tree is one sphere node; sums with meshes and other solids are not supported yet"
+        );
+    }
+    let scene = Scene::from_path(path)?;
+    // Built once to check every parameter (a negative radius, a zero axis).
+    Solid::from_scene(&scene, path)?;
+    match Tool::of_scene(&scene) {
+        Some(tool) => Ok(tool),
+        None => bail!(
+            "{path}: the tool B must be a ball so far (a scene whose tree is one sphere node, \
+             placed by transform nodes); sums with other solids are not supported yet"
+        ),
+    }
+}

@@ -16,9 +16,10 @@ pub struct MinkowskiArgs {
     /// The solid A: a mesh file, `@NAME` for a built-in mesh, or a scene
     /// file (`.json`, `.toml`).
     a: String,
-    /// The tool B: so far a ball, given as a scene whose tree is one
-    /// `sphere` node (placed by `transform` nodes: the ball is centred
-    /// where the node is).
+    /// The tool B: a ball, given as a scene whose tree is one `sphere`
+    /// node (placed by `transform` nodes: the ball is centred where the
+    /// node is), or a convex polytope, given as a mesh file or `@NAME`
+    /// (then A must be a closed mesh).
     b: String,
     /// `sum` (A + B, the points a + b) or `difference` (A - B, the points x
     /// with x + B inside A: the erosion).
@@ -36,21 +37,43 @@ pub fn run(args: &MinkowskiArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.a, &args.b], args.cert.force)?;
     let tool = load_tool(&args.b)?;
     let tool = if args.negate_b { tool.negated() } else { tool };
-    let a = Solid::load(&args.a)?;
-    certify(tp_ops::minkowski(&a, &tool, args.op)?, &args.cert)
+    let solid = match tool {
+        Tool::Convex(_) => {
+            if is_scene(&args.a) {
+                bail!(
+                    "{}: a polytope tool needs a closed mesh as the solid, not a scene",
+                    args.a
+                );
+            }
+            let mesh = tp_ops::load_mesh(&args.a, None)?;
+            tp_ops::minkowski_mesh(&mesh, &args.a, &tool, args.op)?
+        }
+        _ => tp_ops::minkowski(&Solid::load(&args.a)?, &tool, args.op)?,
+    };
+    certify(solid, &args.cert)
 }
 
-/// The tool a path names: a scene file that is one placed sphere.
-fn load_tool(path: &str) -> Result<Tool> {
-    let scene_ext = Path::new(path)
+/// A scene file by its extension.
+fn is_scene(path: &str) -> bool {
+    Path::new(path)
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("json") || e.eq_ignore_ascii_case("toml"));
-    if !scene_ext {
-        bail!(
-            "{path}: the tool B must be a ball so far, given as a scene file (.json or .toml) \
-             whose tree is one sphere node; sums with meshes and other solids are not supported yet"
-        );
+        .is_some_and(|e| e.eq_ignore_ascii_case("json") || e.eq_ignore_ascii_case("toml"))
+}
+
+/// The tool a path names: a scene file that is one placed sphere, or a
+/// mesh (a file or `@NAME`) that is convex.
+fn load_tool(path: &str) -> Result<Tool> {
+    if !is_scene(path) {
+        let mesh = tp_ops::load_mesh(path, None)?;
+        return match Tool::convex(&mesh) {
+            Some(tool) => Ok(tool),
+            None => bail!(
+                "{path}: the tool B must be convex (a closed mesh of one piece whose vertices \
+                 all lie on its convex hull) or a ball; sums with non-convex tools are not \
+                 supported yet"
+            ),
+        };
     }
     let scene = Scene::from_path(path)?;
     // Built once to check every parameter (a negative radius, a zero axis).
@@ -58,8 +81,8 @@ fn load_tool(path: &str) -> Result<Tool> {
     match Tool::of_scene(&scene) {
         Some(tool) => Ok(tool),
         None => bail!(
-            "{path}: the tool B must be a ball so far (a scene whose tree is one sphere node, \
-             placed by transform nodes); sums with other solids are not supported yet"
+            "{path}: a scene as the tool B must be a ball (a scene whose tree is one sphere node, \
+             placed by transform nodes); give a convex polytope as a mesh"
         ),
     }
 }

@@ -68,7 +68,7 @@ fn offset_grows_and_shrinks_a_mesh() {
 }
 
 #[test]
-fn minkowski_with_a_ball_moves_with_it() {
+fn minkowski_with_a_ball_or_a_polytope() {
     // The built-in cube plus a ball of radius 0.1 centred at (3, 0, 0): the
     // cube grown by 0.1 around (3, 0, 0). Minus the ball with -B (a ball at
     // (-3, 0, 0)): the cube shrunk by 0.1 around (3, 0, 0) too.
@@ -108,16 +108,55 @@ fn minkowski_with_a_ball_moves_with_it() {
             }
         }
     }
-    // A mesh as the tool, an unknown operation: clear errors.
+    // A convex mesh as the tool: the cube plus itself is the cube of side
+    // 2 (the box +-1, volume 8 within the bound times the area).
+    let out = temp("cc.obj");
     let run = tp(&[
         "minkowski",
         "@cube",
+        "@cube",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let h = v["hausdorff_bound"].as_f64().unwrap();
+    let mesh = &v["mesh"];
+    for k in 0..3 {
+        assert!((mesh["bbox_min"][k].as_f64().unwrap() + 1.0).abs() <= h);
+        assert!((mesh["bbox_max"][k].as_f64().unwrap() - 1.0).abs() <= h);
+    }
+    let volume = mesh["volume"].as_f64().unwrap();
+    assert!(
+        (volume - 8.0).abs() <= h * mesh["area"].as_f64().unwrap(),
+        "{volume}"
+    );
+    // A tool that is not convex, a scene as the solid of a polytope sum, an
+    // unknown operation: clear errors.
+    let run = tp(&[
+        "minkowski",
+        "@cube",
+        "@torus",
+        "-o",
+        temp("x.obj").to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("must be convex"));
+    let run = tp(&[
+        "minkowski",
+        ball,
         "@cube",
         "-o",
         temp("x.obj").to_str().unwrap(),
     ]);
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("must be a ball"));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("needs a closed mesh"));
     let run = tp(&[
         "minkowski",
         "@cube",

@@ -41,6 +41,7 @@ pub mod mesh_sdf;
 mod num;
 mod offset;
 pub mod poly;
+mod polytope_sum;
 mod primitives;
 pub mod testing;
 mod transform;
@@ -56,6 +57,7 @@ pub use interval::Interval;
 pub use mesh_sdf::{MeshSdf, SdfError, SdfOptions, SignMethod, SignMode};
 pub use offset::Offset;
 pub use poly::{Poly3, RootCount};
+pub use polytope_sum::{PolytopeSum, PolytopeSumError};
 pub use primitives::{
     Capsule, Cone, Cuboid, Cylinder, Ellipsoid, Plane, Polynomial, Quadric, Sphere, Torus,
 };
@@ -63,11 +65,12 @@ pub use tp_mesh;
 use tp_mesh::exact;
 #[cfg(feature = "io")]
 pub use tp_mesh::io;
-pub use tp_mesh::{selfx, shapes};
 pub use tp_mesh::{
-    Aabb, ClosedManifold, ComponentReport, EdgeId, EdgeMap, ManifoldError, Mesh, MeshError, Side,
-    TopologyError, TopologyReport, TriangleId, UnionFind, VertexId, WeldReport, Welded,
+    convex_hull, Aabb, ClosedManifold, ComponentReport, EdgeId, EdgeMap, ManifoldError, Mesh,
+    MeshError, Side, TopologyError, TopologyReport, TriangleId, UnionFind, VertexId, WeldReport,
+    Welded,
 };
+pub use tp_mesh::{selfx, shapes};
 pub use transform::{Complement, Similarity, TransformError, Transformed};
 pub use warning::Warning;
 

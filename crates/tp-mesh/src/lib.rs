@@ -39,6 +39,7 @@ mod aabb;
 mod edges;
 pub mod exact;
 mod fill;
+mod hull;
 mod manifold;
 mod mesh;
 mod report_table;
@@ -54,6 +55,7 @@ pub mod io;
 
 pub use aabb::Aabb;
 pub use edges::{EdgeId, EdgeMap, Side};
+pub use hull::convex_hull;
 pub use manifold::{ClosedManifold, ManifoldError, TopologyError};
 pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use report_table::ReportTable;

@@ -19,7 +19,9 @@ fn c3(p: DVec3) -> Coord3D<f64> {
     }
 }
 
-fn o3(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+/// `robust::orient3d` on `DVec3`s: positive when `d` is below the plane of
+/// `a, b, c` (where they appear clockwise), zero exactly when coplanar.
+pub(crate) fn o3(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
     orient3d(c3(a), c3(b), c3(c), c3(d))
 }
 

@@ -44,7 +44,7 @@ mod operand;
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
 pub use error::{BooleanError, LoadError, ParseOpError};
-pub use minkowski::{minkowski, offset, MinkowskiOp, OffsetError, Tool};
+pub use minkowski::{minkowski, minkowski_mesh, offset, MinkowskiOp, OffsetError, Tool};
 pub use operand::{load_mesh, Operand, Solid};
 pub use tp_octree::{Eps, Options};
 

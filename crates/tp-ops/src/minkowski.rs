@@ -6,13 +6,15 @@
 //!   the offset surface's pieces are then the planes, cylinders and spheres
 //!   at that distance from its triangles (`tp_field::Offset`);
 //! - [`minkowski`]: the sum `A + B` or the difference `A - B` (erosion,
-//!   `{x : x + B inside A}`) with a [`Tool`] B, so far a ball anywhere: the
-//!   offset of A moved by the ball's centre.
+//!   `{x : x + B inside A}`) with a [`Tool`] B: a ball anywhere (the offset
+//!   of A moved by the ball's centre), or, for a closed mesh A
+//!   ([`minkowski_mesh`]), a convex polytope (`tp_field::PolytopeSum`,
+//!   ADR 0013).
 
 use std::sync::Arc;
 
 use tp_field::scene::{Node, Scene};
-use tp_field::{DQuat, DVec3, Offset, Similarity, Transformed};
+use tp_field::{DQuat, DVec3, Mesh, Offset, Similarity, Transformed};
 
 use crate::Solid;
 
@@ -23,6 +25,26 @@ pub enum OffsetError {
     /// The distance is NaN or infinite.
     #[error("offset distance must be finite, got {0}")]
     Distance(f64),
+    /// The solid must be a mesh for a polytope tool.
+    #[error("{0}: a polytope tool needs a mesh as the solid (a scene or a primitive has no triangles to sum)")]
+    NotAMesh(String),
+    /// The mesh could not be made a distance field (no triangle of
+    /// non-zero area).
+    #[error("{label}: {source}")]
+    Sdf {
+        /// The solid.
+        label: String,
+        /// Why.
+        source: tp_field::SdfError,
+    },
+    /// The polytope sum cannot be built (the solid is not closed).
+    #[error("{label}: {reason}")]
+    Polytope {
+        /// The solid.
+        label: String,
+        /// Why.
+        reason: String,
+    },
     /// The tool is not a finite ball.
     #[error("the ball must have a finite centre and a finite positive radius, got {centre} and {radius}")]
     Ball {
@@ -67,6 +89,9 @@ pub enum Tool {
         /// Its radius.
         radius: f64,
     },
+    /// A convex polytope, as a closed outward mesh ([`Tool::convex`]
+    /// checks it).
+    Convex(Mesh),
 }
 
 impl Tool {
@@ -107,15 +132,45 @@ impl Tool {
         }
     }
 
+    /// The convex polytope `mesh` bounds: the convex hull of its vertices,
+    /// when that is the mesh's own solid up to rounding (a closed oriented
+    /// manifold of one component whose vertices are all on the hull and
+    /// whose volume is the hull's to 1e-9; a turned box's faces are then
+    /// planar only up to rounding, its hull exactly convex). `None` for a
+    /// mesh that is not convex.
+    #[must_use]
+    pub fn convex(mesh: &Mesh) -> Option<Tool> {
+        let mesh = mesh.repaired().map_or_else(|| mesh.clone(), |r| r.mesh);
+        let report = mesh.report();
+        let volume = mesh.signed_volume();
+        if !report.is_closed_manifold() || report.components.len() != 1 || volume <= 0.0 {
+            return None;
+        }
+        let hull = tp_field::convex_hull(mesh.positions())?;
+        let all_on_hull = hull.vertex_count() == mesh.vertex_count();
+        let same = (hull.signed_volume() - volume).abs() <= 1e-9 * volume;
+        (all_on_hull && same).then_some(Tool::Convex(hull))
+    }
+
     /// `-B`, the tool mirrored through the origin (for configuration-space
     /// obstacles, `A + (-B)`).
     #[must_use]
     pub fn negated(&self) -> Tool {
-        match *self {
+        match self {
             Tool::Ball { centre, radius } => Tool::Ball {
-                centre: -centre,
-                radius,
+                centre: -*centre,
+                radius: *radius,
             },
+            Tool::Convex(m) => {
+                // Mirrored, so turned round to stay outward.
+                let mut minus = Mesh::new(
+                    m.positions().iter().map(|&p| -p).collect(),
+                    m.triangles().to_vec(),
+                )
+                .expect("same size");
+                minus.flip();
+                Tool::Convex(minus)
+            }
         }
     }
 }
@@ -149,9 +204,13 @@ impl std::str::FromStr for MinkowskiOp {
 ///
 /// # Errors
 /// [`OffsetError::Ball`] for a ball with a non-finite centre or a radius
-/// that is not finite and positive.
+/// that is not finite and positive; [`OffsetError::NotAMesh`] for a
+/// polytope tool (use [`minkowski_mesh`]).
 pub fn minkowski(a: &Solid, b: &Tool, op: MinkowskiOp) -> Result<Solid, OffsetError> {
-    let Tool::Ball { centre, radius } = *b;
+    let (centre, radius) = match b {
+        Tool::Ball { centre, radius } => (*centre, *radius),
+        Tool::Convex(_) => return Err(OffsetError::NotAMesh(a.label.clone())),
+    };
     if !(centre.is_finite() && radius.is_finite() && radius > 0.0) {
         return Err(OffsetError::Ball { centre, radius });
     }
@@ -173,5 +232,55 @@ pub fn minkowski(a: &Solid, b: &Tool, op: MinkowskiOp) -> Result<Solid, OffsetEr
         field,
         label,
         warnings: grown.warnings,
+    })
+}
+
+/// `A + B` or `A - B` for a mesh A (repaired and turned as
+/// [`Solid::from_mesh`] does) and any tool. A ball as in [`minkowski`]; a
+/// convex polytope B through its gauge distance to A, whose surface is
+/// the convolution's facets (`tp_field::PolytopeSum`, ADR 0013). Exact up
+/// to the rounding of the vertex sums; certified like any extraction. The
+/// mesh must be closed for a polytope.
+///
+/// # Errors
+/// As [`minkowski`], and [`OffsetError::Sdf`] for a mesh without a
+/// triangle of non-zero area.
+pub fn minkowski_mesh(
+    a: &Mesh,
+    label: &str,
+    b: &Tool,
+    op: MinkowskiOp,
+) -> Result<Solid, OffsetError> {
+    let solid = Solid::from_mesh(a, label).map_err(|source| OffsetError::Sdf {
+        label: label.to_string(),
+        source,
+    })?;
+    let Tool::Convex(tool) = b else {
+        return minkowski(&solid, b, op);
+    };
+    // The mesh the solid was built from: repaired and turned the same way.
+    let mut mesh = a.repaired().map_or_else(|| a.clone(), |r| r.mesh);
+    if mesh.report().is_closed_manifold() && mesh.signed_volume() < 0.0 {
+        mesh.flip();
+    }
+    let field =
+        tp_field::PolytopeSum::new(&mesh, tool, op == MinkowskiOp::Difference).map_err(|e| {
+            OffsetError::Polytope {
+                label: label.to_string(),
+                reason: e.to_string(),
+            }
+        })?;
+    let field: tp_field::Field = Arc::new(field);
+    let sign = match op {
+        MinkowskiOp::Sum => "+",
+        MinkowskiOp::Difference => "-",
+    };
+    Ok(Solid {
+        field,
+        label: format!(
+            "{label} {sign} polytope of {} vertices",
+            tool.vertex_count()
+        ),
+        warnings: solid.warnings,
     })
 }

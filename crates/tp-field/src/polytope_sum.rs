@@ -1,0 +1,557 @@
+//! [`PolytopeSum`]: a closed triangle mesh A plus a convex polytope B (the
+//! Minkowski sum, issue 19, ADR 0013), or A minus B (the erosion), as a
+//! field with surface access.
+//!
+//! With B's vertices taken relative to a point `o` inside it (`B' = B -
+//! o`), the sum is `A + B' + o`, and `A + B'` is where the gauge distance of
+//! B' to A, `d(y) = min over a in A of g(y - a)` with `g(v) = min {t : v in
+//! t B'}`, is at most 1. For one triangle T the support function of `T +
+//! t B'` is `h_T + t h_B'`, and every facet normal of that polytope is a
+//! facet normal of B', the triangle's normal (either way) or the cross
+//! product of an edge of T with an edge of B'; over those directions `m`,
+//! `d(y, T) = max(0, max_m (m . y - h_T(m)) / h_B'(m))`, exactly. The field
+//! is `min(d, 2) - 1` outside A and `max(sd_A / r, -2) - 1` inside (`sd_A`
+//! the mesh's signed distance, `r` B's inradius about `o`): continuous,
+//! `1/r`-Lipschitz, negative exactly inside the sum.
+//!
+//! The surface is made of the convolution's facets, each the sum of a
+//! feature of A and a feature of B with a common outward normal: a
+//! triangle plus B's vertex furthest along its normal, an edge plus an edge
+//! of B whose normal arcs cross (only convex edges of A have one), a vertex
+//! plus a face of B whose normal the vertex supports (no neighbour of the
+//! vertex beyond the face's plane through it). A point of the boundary is
+//! `a + b` with such features, so the facets of the triangles that reach
+//! gauge distance 1 in a box hold the surface there; decisions with
+//! rounding keep a facet when in doubt. The erosion is the complement of
+//! the complement's sum with `-B`: the same construction on the mesh
+//! turned inside out, negated.
+
+use std::collections::BTreeSet;
+
+use glam::DVec3;
+
+use crate::field::{Piece, PieceSurface, Surface};
+use crate::mesh_sdf::{closest_on_triangle, triangle_box_overlap};
+use crate::{Aabb, EdgeMap, Interval, Mesh, MeshSdf, ScalarField, SdfError};
+
+/// Why a polytope sum cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolytopeSumError {
+    /// The solid is not a closed oriented manifold (its edges need their
+    /// two faces).
+    #[error("the solid must be a closed oriented manifold for a polytope sum")]
+    NotClosed,
+    /// The tool is not a convex polytope with volume.
+    #[error("the tool must be a convex polytope with volume")]
+    NotConvex,
+    /// The solid's distance field.
+    #[error(transparent)]
+    Sdf(#[from] SdfError),
+}
+
+/// A mesh plus (or minus) a convex polytope; see the module docs.
+#[derive(Debug)]
+pub struct PolytopeSum {
+    /// The solid (turned inside out for an erosion) and its distance.
+    mesh: Mesh,
+    sdf: MeshSdf,
+    /// Per triangle and side, the triangle across it.
+    across: Vec<[u32; 3]>,
+    /// Per vertex, its neighbours (CSR).
+    nbr_start: Vec<u32>,
+    nbrs: Vec<u32>,
+    /// The tool as given (summed with the mesh's vertices for the facets)
+    /// and relative to `o` (for the gauge), its outward unit face
+    /// normals, and its edges with the normals of their two faces.
+    tool: Vec<DVec3>,
+    centred: Vec<DVec3>,
+    faces: Vec<[u32; 3]>,
+    normals: Vec<DVec3>,
+    /// The centred tool's support along each face normal.
+    heights: Vec<f64>,
+    edges: Vec<([u32; 2], [DVec3; 2])>,
+    o: DVec3,
+    /// Inradius and circumradius of the centred tool about the origin.
+    r_in: f64,
+    r_out: f64,
+    /// The erosion: values negated, pieces flipped.
+    erode: bool,
+    bounds: Aabb,
+}
+
+impl PolytopeSum {
+    /// `a + b` (`erode` false) or `a - b` (`erode` true, the points `x`
+    /// with `x + b` inside `a`), for a closed outward mesh `a` and a convex
+    /// closed outward mesh `b`.
+    ///
+    /// # Errors
+    /// [`PolytopeSumError`] when `a` is not closed or `b` not convex.
+    pub fn new(a: &Mesh, b: &Mesh, erode: bool) -> Result<Self, PolytopeSumError> {
+        if !a.report().is_closed_manifold() {
+            return Err(PolytopeSumError::NotClosed);
+        }
+        if !b.is_convex() {
+            return Err(PolytopeSumError::NotConvex);
+        }
+        // The erosion: the complement (a turned inside out) plus -b.
+        let (mesh, tool) = if erode {
+            let mut m = a.clone();
+            m.flip();
+            let mut t = Mesh::new(
+                b.positions().iter().map(|&p| -p).collect(),
+                b.triangles().to_vec(),
+            )
+            .expect("same size");
+            t.flip();
+            (m, t)
+        } else {
+            (a.clone(), b.clone())
+        };
+        let sdf = MeshSdf::new(&mesh)?;
+        let edges = EdgeMap::new(&mesh);
+        let mut across = vec![[u32::MAX; 3]; mesh.triangle_count()];
+        let mut nbr: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); mesh.vertex_count()];
+        for e in edges.iter() {
+            let sides = edges.sides(e);
+            let [p, q] = edges.vertices(e);
+            nbr[p as usize].insert(q);
+            nbr[q as usize].insert(p);
+            if let [s, t] = sides {
+                across[s.triangle as usize][usize::from(s.slot)] = t.triangle;
+                across[t.triangle as usize][usize::from(t.slot)] = s.triangle;
+            }
+        }
+        let mut nbr_start = vec![0u32];
+        let mut nbrs = Vec::new();
+        for set in &nbr {
+            nbrs.extend(set.iter().copied());
+            nbr_start.push(nbrs.len() as u32);
+        }
+        let o = tool.positions().iter().copied().sum::<DVec3>() / tool.vertex_count() as f64;
+        let centred: Vec<DVec3> = tool.positions().iter().map(|&p| p - o).collect();
+        let faces = tool.triangles().to_vec();
+        let normals: Vec<DVec3> = tool
+            .triangle_positions()
+            .map(|[p, q, r]| (q - p).cross(r - p).normalize())
+            .collect();
+        let tool_edges = EdgeMap::new(&tool);
+        let edges_b = tool_edges
+            .iter()
+            .filter_map(|e| match tool_edges.sides(e) {
+                [s, t] => Some((
+                    tool_edges.vertices(e),
+                    [normals[s.triangle as usize], normals[t.triangle as usize]],
+                )),
+                _ => None,
+            })
+            .collect();
+        let r_in = faces
+            .iter()
+            .zip(&normals)
+            .map(|(f, n)| n.dot(centred[f[0] as usize]))
+            .fold(f64::INFINITY, f64::min);
+        let r_out = centred.iter().map(|p| p.length()).fold(0.0, f64::max);
+        if !(r_in > 0.0 && r_out.is_finite()) {
+            return Err(PolytopeSumError::NotConvex);
+        }
+        let bounds = if erode {
+            // Inside a moved by -v for every vertex v of b.
+            let ab = a.bounds();
+            b.positions().iter().fold(
+                Aabb::new(DVec3::splat(f64::NEG_INFINITY), DVec3::splat(f64::INFINITY)),
+                |acc, &v| Aabb::new(acc.min.max(ab.min - v), acc.max.min(ab.max - v)),
+            )
+        } else {
+            let (ab, bb) = (a.bounds(), b.bounds());
+            Aabb::new(ab.min + bb.min, ab.max + bb.max)
+        };
+        let heights = normals
+            .iter()
+            .map(|&n| {
+                centred
+                    .iter()
+                    .map(|p| n.dot(*p))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect();
+        Ok(PolytopeSum {
+            mesh,
+            sdf,
+            across,
+            nbr_start,
+            nbrs,
+            tool: tool.positions().to_vec(),
+            centred,
+            faces,
+            normals,
+            heights,
+            edges: edges_b,
+            o,
+            r_in,
+            r_out,
+            erode,
+            bounds,
+        })
+    }
+
+    /// `h_B'(m)`: the centred tool's support in direction `m`.
+    fn support(&self, m: DVec3) -> f64 {
+        self.centred
+            .iter()
+            .map(|p| m.dot(*p))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The gauge distance of the centred tool from `y` to triangle `t`.
+    fn gauge_to(&self, y: DVec3, t: usize) -> f64 {
+        let [a, b, c] = self.mesh.triangle(t);
+        let mut best = 0.0f64;
+        // `m` and `-m` at once: the tool's support both ways from one pass
+        // over its vertices, the triangle's from its three.
+        let mut both = |m: DVec3| {
+            let (lo, hi) = self
+                .centred
+                .iter()
+                .map(|p| m.dot(*p))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                    (l.min(x), h.max(x))
+                });
+            let (ta, tb, tc) = (m.dot(a), m.dot(b), m.dot(c));
+            let (t_lo, t_hi) = (ta.min(tb).min(tc), ta.max(tb).max(tc));
+            let my = m.dot(y);
+            if hi > 0.0 {
+                best = best.max((my - t_hi) / hi);
+            }
+            if lo < 0.0 {
+                best = best.max((t_lo - my) / -lo);
+            }
+        };
+        for d in [b - a, c - b, a - c] {
+            for &([p, q], _) in &self.edges {
+                let m = d.cross(self.centred[q as usize] - self.centred[p as usize]);
+                if m != DVec3::ZERO {
+                    both(m);
+                }
+            }
+        }
+        both((b - a).cross(c - a));
+        for (&n, &h) in self.normals.iter().zip(&self.heights) {
+            let h_t = n.dot(a).max(n.dot(b)).max(n.dot(c));
+            best = best.max((n.dot(y) - h_t) / h);
+        }
+        best
+    }
+
+    /// The field of the sum (before the erosion's negation) at `y`, in the
+    /// centred frame.
+    fn sum_value(&self, y: DVec3) -> f64 {
+        let s = self.sdf.value(y);
+        if s <= 0.0 {
+            return (s / self.r_in).max(-2.0) - 1.0;
+        }
+        // Gauge at most s / r_in (the closest point); at least its
+        // Euclidean distance over r_out.
+        if s >= 2.0 * self.r_out {
+            return 1.0;
+        }
+        // The Euclidean-closest triangle bounds it from above; a triangle
+        // nearer in gauge is within r_out times that (g(v) >= |v| / r_out).
+        let upper = self
+            .gauge_to(y, self.sdf.closest(y).triangle as usize)
+            .min(2.0);
+        let d = self
+            .within(y, self.r_out * upper * (1.0 + 1e-12))
+            .map(|t| self.gauge_to(y, t))
+            .fold(upper, f64::min);
+        d.min(2.0) - 1.0
+    }
+
+    /// The triangles within Euclidean distance `radius` of `y`.
+    fn within(&self, y: DVec3, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        self.sdf
+            .triangles_in(&Aabb::new(y, y).padded(radius))
+            .into_iter()
+            .map(|t| t as usize)
+            .filter(move |&t| {
+                let [a, b, c] = self.mesh.triangle(t);
+                closest_on_triangle(y, a, b, c).0.distance(y) <= radius
+            })
+    }
+
+    /// The Lipschitz constant of the field (the gauge's), with a margin for
+    /// rounding.
+    fn slope(&self) -> f64 {
+        (1.0 + 1e-9) / self.r_in
+    }
+
+    /// The facets of the convolution that may hold the surface in `b` (a
+    /// world box).
+    fn facets(&self, b: &Aabb, out: &mut Vec<Piece>) {
+        let bc = Aabb::new(b.min - self.o, b.max - self.o);
+        let c = bc.center();
+        let hd = 0.5 * bc.diagonal() * (1.0 + 1e-9);
+        let lip = self.slope();
+        let center = self.sum_value(c);
+        if (center.abs() - lip * hd) > 1e-12 * (1.0 + center.abs()) {
+            // One sign across the box: no surface.
+            return;
+        }
+        // A triangle at gauge distance 1 from a point of the box is within
+        // r_out of it, so within r_out plus the half-diagonal of the centre.
+        let mut kept = Vec::new();
+        for t in self.within(c, self.r_out * (1.0 + 1e-9) + hd) {
+            let g = self.gauge_to(c, t);
+            let slack = lip * hd + 1e-9 * (1.0 + g);
+            if g + slack < 1.0 {
+                // The box lies inside this triangle plus the tool.
+                return;
+            }
+            if g - slack <= 1.0 {
+                kept.push(t);
+            }
+        }
+        let tol = 1e-9;
+        // Facets that may meet the box (padded for rounding; a conservative
+        // separating-axis test); the erosion's inside is the other side of
+        // the sum's.
+        let near = b.padded(1e-9 * (b.diagonal() + b.min.abs().max(b.max.abs()).max_element()));
+        let tri = |p: [DVec3; 3], out: &mut Vec<Piece>| {
+            if !Aabb::from_points(&p).intersects(&near) || !triangle_box_overlap(&p, &near) {
+                return;
+            }
+            out.push(Piece {
+                surface: PieceSurface::Triangle(p),
+                to_local: glam::DAffine3::IDENTITY,
+                flipped: self.erode,
+            });
+        };
+        let mut seen_edges = BTreeSet::new();
+        let mut seen_vertices = BTreeSet::new();
+        for &t in &kept {
+            let ids = self.mesh.triangles()[t];
+            let [a, b, c] = self.mesh.triangle(t);
+            let n_t = (b - a).cross(c - a).normalize();
+            // Triangle plus the tool's furthest vertices along its normal.
+            let top = self.support(n_t);
+            for (k, &v) in self.centred.iter().enumerate() {
+                if n_t.dot(v) >= top - tol * self.r_out {
+                    let w = self.tool[k];
+                    tri([a + w, b + w, c + w], out);
+                }
+            }
+            for side in 0..3 {
+                let (i, j) = (ids[side], ids[(side + 1) % 3]);
+                let key = (i.min(j), i.max(j));
+                if !seen_edges.insert(key) {
+                    continue;
+                }
+                let other = self.across[t][side];
+                if other == u32::MAX {
+                    continue;
+                }
+                let ot = self.mesh.triangle(other as usize);
+                let n_o = (ot[1] - ot[0]).cross(ot[2] - ot[0]).normalize();
+                let (pa, pb) = (
+                    self.mesh.positions()[i as usize],
+                    self.mesh.positions()[j as usize],
+                );
+                // The third corner of the other face against this face's
+                // plane: below (convex), above (concave: no normal arc).
+                let third = self.mesh.triangles()[other as usize]
+                    .iter()
+                    .map(|&v| self.mesh.positions()[v as usize])
+                    .find(|&p| p != pa && p != pb)
+                    .unwrap_or(pa);
+                let bend = n_t.dot(third - pa);
+                if bend > tol * (third - pa).length() {
+                    continue;
+                }
+                let d_e = pb - pa;
+                for &([p, q], [g1, g2]) in &self.edges {
+                    let d_b = self.centred[q as usize] - self.centred[p as usize];
+                    let m = d_e.cross(d_b);
+                    if m.length() <= tol * d_e.length() * d_b.length() {
+                        continue;
+                    }
+                    let m = m.normalize();
+                    let found = [m, -m]
+                        .into_iter()
+                        .find(|&u| in_arc(u, n_t, n_o, tol) && in_arc(u, g1, g2, tol));
+                    let Some(u) = found else { continue };
+                    let (wp, wq) = (self.tool[p as usize], self.tool[q as usize]);
+                    let mut quad = [pa + wp, pb + wp, pb + wq, pa + wq];
+                    if (quad[1] - quad[0]).cross(quad[3] - quad[0]).dot(u) < 0.0 {
+                        quad.reverse();
+                    }
+                    tri([quad[0], quad[1], quad[2]], out);
+                    tri([quad[0], quad[2], quad[3]], out);
+                }
+            }
+            for &v in &ids {
+                if !seen_vertices.insert(v) {
+                    continue;
+                }
+                let pv = self.mesh.positions()[v as usize];
+                let around = &self.nbrs
+                    [self.nbr_start[v as usize] as usize..self.nbr_start[v as usize + 1] as usize];
+                for (f, &n) in self.faces.iter().zip(&self.normals) {
+                    let supported = around.iter().all(|&w| {
+                        let d = self.mesh.positions()[w as usize] - pv;
+                        n.dot(d) <= tol * d.length()
+                    });
+                    if supported {
+                        let g = f.map(|k| pv + self.tool[k as usize]);
+                        tri(g, out);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether the unit direction `u` lies on the shorter great-circle arc
+/// from `p` to `q` (unit; `p == q` is a point), with slack `tol`.
+fn in_arc(u: DVec3, p: DVec3, q: DVec3, tol: f64) -> bool {
+    let pq = p.cross(q);
+    if pq.length() <= tol {
+        // One direction (a flat edge): u must be it.
+        return u.dot(p) >= 1.0 - tol;
+    }
+    // u in the plane of the arc, between its ends.
+    u.dot(pq).abs() <= tol * pq.length()
+        && p.cross(u).dot(pq) >= -tol
+        && u.cross(q).dot(pq) >= -tol
+        && u.dot(p + q) >= -tol
+}
+
+impl ScalarField for PolytopeSum {
+    fn value(&self, p: DVec3) -> f64 {
+        let v = self.sum_value(p - self.o);
+        if self.erode {
+            -v
+        } else {
+            v
+        }
+    }
+    fn interval(&self, b: &Aabb) -> Interval {
+        let c = b.center();
+        let v = self.value(c);
+        let r = self.slope() * 0.5 * b.diagonal() + 1e-12 * (1.0 + v.abs());
+        Interval::new(v - r, v + r)
+    }
+    fn lipschitz(&self) -> Option<f64> {
+        Some(self.slope())
+    }
+    fn bounds(&self) -> Option<Aabb> {
+        Some(self.bounds)
+    }
+    fn surface(&self) -> Option<&dyn Surface> {
+        Some(self)
+    }
+}
+
+impl Surface for PolytopeSum {
+    fn pieces(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        self.facets(b, out);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::Rng;
+
+    fn random_convex(rng: &mut Rng, n: usize, size: f64, at: DVec3) -> Mesh {
+        loop {
+            let p: Vec<DVec3> = (0..n)
+                .map(|_| {
+                    at + size
+                        * DVec3::new(
+                            rng.range(-1.0, 1.0),
+                            rng.range(-1.0, 1.0),
+                            rng.range(-1.0, 1.0),
+                        )
+                })
+                .collect();
+            if let Some(h) = crate::convex_hull(&p) {
+                return h;
+            }
+        }
+    }
+
+    /// For two convex polytopes every facet listed lies on the sum's
+    /// boundary, oriented outward: the field is ~0 at its centroid,
+    /// positive just outside and negative just inside.
+    #[test]
+    fn convex_facets_lie_on_the_boundary_facing_out() {
+        let mut rng = Rng::new(5);
+        let a = random_convex(&mut rng, 9, 1.0, DVec3::ZERO);
+        let b = random_convex(&mut rng, 7, 0.4, DVec3::new(2.0, -1.0, 0.5));
+        let sum = PolytopeSum::new(&a, &b, false).unwrap();
+        let mut out = Vec::new();
+        let bb = sum.bounds().unwrap().padded(0.1);
+        // Small boxes all over the bounds.
+        let n = 12;
+        let mut bad = 0;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let s = bb.size() / n as f64;
+                    let lo = bb.min + s * DVec3::new(i as f64, j as f64, k as f64);
+                    out.clear();
+                    sum.pieces(&Aabb::new(lo, lo + s), &mut out);
+                    for p in &out {
+                        let PieceSurface::Triangle([x, y, z]) = p.surface else {
+                            panic!()
+                        };
+                        let c = (x + y + z) / 3.0;
+                        let nrm = (y - x).cross(z - x).normalize();
+                        let (inside, outside) =
+                            (sum.value(c - 1e-6 * nrm), sum.value(c + 1e-6 * nrm));
+                        if !(inside < 0.0 && outside > 0.0) {
+                            bad += 1;
+                            if bad < 5 {
+                                eprintln!(
+                                    "facet {x} {y} {z}: value {} inside {inside} outside {outside}",
+                                    sum.value(c)
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(bad, 0);
+    }
+
+    /// The field contract (enclosures, Lipschitz bound, surface access
+    /// oriented as the solid) on a non-convex solid (a square ring) plus a
+    /// turned box and minus it, by the conformance suite.
+    #[test]
+    fn sums_and_erosions_honour_the_field_contract() {
+        let ring = crate::shapes::voxels([3, 3, 1], 1.0, |x, y, _| !(x == 1 && y == 1));
+        let turn = glam::DAffine3::from_rotation_translation(
+            glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7),
+            DVec3::new(0.3, -0.2, 0.1),
+        );
+        let tool = crate::convex_hull(
+            crate::shapes::cuboid(DVec3::splat(0.3))
+                .transformed(&turn)
+                .unwrap()
+                .positions(),
+        )
+        .unwrap();
+        for (erode, inside, outside) in [
+            (false, DVec3::new(0.5, 0.5, 0.5), DVec3::new(1.8, 1.3, 0.6)),
+            (true, DVec3::new(0.2, 1.7, 0.4), DVec3::new(-0.5, 0.5, 0.5)),
+        ] {
+            let f = PolytopeSum::new(&ring, &tool, erode).unwrap();
+            let mut c = crate::testing::Conformance::new(f.bounds().unwrap().padded(0.3));
+            c.inside = vec![inside];
+            c.outside = vec![outside];
+            crate::testing::check(&f, &c).unwrap();
+        }
+    }
+}

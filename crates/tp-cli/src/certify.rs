@@ -182,37 +182,77 @@ pub fn write_atomically(path: &Path, mesh: &tp_field::Mesh) -> Result<()> {
 /// temporary file is removed, `path` is left as it was, and the answer is
 /// `false`.
 pub fn write_unless_cancelled(path: &Path, mesh: &tp_field::Mesh, cancel: &Cancel) -> Result<bool> {
-    if path.file_name().is_none() {
-        bail!("{}: not a file path", path.display());
+    let staged = Staged::new(path)?;
+    io::write_mesh(staged.path(), mesh).with_context(|| format!("writing {}", path.display()))?;
+    if cancel.is_cancelled() {
+        return Ok(false);
     }
-    // Keep the extension last so the writer picks the right format.
-    let mut tmp_name = std::ffi::OsString::from(format!(".tp-{}.tmp", std::process::id()));
-    if let Some(ext) = path.extension() {
-        tmp_name.push(".");
-        tmp_name.push(ext);
+    staged.commit()?;
+    Ok(true)
+}
+
+/// A file written beside its destination under a short temporary name
+/// (`.tp-PID.tmp.EXT`, the extension kept last so writers pick the
+/// format) and renamed over it by [`Staged::commit`]: a failure or a
+/// cancellation never leaves a half-written output or loses the file that
+/// was there. Dropped uncommitted, the temporary file is removed.
+pub struct Staged {
+    tmp: PathBuf,
+    dest: PathBuf,
+    done: bool,
+}
+
+impl Staged {
+    /// A staged file for `dest`.
+    ///
+    /// # Errors
+    /// When `dest` has no file name.
+    pub fn new(dest: &Path) -> Result<Staged> {
+        if dest.file_name().is_none() {
+            bail!("{}: not a file path", dest.display());
+        }
+        let mut name = std::ffi::OsString::from(format!(".tp-{}.tmp", std::process::id()));
+        if let Some(ext) = dest.extension() {
+            name.push(".");
+            name.push(ext);
+        }
+        Ok(Staged {
+            tmp: dest.with_file_name(name),
+            dest: dest.to_path_buf(),
+            done: false,
+        })
     }
-    let tmp = path.with_file_name(tmp_name);
-    let result = io::write_mesh(&tmp, mesh)
-        .with_context(|| format!("writing {}", path.display()))
-        .and_then(|()| {
-            if cancel.is_cancelled() {
-                return Ok(false);
-            }
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("writing {}", path.display()))
-                .map(|()| true)
-        });
-    if !matches!(result, Ok(true)) {
-        let _ = std::fs::remove_file(&tmp);
+
+    /// Where to write.
+    pub fn path(&self) -> &Path {
+        &self.tmp
     }
-    result
+
+    /// Renames the written file over the destination.
+    ///
+    /// # Errors
+    /// When the rename fails (the temporary file is then removed).
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::rename(&self.tmp, &self.dest)
+            .with_context(|| format!("writing {}", self.dest.display()))?;
+        self.done = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// A token cancelled by Ctrl-C (SIGINT/SIGTERM), for the library's
 /// cancellation, so the extraction stops between cells and nothing
 /// half-written is left. If the handler cannot be installed the token
 /// simply never fires.
-fn cancel_on_ctrl_c() -> Cancel {
+pub fn cancel_on_ctrl_c() -> Cancel {
     static TOKEN: std::sync::OnceLock<Cancel> = std::sync::OnceLock::new();
     TOKEN
         .get_or_init(|| {

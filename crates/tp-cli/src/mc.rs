@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
-use tp_field::{io, DVec3, Mesh};
+use tp_field::{DVec3, Mesh};
 use tp_mc::npy::{self, Data};
 use tp_mc::{extract_grid, FaceDecision, FaceRule, Grid, Settings};
 
@@ -53,9 +53,9 @@ pub struct McArgs {
     /// Position of the first sample (default 0 0 0).
     #[arg(long, num_args = 3, allow_negative_numbers = true, value_names = ["X", "Y", "Z"])]
     origin: Option<Vec<f64>>,
-    /// Array axis order.
-    #[arg(long, value_enum, default_value_t = Axes::Zyx)]
-    axes: Axes,
+    /// Array axis order (default: the sidecar's `axes`, else zyx).
+    #[arg(long, value_enum)]
+    axes: Option<Axes>,
     /// How ambiguous faces are resolved.
     #[arg(long, value_enum, default_value_t = Rule::Asymptotic)]
     face_rule: Rule,
@@ -94,7 +94,11 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     };
     // In memory the last array axis is fastest; it is the lattice's first
     // axis. With `--axes xyz` that axis is world z.
-    let swap = args.axes == Axes::Xyz;
+    let axes = args.axes.unwrap_or(match meta.axes {
+        Some(npy::AxisOrder::Xyz) => Axes::Xyz,
+        _ => Axes::Zyx,
+    });
+    let swap = axes == Axes::Xyz;
     let flip = |v: DVec3| if swap { DVec3::new(v.z, v.y, v.x) } else { v };
     let grid = Grid::new(shape, flip(origin), flip(spacing));
     let bar = indicatif::ProgressBar::new(1000);
@@ -104,6 +108,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         )
         .expect("valid template"),
     );
+    let cancel = crate::certify::cancel_on_ctrl_c();
     let settings = Settings {
         level,
         face_rule: match args.face_rule {
@@ -111,7 +116,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
             Rule::JoinPositive => FaceRule::Fixed(FaceDecision::JoinPositive),
             Rule::JoinNegative => FaceRule::Fixed(FaceDecision::JoinNegative),
         },
-        exec: crate::certify::exec_with_bar(args.threads, &bar)?,
+        exec: crate::certify::exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone()),
         ..Settings::default()
     };
 
@@ -119,8 +124,13 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     let mesh = match &array.data {
         Data::F32(v) => extract_grid(v, &grid, &settings),
         Data::F64(v) => extract_grid(v, &grid, &settings),
+    };
+    if matches!(mesh, Err(tp_mc::McError::Cancelled)) {
+        bar.finish_and_clear();
+        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
+        return Ok(ExitCode::from(crate::certify::EXIT_CANCELLED));
     }
-    .with_context(|| format!("extracting the surface of {}", input.display()))?;
+    let mesh = mesh.with_context(|| format!("extracting the surface of {}", input.display()))?;
     let elapsed = start.elapsed();
     bar.finish_and_clear();
     if mesh.is_empty() {
@@ -133,7 +143,10 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         );
     }
     let mesh = if swap { mirror(mesh)? } else { mesh };
-    io::write_mesh(&args.output, &mesh)?;
+    if !crate::certify::write_unless_cancelled(&args.output, &mesh, &cancel)? {
+        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
+        return Ok(ExitCode::from(crate::certify::EXIT_CANCELLED));
+    }
 
     let report = mesh.report();
     let name = args.output.display().to_string();

@@ -8,7 +8,7 @@ use tp_field::exec::Exec;
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use serde_json::json;
-use tp_field::{io, DVec3, MeshSdf, SdfOptions, SignMethod, SignMode};
+use tp_field::{DVec3, MeshSdf, SdfOptions, SignMethod, SignMode};
 use tp_mc::npy::{self, Samples};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -31,7 +31,7 @@ pub enum Dtype {
 
 #[derive(Args)]
 pub struct SdfArgs {
-    /// The mesh (OBJ, STL, PLY, glTF, GLB).
+    /// The mesh (OBJ, STL, PLY, glTF, GLB), or `@NAME` for a built-in one.
     mesh: PathBuf,
     /// Samples along the longest axis of the padded bounding box.
     #[arg(long, default_value_t = 128)]
@@ -39,9 +39,15 @@ pub struct SdfArgs {
     /// Padding on every side, as a fraction of the longest extent.
     #[arg(long, default_value_t = 0.05)]
     pad: f64,
-    /// Output `.npy` file (the sidecar `<file>.json` holds origin and spacing).
+    /// Output `.npy` file (the sidecar `<file>.json` holds origin, spacing
+    /// and axis order). Written through a temporary file renamed over it.
     #[arg(short, long)]
     output: PathBuf,
+    /// Array axis order: `zyx` writes shape `(nz, ny, nx)` with x fastest;
+    /// `xyz` writes `(nx, ny, nz)`, as numpy's `indexing="ij"` and
+    /// scikit-image index. The sidecar records it; `tp mc` reads it back.
+    #[arg(long, value_enum, default_value_t = crate::mc::Axes::Zyx)]
+    axes: crate::mc::Axes,
     /// How the sign is decided.
     #[arg(long, value_enum, default_value_t = Sign::Auto)]
     sign: Sign,
@@ -70,7 +76,7 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
             args.pad
         );
     }
-    let mesh = io::read_mesh(&args.mesh)?;
+    let mesh = tp_ops::load_mesh(&args.mesh.to_string_lossy(), None)?;
     let t0 = Instant::now();
     let sign = match args.sign {
         Sign::Auto => SignMode::Auto,
@@ -102,6 +108,16 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
     let lo = b.min - DVec3::splat(args.pad * ext);
     let hi = b.max + DVec3::splat(args.pad * ext);
     let h = (hi - lo).max_element() / (args.res - 1) as f64;
+    // Coordinates near f64's limit make the extent, the padding or the
+    // spacing overflow: no grid of finite samples exists.
+    if !(ext.is_finite() && lo.is_finite() && hi.is_finite() && h.is_finite() && h > 0.0) {
+        bail!(
+            "{}: the mesh's extent ({:e} .. {:e}) overflows when padded and sampled; scale it down",
+            args.mesh.display(),
+            b.min.min_element(),
+            b.max.max_element()
+        );
+    }
     let dims = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / h).ceil() as usize + 1).min(args.res));
     let total = dims.iter().product::<usize>();
 
@@ -113,27 +129,62 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         .expect("valid template"),
     );
     let sink = bar.clone();
+    let cancel = crate::certify::cancel_on_ctrl_c();
     let exec = Exec::with_optional_threads(args.threads)
         .context("cannot start worker threads")?
+        .with_cancel(cancel.clone())
         .with_progress(move |f| sink.set_position((f64::from(f) * dims[2] as f64).round() as u64));
     let t1 = Instant::now();
-    let values = sdf
-        .sample_grid(lo, h, dims, &exec)
-        .context("sampling was cancelled")?;
-    let sample = t1.elapsed().as_secs_f64();
+    let values = sdf.sample_grid(lo, h, dims, &exec);
     bar.finish_and_clear();
+    let cancelled = || {
+        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
+        Ok(ExitCode::from(crate::certify::EXIT_CANCELLED))
+    };
+    let Some(values) = values else {
+        return cancelled();
+    };
+    let sample = t1.elapsed().as_secs_f64();
 
-    let shape = [dims[2], dims[1], dims[0]];
+    // x fastest as sampled; for xyz the array is transposed (z fastest).
+    let (shape, values) = match args.axes {
+        crate::mc::Axes::Zyx => ([dims[2], dims[1], dims[0]], values),
+        crate::mc::Axes::Xyz => {
+            let mut t = vec![0.0; values.len()];
+            for k in 0..dims[2] {
+                for j in 0..dims[1] {
+                    for i in 0..dims[0] {
+                        t[(i * dims[1] + j) * dims[2] + k] =
+                            values[(k * dims[1] + j) * dims[0] + i];
+                    }
+                }
+            }
+            ([dims[0], dims[1], dims[2]], t)
+        }
+    };
+    // Both files staged, then renamed: a failure or a signal leaves the
+    // old pair (or none) in place, never half of a new one.
+    let staged = crate::certify::Staged::new(&args.output)?;
     let written = match args.dtype {
-        Dtype::F64 => npy::write_npy(&args.output, &shape, Samples::F64(&values)),
+        Dtype::F64 => npy::write_npy(staged.path(), &shape, Samples::F64(&values)),
         Dtype::F32 => {
             let v32: Vec<f32> = values.iter().map(|&v| v as f32).collect();
-            npy::write_npy(&args.output, &shape, Samples::F32(&v32))
+            npy::write_npy(staged.path(), &shape, Samples::F32(&v32))
         }
     };
     written.with_context(|| format!("writing {}", args.output.display()))?;
-    npy::write_sidecar(&args.output, lo, DVec3::splat(h))
+    let side = crate::certify::Staged::new(&npy::sidecar_path_for(&args.output))?;
+    let order = match args.axes {
+        crate::mc::Axes::Zyx => npy::AxisOrder::Zyx,
+        crate::mc::Axes::Xyz => npy::AxisOrder::Xyz,
+    };
+    std::fs::write(side.path(), npy::sidecar_text(lo, DVec3::splat(h), order))
         .with_context(|| format!("writing the sidecar of {}", args.output.display()))?;
+    if cancel.is_cancelled() {
+        return cancelled();
+    }
+    staged.commit()?;
+    side.commit()?;
 
     let method = match sdf.sign_method() {
         SignMethod::Pseudonormal => "pseudonormal",
@@ -147,6 +198,7 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
                 "output": args.output,
                 "dims": dims,
                 "shape": shape,
+                "axes": order.name(),
                 "origin": lo.to_array(),
                 "spacing": h,
                 "queries": total,

@@ -11,8 +11,10 @@
 //! # Sidecar
 //! For `grid.npy` the sidecar is `grid.npy.json` if it exists, else
 //! `grid.json`; a JSON object with optional keys `origin` (`[x, y, z]`),
-//! `spacing` (a number or `[sx, sy, sz]`) and `level` (a number). Other keys
-//! are ignored. [`write_sidecar`] writes `grid.npy.json`.
+//! `spacing` (a number or `[sx, sy, sz]`), `level` (a number) and `axes`
+//! (`"zyx"`: shape `(nz, ny, nx)`, x fastest, the default; `"xyz"`: shape
+//! `(nx, ny, nz)`, as scikit-image indexes). Other keys are ignored.
+//! [`write_sidecar`] writes `grid.npy.json`.
 //!
 //! ```
 //! use tp_mc::npy::{self, Samples};
@@ -506,6 +508,29 @@ pub struct GridMeta {
     pub spacing: Option<DVec3>,
     /// Iso level.
     pub level: Option<f64>,
+    /// How the array's axes map to x, y, z.
+    pub axes: Option<AxisOrder>,
+}
+
+/// How a 3-D array's axes map to x, y, z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AxisOrder {
+    /// Shape `(nz, ny, nx)`: the last axis is x (x fastest in memory).
+    Zyx,
+    /// Shape `(nx, ny, nz)`: the first axis is x (numpy's
+    /// `meshgrid(..., indexing="ij")`, scikit-image).
+    Xyz,
+}
+
+impl AxisOrder {
+    /// Its name in the sidecar: `"zyx"` or `"xyz"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            AxisOrder::Zyx => "zyx",
+            AxisOrder::Xyz => "xyz",
+        }
+    }
 }
 
 /// The sidecar path of `npy`: `<file>.json` if it exists, else
@@ -570,27 +595,52 @@ pub fn read_sidecar(npy: impl AsRef<Path>) -> Result<Option<GridMeta>, NpyError>
                 .ok_or_else(|| bad("'level' must be a number".into()))?,
         ),
     };
+    let axes = match obj.get("axes") {
+        None | Some(serde_json::Value::Null) => None,
+        Some(serde_json::Value::String(a)) if a == "zyx" => Some(AxisOrder::Zyx),
+        Some(serde_json::Value::String(a)) if a == "xyz" => Some(AxisOrder::Xyz),
+        Some(other) => {
+            return Err(bad(format!(
+                "'axes' must be \"zyx\" or \"xyz\", got {other}"
+            )))
+        }
+    };
     Ok(Some(GridMeta {
         origin,
         spacing,
         level,
+        axes,
     }))
 }
 
-/// Writes `<file>.json` next to `npy` with the grid's origin and spacing.
+/// The sidecar [`write_sidecar`] writes for `npy`: `<file>.json`.
+#[must_use]
+pub fn sidecar_path_for(npy: &Path) -> PathBuf {
+    let mut p = npy.as_os_str().to_owned();
+    p.push(".json");
+    PathBuf::from(p)
+}
+
+/// The sidecar's text for a grid's origin, spacing and axis order.
+#[must_use]
+pub fn sidecar_text(origin: DVec3, spacing: DVec3, axes: AxisOrder) -> String {
+    serde_json::json!({
+        "origin": [origin.x, origin.y, origin.z],
+        "spacing": [spacing.x, spacing.y, spacing.z],
+        "axes": axes.name(),
+    })
+    .to_string()
+}
+
+/// Writes `<file>.json` next to `npy` with the grid's origin and spacing
+/// (axes `"zyx"`).
 ///
 /// # Errors
 /// [`NpyError::Io`] if the file cannot be written.
 pub fn write_sidecar(npy: impl AsRef<Path>, origin: DVec3, spacing: DVec3) -> Result<(), NpyError> {
-    let mut p = npy.as_ref().as_os_str().to_owned();
-    p.push(".json");
-    let path = PathBuf::from(p);
-    let text = serde_json::json!({
-        "origin": [origin.x, origin.y, origin.z],
-        "spacing": [spacing.x, spacing.y, spacing.z],
-    })
-    .to_string();
-    std::fs::write(&path, text).map_err(|source| NpyError::Io { path, source })
+    let path = sidecar_path_for(npy.as_ref());
+    std::fs::write(&path, sidecar_text(origin, spacing, AxisOrder::Zyx))
+        .map_err(|source| NpyError::Io { path, source })
 }
 
 #[cfg(test)]

@@ -1,0 +1,220 @@
+//! Outputs are never lost or half-written (issue 22, items 1, 9 and 15):
+//! a write that fails (here: past the file-size limit, as on a full disk)
+//! keeps the old file and leaves no temporary one, for `tp sdf` (the
+//! `.npy` and its sidecar), `tp mc` and `tp extract`; `tp sdf` refuses
+//! extents that overflow; the sidecar records the axis order and `tp mc`
+//! reads it back.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+use tp_mc::npy::{self, Data};
+
+fn tp_path() -> &'static str {
+    env!("CARGO_BIN_EXE_tp")
+}
+
+fn tp(args: &[&str]) -> Output {
+    Command::new(tp_path())
+        .args(args)
+        .output()
+        .expect("tp runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tp-cli-files-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// `tp ARGS` under a file-size limit of a few kilobytes.
+fn tp_limited(args: &[&str]) -> Output {
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 8 && exec '{}' {}",
+            tp_path(),
+            quoted.join(" ")
+        ))
+        .output()
+        .expect("sh runs")
+}
+
+fn temporaries(d: &Path) -> Vec<String> {
+    std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".tp-"))
+        .collect()
+}
+
+#[test]
+fn failed_writes_keep_the_old_output() {
+    let d = dir("limit");
+    // A mesh to sample, and a grid to march (written without the limit).
+    let mesh = d.join("torus.obj");
+    let made = tp(&["extract", "@torus", "--eps-rel", "0.05", "-o", s(&mesh)]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let grid = d.join("grid.npy");
+    let made = tp(&["sdf", s(&mesh), "--res", "48", "-o", s(&grid)]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let old = b"old content\n";
+    let cases: [(&str, Vec<&str>); 3] = [
+        ("sdf.npy", vec!["sdf", s(&mesh), "--res", "64", "-o"]),
+        ("mc.obj", vec!["mc", s(&grid), "-o"]),
+        (
+            "extract.obj",
+            vec!["extract", "@torus", "--eps-rel", "0.02", "-o"],
+        ),
+    ];
+    for (name, mut args) in cases {
+        let out = d.join(name);
+        std::fs::write(&out, old).unwrap();
+        let side = npy::sidecar_path_for(&out);
+        std::fs::write(&side, old).unwrap();
+        args.push(s(&out));
+        let run = tp_limited(&args);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{name}: {err}");
+        assert!(
+            err.contains("File too large") || err.contains("too large"),
+            "{name}: {err}"
+        );
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            old,
+            "{name}: the old output was changed"
+        );
+        assert_eq!(
+            std::fs::read(&side).unwrap(),
+            old,
+            "{name}: the old sidecar was changed"
+        );
+        assert!(
+            temporaries(&d).is_empty(),
+            "{name}: {:?} left",
+            temporaries(&d)
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn sdf_refuses_extents_that_overflow() {
+    let d = dir("huge");
+    let mesh = d.join("huge.obj");
+    std::fs::write(
+        &mesh,
+        "v 1e308 0 0\nv -1e308 0 0\nv 0 1e308 0\nv 0 0 1e308\nf 1 3 4\nf 2 4 3\nf 1 4 2\nf 1 2 3\n",
+    )
+    .unwrap();
+    let out = d.join("huge.npy");
+    let run = tp(&["sdf", s(&mesh), "-o", s(&out)]);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("huge.obj") && err.contains("overflows"),
+        "{err}"
+    );
+    assert!(!out.exists() && !npy::sidecar_path_for(&out).exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn sdf_axes_are_recorded_and_read_back() {
+    let d = dir("axes");
+    let mesh = d.join("torus.obj");
+    assert!(
+        tp(&["extract", "@torus", "--eps-rel", "0.05", "-o", s(&mesh)])
+            .status
+            .success()
+    );
+    let (zyx, xyz) = (d.join("zyx.npy"), d.join("xyz.npy"));
+    for (out, axes) in [(&zyx, "zyx"), (&xyz, "xyz")] {
+        let run = tp(&["sdf", s(&mesh), "--res", "24", "--axes", axes, "-o", s(out)]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let meta = npy::read_sidecar(out).unwrap().unwrap();
+        assert_eq!(meta.axes.map(npy::AxisOrder::name), Some(axes));
+    }
+    // The same samples, transposed: zyx[k][j][i] == xyz[i][j][k].
+    let (a, b) = (npy::read_npy(&zyx).unwrap(), npy::read_npy(&xyz).unwrap());
+    let (sa, sb) = (a.shape.clone(), b.shape.clone());
+    assert_eq!(sa, vec![sb[2], sb[1], sb[0]]);
+    let (Data::F32(va), Data::F32(vb)) = (&a.data, &b.data) else {
+        panic!("f32 by default");
+    };
+    for k in 0..sa[0] {
+        for j in 0..sa[1] {
+            for i in 0..sa[2] {
+                assert_eq!(
+                    va[(k * sa[1] + j) * sa[2] + i],
+                    vb[(i * sb[1] + j) * sb[2] + k]
+                );
+            }
+        }
+    }
+    // `tp mc` takes the order from the sidecar: the same closed torus
+    // (positive volume, genus 1) either way; read the wrong way round it
+    // would be mirrored and inside out (negative volume). The volumes agree
+    // to the cells whose ambiguous faces the two lattice orientations
+    // triangulate differently.
+    let mut volumes = Vec::new();
+    for grid in [&zyx, &xyz] {
+        let out = grid.with_extension("obj");
+        let run = tp(&["mc", s(grid), "-o", s(&out), "--json"]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+        assert_eq!(v["genus"], 1);
+        volumes.push(v["volume"].as_f64().unwrap());
+    }
+    assert!(
+        volumes[0] > 0.0 && (volumes[0] - volumes[1]).abs() < 0.01 * volumes[0],
+        "{volumes:?}"
+    );
+    // Given the other order explicitly, the grid is read mirrored: its x
+    // then spans the torus's thickness.
+    let out = d.join("wrong.obj");
+    let run = tp(&["mc", s(&xyz), "--axes", "zyx", "-o", s(&out), "--json"]);
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let span = v["bbox_max"][0].as_f64().unwrap() - v["bbox_min"][0].as_f64().unwrap();
+    assert!(span < 1.0, "read as zyx: {v}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Each cause is said once (issue 22, item 16): errors that print their
+/// source are not followed by it again.
+#[test]
+fn errors_name_each_cause_once() {
+    for args in [
+        &["info", "no-such-file.obj"][..],
+        &["mc", "no-such-file.npy", "-o", "x.obj"][..],
+    ] {
+        let run = tp(args);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    }
+}

@@ -13,6 +13,7 @@ use tp_field::io;
 use tp_octree::{Certificate, Eps, OctreeError};
 use tp_ops::{BooleanError, Options, Solid};
 
+use crate::progress::Progress;
 use crate::report::{print_json, table, CertificateJson};
 
 /// The options of every certified extraction (`extract`, `boolean`,
@@ -45,6 +46,10 @@ pub struct CertifyArgs {
     /// also through links), which is refused otherwise.
     #[arg(long)]
     pub force: bool,
+    /// No progress on stderr (a bar on a terminal, else a plain line every
+    /// 5 s).
+    #[arg(long, short)]
+    pub quiet: bool,
     /// Print one JSON object: `certified`, `uncertified_cells`,
     /// `hausdorff_bound`, `leaf_cells`, `max_depth_reached`, `seconds`, the
     /// certificate's details, `warnings`, and `mesh` with the keys of
@@ -265,23 +270,12 @@ pub fn cancel_on_ctrl_c() -> Cancel {
 }
 
 /// The execution context of a command: `threads` workers (rayon's global
-/// pool for `None`), progress shown on `bar` (of [`progress_bar`]).
-pub fn exec_with_bar(threads: Option<usize>, bar: &indicatif::ProgressBar) -> Result<Exec> {
-    let sink = bar.clone();
+/// pool for `None`), progress shown by `progress`.
+pub fn exec_with_bar(threads: Option<usize>, progress: &Progress) -> Result<Exec> {
+    let sink = progress.clone();
     Ok(Exec::with_optional_threads(threads)
         .context("cannot start worker threads")?
-        .with_progress(move |f| sink.set_position((f * 1000.0) as u64)))
-}
-
-pub fn progress_bar(what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(1000);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{spinner}} {what} [{{bar:40}}] {{percent}}% {{elapsed}}"
-        ))
-        .expect("valid template"),
-    );
-    bar
+        .with_progress(move |f| sink.set(f)))
 }
 
 /// Runs the certified extraction of `solid` (its label names it in
@@ -292,7 +286,7 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     let eps = eps_of(args.eps, args.eps_rel)?;
     print_warnings(&solid.warnings);
     let label = solid.label.clone();
-    let bar = progress_bar("extracting");
+    let bar = Progress::new("extracting", args.quiet);
     let cancel = cancel_on_ctrl_c();
     let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone());
     let config = Options {
@@ -304,7 +298,7 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     };
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);
-    bar.finish_and_clear();
+    bar.finish();
     let cancelled = || {
         eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
         Ok(ExitCode::from(EXIT_CANCELLED))

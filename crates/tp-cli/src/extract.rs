@@ -14,8 +14,7 @@ use tp_mc::{extract_field, Grid, Interpolation, Settings};
 use tp_ops::Solid;
 
 use crate::certify::{
-    certify, check_output, exec_with_bar, print_warnings, progress_bar, write_atomically,
-    CertifyArgs,
+    certify, check_output, exec_with_bar, print_warnings, write_atomically, CertifyArgs,
 };
 use crate::report::{print_json, table, UniformJson};
 
@@ -79,7 +78,7 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let dims = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / h).ceil() as usize + 1).clamp(2, n));
     let grid = Grid::new(dims, lo, DVec3::splat(h));
 
-    let bar = progress_bar("extracting");
+    let bar = crate::progress::Progress::new("extracting", args.cert.quiet);
     let settings = Settings {
         interpolation: if args.linear {
             Interpolation::Linear
@@ -92,7 +91,7 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let t0 = Instant::now();
     let mesh = extract_field(&*field, &grid, &settings)?;
     let seconds = t0.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    bar.finish();
     write_atomically(&args.cert.output, &mesh)?;
     let report = mesh.report();
     let name = args.cert.output.display().to_string();

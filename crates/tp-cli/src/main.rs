@@ -10,6 +10,7 @@ mod info;
 mod mc;
 mod minkowski;
 mod offset;
+mod progress;
 mod report;
 mod sdf;
 

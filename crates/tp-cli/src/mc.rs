@@ -66,6 +66,9 @@ pub struct McArgs {
     /// Write the output even when it is the input grid (refused otherwise).
     #[arg(long)]
     force: bool,
+    /// No progress on stderr.
+    #[arg(long, short)]
+    quiet: bool,
     /// Print the output's topology report as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -101,13 +104,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     let swap = axes == Axes::Xyz;
     let flip = |v: DVec3| if swap { DVec3::new(v.z, v.y, v.x) } else { v };
     let grid = Grid::new(shape, flip(origin), flip(spacing));
-    let bar = indicatif::ProgressBar::new(1000);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} marching cubes [{bar:40}] {percent}% {eta}",
-        )
-        .expect("valid template"),
-    );
+    let bar = crate::progress::Progress::new("marching cubes", args.quiet);
     let cancel = crate::certify::cancel_on_ctrl_c();
     let settings = Settings {
         level,
@@ -126,13 +123,13 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         Data::F64(v) => extract_grid(v, &grid, &settings),
     };
     if matches!(mesh, Err(tp_mc::McError::Cancelled)) {
-        bar.finish_and_clear();
+        bar.finish();
         eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
         return Ok(ExitCode::from(crate::certify::EXIT_CANCELLED));
     }
     let mesh = mesh.with_context(|| format!("extracting the surface of {}", input.display()))?;
     let elapsed = start.elapsed();
-    bar.finish_and_clear();
+    bar.finish();
     if mesh.is_empty() {
         let (lo, hi) = match &array.data {
             Data::F32(v) => min_max(v.iter().map(|&x| f64::from(x))),

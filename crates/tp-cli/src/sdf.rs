@@ -60,6 +60,9 @@ pub struct SdfArgs {
     /// Write the output even when it is the input mesh (refused otherwise).
     #[arg(long)]
     force: bool,
+    /// No progress on stderr.
+    #[arg(long, short)]
+    quiet: bool,
     /// Print a JSON summary (grid, timings, sign method) on stdout.
     #[arg(long)]
     json: bool,
@@ -121,22 +124,16 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
     let dims = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / h).ceil() as usize + 1).min(args.res));
     let total = dims.iter().product::<usize>();
 
-    let bar = indicatif::ProgressBar::new(dims[2] as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} sampling [{bar:40}] {pos}/{len} slices {eta}",
-        )
-        .expect("valid template"),
-    );
+    let bar = crate::progress::Progress::new("sampling", args.quiet);
     let sink = bar.clone();
     let cancel = crate::certify::cancel_on_ctrl_c();
     let exec = Exec::with_optional_threads(args.threads)
         .context("cannot start worker threads")?
         .with_cancel(cancel.clone())
-        .with_progress(move |f| sink.set_position((f64::from(f) * dims[2] as f64).round() as u64));
+        .with_progress(move |f| sink.set(f));
     let t1 = Instant::now();
     let values = sdf.sample_grid(lo, h, dims, &exec);
-    bar.finish_and_clear();
+    bar.finish();
     let cancelled = || {
         eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
         Ok(ExitCode::from(crate::certify::EXIT_CANCELLED))

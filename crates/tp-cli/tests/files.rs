@@ -3,7 +3,7 @@
 //! keeps the old file and leaves no temporary one, for `tp sdf` (the
 //! `.npy` and its sidecar), `tp mc` and `tp extract`; `tp sdf` refuses
 //! extents that overflow; the sidecar records the axis order and `tp mc`
-//! reads it back.
+//! reads it back; progress shows as plain lines without a terminal.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -217,4 +217,50 @@ fn errors_name_each_cause_once() {
         assert_eq!(run.status.code(), Some(1), "{err}");
         assert_eq!(err.matches("os error 2").count(), 1, "{err}");
     }
+}
+
+/// Without a terminal, progress comes as plain lines (issue 22, item 8;
+/// `TP_PROGRESS_SECONDS=0` prints one at every update), and `--quiet`
+/// silences them, in extract, sdf and mc.
+#[test]
+fn progress_shows_without_a_terminal_unless_quiet() {
+    let d = dir("progress");
+    let grid = d.join("g.npy");
+    let mesh = d.join("m.obj");
+    let runs: [(&str, Vec<&str>); 3] = [
+        (
+            "extracting",
+            vec!["extract", "@torus", "--eps-rel", "0.05", "-o", s(&mesh)],
+        ),
+        (
+            "sampling",
+            vec!["sdf", "@torus", "--res", "32", "-o", s(&grid)],
+        ),
+        ("marching cubes", vec!["mc", s(&grid), "-o", s(&mesh)]),
+    ];
+    for (what, args) in runs {
+        for quiet in [false, true] {
+            let mut args = args.clone();
+            if quiet {
+                args.push("--quiet");
+            }
+            let run = Command::new(tp_path())
+                .args(&args)
+                .env("TP_PROGRESS_SECONDS", "0")
+                .output()
+                .unwrap();
+            assert!(
+                run.status.success(),
+                "{}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+            let err = String::from_utf8_lossy(&run.stderr);
+            let lines = err
+                .lines()
+                .filter(|l| l.starts_with(&format!("tp: {what}: ")))
+                .count();
+            assert_eq!(lines > 0, !quiet, "{what} quiet {quiet}: {err}");
+        }
+    }
+    std::fs::remove_dir_all(&d).unwrap();
 }

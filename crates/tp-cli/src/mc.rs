@@ -66,6 +66,11 @@ pub struct McArgs {
     /// Write the output even when it is the input grid (refused otherwise).
     #[arg(long)]
     force: bool,
+    /// Close a surface that reaches the grid's edge against the grid's
+    /// boundary (one layer outside the level around the grid), so the mesh
+    /// is watertight; without it such a mesh is open, with a warning.
+    #[arg(long)]
+    close: bool,
     /// No progress on stderr.
     #[arg(long, short)]
     quiet: bool,
@@ -103,7 +108,21 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     });
     let swap = axes == Axes::Xyz;
     let flip = |v: DVec3| if swap { DVec3::new(v.z, v.y, v.x) } else { v };
-    let grid = Grid::new(shape, flip(origin), flip(spacing));
+    // With --close, one layer outside every face of the grid, so a surface
+    // that reaches the grid's edge is closed against it.
+    let (shape, lattice_origin, data) = if args.close {
+        let (lo, hi) = data_range(&array.data);
+        // Above the level by more than any sample's distance from it.
+        let fill = level + 1.0 + (hi - level).abs().max((lo - level).abs());
+        let data = match &array.data {
+            Data::F32(v) => Data::F32(padded(v, shape, fill as f32)),
+            Data::F64(v) => Data::F64(padded(v, shape, fill)),
+        };
+        (shape.map(|n| n + 2), flip(origin) - flip(spacing), data)
+    } else {
+        (shape, flip(origin), array.data)
+    };
+    let grid = Grid::new(shape, lattice_origin, flip(spacing));
     let bar = crate::progress::Progress::new("marching cubes", args.quiet);
     let cancel = crate::certify::cancel_on_ctrl_c();
     let settings = Settings {
@@ -118,7 +137,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     };
 
     let start = Instant::now();
-    let mesh = match &array.data {
+    let mesh = match &data {
         Data::F32(v) => extract_grid(v, &grid, &settings),
         Data::F64(v) => extract_grid(v, &grid, &settings),
     };
@@ -131,10 +150,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     let elapsed = start.elapsed();
     bar.finish();
     if mesh.is_empty() {
-        let (lo, hi) = match &array.data {
-            Data::F32(v) => min_max(v.iter().map(|&x| f64::from(x))),
-            Data::F64(v) => min_max(v.iter().copied()),
-        };
+        let (lo, hi) = data_range(&data);
         bail!(
             "no surface at level {level}: samples range over [{lo}, {hi}], never crossing the level inside the grid"
         );
@@ -147,6 +163,14 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
 
     let report = mesh.report();
     let name = args.output.display().to_string();
+    if report.boundary_edges > 0 && !args.close {
+        eprintln!(
+            "tp: warning: {}: the surface reaches the grid's edge, so the mesh is open ({} \
+             boundary edges); --close closes it against the grid's boundary",
+            input.display(),
+            report.boundary_edges
+        );
+    }
     if args.json {
         print_json(&MeshJson::new(&name, &report))?;
     } else {
@@ -162,6 +186,30 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         print!("{}", table(&name, &report, 12));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The smallest and largest sample.
+fn data_range(data: &Data) -> (f64, f64) {
+    match data {
+        Data::F32(v) => min_max(v.iter().map(|&x| f64::from(x))),
+        Data::F64(v) => min_max(v.iter().copied()),
+    }
+}
+
+/// The samples of a lattice of `dims` (first axis fastest) inside one more
+/// layer of `fill` on every side.
+fn padded<T: Copy>(v: &[T], dims: [usize; 3], fill: T) -> Vec<T> {
+    let [nx, ny, nz] = dims;
+    let (px, py) = (nx + 2, ny + 2);
+    let mut out = vec![fill; px * py * (nz + 2)];
+    for k in 0..nz {
+        for j in 0..ny {
+            let src = (k * ny + j) * nx;
+            let dst = ((k + 1) * py + j + 1) * px + 1;
+            out[dst..dst + nx].copy_from_slice(&v[src..src + nx]);
+        }
+    }
+    out
 }
 
 fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {

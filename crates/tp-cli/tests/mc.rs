@@ -221,3 +221,48 @@ fn malformed_npy_files_give_clear_errors() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.npy"));
 }
+
+/// A surface that reaches the grid's edge (an ellipsoid 1.3 long in a grid
+/// of half-width 1) comes out open with a warning naming the boundary
+/// edges; with `--close` it is closed against the grid's boundary: one
+/// watertight component of genus 0, no farther than one spacing outside
+/// the grid (issue 22, item 13).
+#[test]
+fn surfaces_at_the_grid_edge_are_reported_or_closed() {
+    let n = 30;
+    let grid = temp("long.npy");
+    npy::write_npy(
+        &grid,
+        &[n, n, n],
+        Samples::F32(&ellipsoid(n, 1.3, 0.6, 0.6)),
+    )
+    .unwrap();
+    let h = 2.0 / (n - 1) as f64;
+    npy::write_sidecar(
+        &grid,
+        tp_field::DVec3::splat(-1.0),
+        tp_field::DVec3::splat(h),
+    )
+    .unwrap();
+    let out = temp("long.obj");
+    let open = tp(&["mc", s(&grid), "-o", s(&out), "--json"]);
+    let r = json(&open);
+    assert!(r["boundary_edges"].as_u64().unwrap() > 0);
+    let err = String::from_utf8_lossy(&open.stderr);
+    assert!(
+        err.contains("reaches the grid's edge") && err.contains("--close"),
+        "{err}"
+    );
+    let closed = tp(&["mc", s(&grid), "-o", s(&out), "--close", "--json"]);
+    let r = json(&closed);
+    assert_eq!(r["boundary_edges"], 0);
+    assert_eq!(r["closed"], true);
+    assert_eq!(
+        (r["components"].as_u64(), r["genus"].as_u64()),
+        (Some(1), Some(0))
+    );
+    assert!(r["volume"].as_f64().unwrap() > 0.0);
+    let x_max = r["bbox_max"][0].as_f64().unwrap();
+    assert!(x_max > 1.0 && x_max <= 1.0 + h * (1.0 + 1e-9), "{x_max}");
+    assert!(!String::from_utf8_lossy(&closed.stderr).contains("warning"));
+}

@@ -36,6 +36,11 @@ pub struct CertifyArgs {
     /// 18); cells still failing there are reported as uncertified.
     #[arg(long, value_name = "D")]
     pub max_depth: Option<u32>,
+    /// The box to subdivide, for a solid whose field gives no bounds (an
+    /// indefinite quadric, a polynomial, an offset of a CSG tree): its
+    /// lowest and highest corners.
+    #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X0", "Y0", "Z0", "X1", "Y1", "Z1"])]
+    pub domain: Option<Vec<f64>>,
     /// Stop with an error instead of creating more cells than this.
     #[arg(long, value_name = "N", default_value_t = 40_000_000)]
     pub max_cells: usize,
@@ -93,6 +98,22 @@ impl std::fmt::Display for NotANumber {
 }
 
 impl std::error::Error for NotANumber {}
+
+/// The `--domain` box: six finite numbers, each low corner below the high.
+pub fn domain_of(domain: Option<&[f64]>) -> Result<Option<tp_field::Aabb>> {
+    let Some(d) = domain else { return Ok(None) };
+    let [x0, y0, z0, x1, y1, z1] = d else {
+        bail!("--domain takes six numbers: X0 Y0 Z0 X1 Y1 Z1");
+    };
+    let (lo, hi) = (
+        tp_field::DVec3::new(*x0, *y0, *z0),
+        tp_field::DVec3::new(*x1, *y1, *z1),
+    );
+    if !(lo.is_finite() && hi.is_finite() && lo.cmplt(hi).all()) {
+        bail!("--domain must be finite with X0 < X1, Y0 < Y1, Z0 < Z1, got {lo} .. {hi}");
+    }
+    Ok(Some(tp_field::Aabb::new(lo, hi)))
+}
 
 fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
     Ok(match (eps, eps_rel) {
@@ -291,6 +312,7 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone());
     let config = Options {
         eps,
+        domain: domain_of(args.domain.as_deref())?,
         max_depth: args.max_depth,
         max_cells: args.max_cells,
         exec,

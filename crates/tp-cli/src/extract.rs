@@ -62,9 +62,11 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
         field, warnings, ..
     } = Solid::load(&args.input)?;
     print_warnings(&warnings);
-    let Some(bounds) = field.bounds().filter(|b| !b.is_empty()) else {
+    let given = crate::certify::domain_of(args.cert.domain.as_deref())?;
+    let Some(bounds) = given.or_else(|| field.bounds()).filter(|b| !b.is_empty()) else {
         bail!(
-            "{}: the solid is unbounded or empty; intersect it with a box",
+            "{}: the solid is unbounded or empty (its field gives no bounds); give a domain box \
+             with --domain X0 Y0 Z0 X1 Y1 Z1, or intersect it with a box",
             args.input
         );
     };

@@ -69,6 +69,15 @@ pub trait ScalarField: Send + Sync {
         None
     }
 
+    /// Whether the field is at least the Euclidean distance to the solid at
+    /// every point outside it: true for exact signed distances (spheres,
+    /// boxes, capsules, meshes, their similarity transforms) and unions of
+    /// such. Then the solid grown by `r` (`Offset`) lies within `r` of the
+    /// bounds. The default is false.
+    fn is_distance_outside(&self) -> bool {
+        false
+    }
+
     /// A box containing every point where the field is `<= 0` (the solid),
     /// or `None` if the solid is unbounded (a half-space, a complement) or
     /// no box is known. Outside this box the field is positive.
@@ -291,6 +300,9 @@ macro_rules! forward {
             }
             fn lipschitz(&self) -> Option<f64> {
                 (**self).lipschitz()
+            }
+            fn is_distance_outside(&self) -> bool {
+                (**self).is_distance_outside()
             }
             fn bounds(&self) -> Option<Aabb> {
                 (**self).bounds()

@@ -68,7 +68,7 @@ impl<F: ScalarField> ScalarField for Offset<F> {
         // promise how far their solid reaches.
         if self.distance <= 0.0 {
             self.node.bounds()
-        } else if self.node_is_distance() {
+        } else if self.node_is_distance() || self.node.is_distance_outside() {
             self.node.bounds().map(|b| b.padded(self.distance))
         } else {
             None

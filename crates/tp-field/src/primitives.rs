@@ -54,6 +54,9 @@ fn hypot2<N: Num>(x: N, y: N) -> N {
 
 macro_rules! primitive {
     ($t:ty, $lip:expr) => {
+        primitive!($t, $lip, false);
+    };
+    ($t:ty, $lip:expr, $distance:expr) => {
         impl ScalarField for $t {
             fn value(&self, p: DVec3) -> f64 {
                 self.eval(p.x, p.y, p.z)
@@ -72,6 +75,9 @@ macro_rules! primitive {
             }
             fn lipschitz(&self) -> Option<f64> {
                 $lip
+            }
+            fn is_distance_outside(&self) -> bool {
+                $distance
             }
             fn bounds(&self) -> Option<Aabb> {
                 self.solid_bounds()
@@ -139,7 +145,7 @@ impl Sphere {
         vec![z_ball(0.0, self.radius * self.radius)]
     }
 }
-primitive!(Sphere, Some(1.0));
+primitive!(Sphere, Some(1.0), true);
 
 /// An axis-aligned ellipsoid with semi-axes `radii`.
 ///
@@ -212,7 +218,7 @@ impl Cuboid {
         v
     }
 }
-primitive!(Cuboid, Some(1.0));
+primitive!(Cuboid, Some(1.0), true);
 
 /// A capped cylinder of `radius` around z, from `-height/2` to `height/2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -244,7 +250,7 @@ impl Cylinder {
         ]
     }
 }
-primitive!(Cylinder, Some(1.0));
+primitive!(Cylinder, Some(1.0), true);
 
 /// A capped cone around z: base disk of `radius` at `z = -height/2`, apex
 /// at `z = height/2`.
@@ -297,7 +303,7 @@ impl Cone {
         ]
     }
 }
-primitive!(Cone, Some(1.0));
+primitive!(Cone, Some(1.0), true);
 
 /// A capsule: the points within `radius` of the segment from
 /// `(0, 0, -height/2)` to `(0, 0, height/2)` (so its total length is
@@ -334,7 +340,7 @@ impl Capsule {
         vec![z_cylinder(r2), z_ball(c, r2), z_ball(-c, r2)]
     }
 }
-primitive!(Capsule, Some(1.0));
+primitive!(Capsule, Some(1.0), true);
 
 /// A torus around z: tube centre circle of radius `major` in the xy plane,
 /// tube radius `minor`.
@@ -364,7 +370,7 @@ impl Torus {
         vec![sq.add(&z_cylinder(0.0).scale(-4.0 * r2))]
     }
 }
-primitive!(Torus, Some(1.0));
+primitive!(Torus, Some(1.0), true);
 
 /// The general quadric `p^T A p + b . p + c <= 0`. Not a distance; no
 /// Lipschitz constant and no bounds are claimed.
@@ -391,7 +397,7 @@ impl Quadric {
         self.poly.eval(x, y, z)
     }
     fn solid_bounds(&self) -> Option<Aabb> {
-        None
+        quadric_bounds(&self.poly)
     }
     /// The quadric itself.
     #[must_use]
@@ -414,7 +420,7 @@ impl Polynomial {
         self.poly.eval(x, y, z)
     }
     fn solid_bounds(&self) -> Option<Aabb> {
-        None
+        quadric_bounds(&self.poly)
     }
     /// The polynomial itself.
     #[must_use]
@@ -423,6 +429,64 @@ impl Polynomial {
     }
 }
 primitive!(Polynomial, None);
+
+/// The bounds of `{p <= 0}` for a polynomial of degree at most 2 whose
+/// quadratic part is positive definite (an ellipsoid, or nothing), with a
+/// relative margin for rounding; `None` otherwise (unbounded, or not
+/// known). With `x0` the centre (where the gradient vanishes) and `k =
+/// -p(x0)`, the solid is `(x - x0)^T S (x - x0) <= k`, whose half-width
+/// along axis `i` is `sqrt(k (S^-1)_ii)`.
+fn quadric_bounds(p: &Poly3) -> Option<Aabb> {
+    if p.degree() > 2 {
+        return None;
+    }
+    let mut s = nalgebra::Matrix3::<f64>::zeros();
+    let mut b = nalgebra::Vector3::<f64>::zeros();
+    let mut c = 0.0;
+    for &(k, e) in p.terms() {
+        let e = e.map(|x| x as usize);
+        match e[0] + e[1] + e[2] {
+            0 => c += k,
+            1 => b[e.iter().position(|&x| x == 1)?] += k,
+            _ => {
+                // x_i x_j (i != j) is split over S_ij and S_ji; x_i^2 is S_ii.
+                let axes: Vec<usize> = (0..3).flat_map(|i| std::iter::repeat_n(i, e[i])).collect();
+                let (i, j) = (axes[0], axes[1]);
+                if i == j {
+                    s[(i, i)] += k;
+                } else {
+                    s[(i, j)] += 0.5 * k;
+                    s[(j, i)] += 0.5 * k;
+                }
+            }
+        }
+    }
+    let eig = nalgebra::SymmetricEigen::new(s);
+    let (lo, hi) = (eig.eigenvalues.min(), eig.eigenvalues.max());
+    if !(lo > 1e-9 * hi && lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    let inv = s.try_inverse()?;
+    let x0 = -0.5 * inv * b;
+    let k = -((x0.transpose() * s * x0)[0] + b.dot(&x0) + c);
+    if !k.is_finite() {
+        return None;
+    }
+    if k < 0.0 {
+        return Some(Aabb::EMPTY);
+    }
+    let centre = DVec3::new(x0[0], x0[1], x0[2]);
+    let half = DVec3::new(
+        (k * inv[(0, 0)]).max(0.0).sqrt(),
+        (k * inv[(1, 1)]).max(0.0).sqrt(),
+        (k * inv[(2, 2)]).max(0.0).sqrt(),
+    );
+    // Rounding of the eigen-decomposition and the inverse: a margin of
+    // 1e-6 of the size (and of the centre's magnitude).
+    let margin = 1e-6 * (half.max_element() + centre.abs().max_element()) + 1e-300;
+    let b = Aabb::new(centre - half, centre + half).padded(margin);
+    (b.min.is_finite() && b.max.is_finite()).then_some(b)
+}
 
 #[cfg(test)]
 mod tests {

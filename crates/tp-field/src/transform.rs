@@ -150,6 +150,10 @@ impl<F: ScalarField> ScalarField for Transformed<F> {
     fn lipschitz(&self) -> Option<f64> {
         self.node.lipschitz()
     }
+    fn is_distance_outside(&self) -> bool {
+        // A similarity scales distances and values alike.
+        self.node.is_distance_outside()
+    }
     fn bounds(&self) -> Option<Aabb> {
         self.node.bounds().map(|b| map_box(&self.to_world, &b))
     }

@@ -650,3 +650,115 @@ fn misoriented_pieces_are_caught() {
         );
     }
 }
+
+/// Bounds of definite quadrics and of offsets of distances (issue 22, item
+/// 14): an ellipsoid-shaped quadric, turned and moved, and a sphere as a
+/// polynomial get boxes that hold every sampled inside point and whose
+/// faces the solid touches (to 1e-4); an indefinite quadric and a negative
+/// definite one are unbounded, one with no inside point is empty; a sphere
+/// or a union of boxes grown by r are bounded by their bounds plus r, an
+/// intersection is not (its field is not a distance outside).
+#[test]
+fn definite_quadrics_and_distance_offsets_are_bounded() {
+    use tp_field::{Aabb, Cuboid, Intersection, Offset, Poly3, Polynomial, Quadric, Sphere, Union};
+    // (x - 1)^2 / 4 + (y + 0.5)^2 + (z - 2)^2 / 9 <= 1, expanded.
+    let q = Quadric::new(
+        [[0.25, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0 / 9.0]],
+        DVec3::new(-0.5, 1.0, -4.0 / 9.0),
+        0.25 + 0.25 + 4.0 / 9.0 - 1.0,
+    );
+    let b = q.bounds().expect("an ellipsoid is bounded");
+    let want = Aabb::new(DVec3::new(-1.0, -1.5, -1.0), DVec3::new(3.0, 0.5, 5.0));
+    assert!((b.min - want.min).abs().max_element() < 1e-4, "{b:?}");
+    assert!((b.max - want.max).abs().max_element() < 1e-4, "{b:?}");
+    // A turned one (mixed terms): every inside sample in the box.
+    let t = Quadric::new(
+        [[2.0, 0.6, 0.0], [0.6, 1.0, 0.3], [0.0, 0.3, 1.5]],
+        DVec3::new(0.2, -0.1, 0.4),
+        -1.0,
+    );
+    let tb = t.bounds().expect("positive definite");
+    let mut rng = tp_field::testing::Rng::new(3);
+    let big = Aabb::new(DVec3::splat(-2.0), DVec3::splat(2.0));
+    let mut inside = 0;
+    let mut reach = Aabb::EMPTY;
+    for _ in 0..200_000 {
+        let p = rng.point_in(&big);
+        if t.value(p) <= 0.0 {
+            inside += 1;
+            assert!(tb.contains(p), "{p} outside {tb:?}");
+            reach = Aabb::new(reach.min.min(p), reach.max.max(p));
+        }
+    }
+    assert!(inside > 1000);
+    // Tight: the sampled inside reaches within 5% of the box's size.
+    assert!(
+        ((tb.size() - reach.size()) / tb.size()).max_element() < 0.05,
+        "{tb:?} vs {reach:?}"
+    );
+    let sphere = Polynomial {
+        poly: Poly3::quadric(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            DVec3::ZERO,
+            -0.49,
+        ),
+    };
+    let sb = sphere.bounds().unwrap();
+    assert!(
+        (sb.max - DVec3::splat(0.7)).abs().max_element() < 1e-6,
+        "{sb:?}"
+    );
+    let saddle = Quadric::new(
+        [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+        DVec3::ZERO,
+        -1.0,
+    );
+    assert!(saddle.bounds().is_none());
+    let outside_ball = Quadric::new(
+        [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+        DVec3::ZERO,
+        1.0,
+    );
+    assert!(outside_ball.bounds().is_none());
+    let nothing = Quadric::new(
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        DVec3::ZERO,
+        1.0,
+    );
+    assert!(nothing.bounds().unwrap().is_empty());
+    // Offsets of distances.
+    let grown = Offset {
+        node: Sphere { radius: 1.0 },
+        distance: 0.25,
+    };
+    let gb = grown.bounds().expect("a sphere is a distance");
+    assert!(
+        (gb.max - DVec3::splat(1.25)).abs().max_element() < 1e-9,
+        "{gb:?}"
+    );
+    let boxes: tp_field::Field = Arc::new(
+        Union::new(vec![
+            Arc::new(Cuboid { size: DVec3::ONE }) as tp_field::Field,
+            Arc::new(Sphere { radius: 0.2 }),
+        ])
+        .unwrap(),
+    );
+    let ub = Offset {
+        node: boxes.clone(),
+        distance: 0.5,
+    }
+    .bounds()
+    .expect("a union of distances");
+    assert!(
+        (ub.max - DVec3::splat(1.0)).abs().max_element() < 1e-9,
+        "{ub:?}"
+    );
+    let cut: tp_field::Field =
+        Arc::new(Intersection::new(vec![boxes, Arc::new(Sphere { radius: 0.6 })]).unwrap());
+    assert!(Offset {
+        node: cut,
+        distance: 0.5
+    }
+    .bounds()
+    .is_none());
+}

@@ -33,7 +33,11 @@ pub enum OctreeError {
         max: u32,
     },
     /// The field's solid is unbounded (or empty) and no domain was given.
-    #[error("the solid is unbounded or empty; give a domain box (or intersect it with a box)")]
+    #[error(
+        "the solid is unbounded or empty (its field gives no bounds); give a domain box \
+         (--domain X0 Y0 Z0 X1 Y1 Z1 on the command line, Options::domain in the library) \
+         or intersect it with a box"
+    )]
     NoDomain,
     /// The given domain is empty, flat or not finite.
     #[error("invalid domain box {0:?}")]

@@ -117,6 +117,11 @@ impl ScalarField for Union {
     fn lipschitz(&self) -> Option<f64> {
         self.children.lipschitz()
     }
+    fn is_distance_outside(&self) -> bool {
+        // The minimum of fields each at least the distance to its solid is
+        // at least the distance to their union.
+        self.children.fields.iter().all(|f| f.is_distance_outside())
+    }
     fn bounds(&self) -> Option<Aabb> {
         self.children.bounds()
     }

@@ -59,6 +59,9 @@ impl ScalarField for MeshSdf {
     fn lipschitz(&self) -> Option<f64> {
         Some(1.0)
     }
+    fn is_distance_outside(&self) -> bool {
+        true
+    }
     fn bounds(&self) -> Option<Aabb> {
         Some(self.bounds.padded(self.margin))
     }

@@ -1,9 +1,12 @@
-//! Outputs are never lost or half-written (issue 22, items 1, 9 and 15):
+//! Robustness of the commands (issue 22). Outputs are never lost or
+//! half-written (items 1, 9 and 15):
 //! a write that fails (here: past the file-size limit, as on a full disk)
 //! keeps the old file and leaves no temporary one, for `tp sdf` (the
 //! `.npy` and its sidecar), `tp mc` and `tp extract`; `tp sdf` refuses
 //! extents that overflow; the sidecar records the axis order and `tp mc`
-//! reads it back; progress shows as plain lines without a terminal.
+//! reads it back; progress shows as plain lines without a terminal (item
+//! 8); solids without bounds are named with the option that gives a domain
+//! (item 14).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -262,5 +265,79 @@ fn progress_shows_without_a_terminal_unless_quiet() {
             assert_eq!(lines > 0, !quiet, "{what} quiet {quiet}: {err}");
         }
     }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A definite quadric and an offset sphere have bounds and extract without
+/// a domain; an indefinite quadric (a hyperboloid) is refused with an error
+/// naming `--domain`, and extracts with it (issue 22, item 14).
+#[test]
+fn solids_without_bounds_name_the_domain_option() {
+    let d = dir("domain");
+    let scene = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let ellipsoid = scene(
+        "ellipsoid.json",
+        r#"{"quadric": {"a": [[1, 0, 0], [0, 4, 0], [0, 0, 1]], "b": [0, 0, 0], "c": -1}}"#,
+    );
+    let grown = scene(
+        "grown.json",
+        r#"{"offset": {"distance": 0.2, "node": {"sphere": {"radius": 1}}}}"#,
+    );
+    let hyperboloid = scene(
+        "hyperboloid.json",
+        r#"{"quadric": {"a": [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "b": [0, 0, 0], "c": -1}}"#,
+    );
+    let out = d.join("out.obj");
+    for (input, want) in [(&ellipsoid, Some(0)), (&grown, Some(3))] {
+        let run = tp(&["extract", s(input), "--eps-rel", "0.05", "-o", s(&out)]);
+        assert_eq!(
+            run.status.code(),
+            want,
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let run = tp(&["extract", s(&hyperboloid), "-o", s(&out)]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--domain"));
+    let run = tp(&[
+        "extract",
+        s(&hyperboloid),
+        "--domain",
+        "-2",
+        "-2",
+        "-1",
+        "2",
+        "2",
+        "1",
+        "--eps-rel",
+        "0.05",
+        "-o",
+        s(&out),
+    ]);
+    assert!(
+        matches!(run.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let run = tp(&[
+        "extract",
+        s(&hyperboloid),
+        "--domain",
+        "1",
+        "0",
+        "0",
+        "0",
+        "1",
+        "1",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("X0 < X1"));
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -316,7 +316,6 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
         max_depth: args.max_depth,
         max_cells: args.max_cells,
         exec,
-        ..Options::default()
     };
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);

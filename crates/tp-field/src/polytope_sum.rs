@@ -461,25 +461,7 @@ impl Surface for PolytopeSum {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::Rng;
-
-    fn random_convex(rng: &mut Rng, n: usize, size: f64, at: DVec3) -> Mesh {
-        loop {
-            let p: Vec<DVec3> = (0..n)
-                .map(|_| {
-                    at + size
-                        * DVec3::new(
-                            rng.range(-1.0, 1.0),
-                            rng.range(-1.0, 1.0),
-                            rng.range(-1.0, 1.0),
-                        )
-                })
-                .collect();
-            if let Some(h) = crate::convex_hull(&p) {
-                return h;
-            }
-        }
-    }
+    use crate::testing::{random_convex, Rng};
 
     /// For two convex polytopes every facet listed lies on the sum's
     /// boundary, oriented outward: the field is ~0 at its centroid,

@@ -67,6 +67,26 @@ pub fn mesh_distance(mesh: &Mesh, p: DVec3) -> f64 {
 }
 pub use tp_mesh::testing::{corpus_dir, Rng};
 
+/// The convex hull of `n` random points in the cube of half-size `size`
+/// around `at` (drawn again until they span a volume).
+pub fn random_convex(rng: &mut Rng, n: usize, size: f64, at: DVec3) -> Mesh {
+    loop {
+        let p: Vec<DVec3> = (0..n)
+            .map(|_| {
+                at + size
+                    * DVec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    )
+            })
+            .collect();
+        if let Some(h) = crate::convex_hull(&p) {
+            return h;
+        }
+    }
+}
+
 /// What to check, where, and how hard.
 #[derive(Clone, Debug)]
 pub struct Conformance {

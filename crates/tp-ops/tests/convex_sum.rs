@@ -7,8 +7,8 @@
 //! (genus 1, genus 0) with the exact volume of a union of boxes counted on
 //! the grid the coordinates lie on; a tool away from the origin.
 
-use tp_ops::tp_field::testing::{mesh_distance, Rng};
-use tp_ops::tp_field::{convex_hull, shapes, DAffine3, DQuat, DVec3, Mesh};
+use tp_ops::tp_field::testing::{mesh_distance, random_convex, Rng};
+use tp_ops::tp_field::{shapes, DAffine3, DQuat, DVec3};
 use tp_ops::{certify, minkowski_mesh, MinkowskiOp, Options, Tool};
 
 /// The supporting planes (unit normal, offset) of a point set, by brute
@@ -52,24 +52,6 @@ fn polytope_gap(planes: &[(DVec3, f64)], q: DVec3) -> f64 {
         .iter()
         .map(|&(n, h)| n.dot(q) - h)
         .fold(f64::NEG_INFINITY, f64::max)
-}
-
-fn random_convex(rng: &mut Rng, n: usize, size: f64, at: DVec3) -> Mesh {
-    loop {
-        let p: Vec<DVec3> = (0..n)
-            .map(|_| {
-                at + size
-                    * DVec3::new(
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                    )
-            })
-            .collect();
-        if let Some(h) = convex_hull(&p) {
-            return h;
-        }
-    }
 }
 
 /// Random convex A and B (B away from the origin, sometimes a turned box):

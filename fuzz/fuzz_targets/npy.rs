@@ -2,9 +2,19 @@
 
 //! The `.npy` reader: a file read must hold as many samples as its shape
 //! says, and a 3-D one must give grid dimensions that multiply to them.
+//! (Products are taken without overflow: a shape with a zero dimension may
+//! have huge others and hold nothing.)
 
 use libfuzzer_sys::fuzz_target;
 use tp_mc::npy::{read_npy_bytes, Data};
+
+/// The number of samples of a shape, `None` if it overflows.
+fn count(shape: &[usize]) -> Option<usize> {
+    if shape.contains(&0) {
+        return Some(0);
+    }
+    shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d))
+}
 
 fuzz_target!(|data: &[u8]| {
     match read_npy_bytes(data) {
@@ -16,9 +26,9 @@ fuzz_target!(|data: &[u8]| {
                 Data::F32(v) => v.len(),
                 Data::F64(v) => v.len(),
             };
-            assert_eq!(array.shape.iter().product::<usize>(), n, "shape {:?}", array.shape);
+            assert_eq!(count(&array.shape), Some(n), "shape {:?}", array.shape);
             if let Ok(d) = array.grid_dims() {
-                assert_eq!(d.iter().product::<usize>(), n);
+                assert_eq!(count(&d), Some(n), "grid {d:?}");
             }
         }
     }

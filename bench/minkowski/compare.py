@@ -39,6 +39,7 @@ from common import load, topology  # noqa: E402
 
 import numpy as np  # noqa: E402
 import manifold3d as m3  # noqa: E402
+import trimesh  # noqa: E402
 
 TP = os.environ.get("TP", "target/release/tp")
 EPS = int(os.environ.get("EPS", "128"))
@@ -113,14 +114,10 @@ def run_tp(a, ball, eps_args, out_path):
 
 
 def read_obj(path):
-    V, F = [], []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("v "):
-                V.append([float(x) for x in line.split()[1:4]])
-            elif line.startswith("f "):
-                F.append([int(x.split("/")[0]) - 1 for x in line.split()[1:4]])
-    return np.array(V, float), np.array(F, np.int64)
+    """An OBJ as written by tp or `compare.write_obj`, through trimesh (as
+    the Boolean comparison reads tp's outputs), vertices kept as they are."""
+    tm = trimesh.load(path, force="mesh", process=False)
+    return np.asarray(tm.vertices, float), np.asarray(tm.faces, np.int64)
 
 
 def main():

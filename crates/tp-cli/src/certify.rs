@@ -44,6 +44,8 @@ pub struct CertifyArgs {
     /// Stop with an error instead of creating more cells than this.
     #[arg(long, value_name = "N", default_value_t = 40_000_000)]
     pub max_cells: usize,
+    #[command(flatten)]
+    pub memory: crate::budget::MemoryArgs,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -290,13 +292,30 @@ pub fn cancel_on_ctrl_c() -> Cancel {
         .clone()
 }
 
+/// The exit of a command whose work came back cancelled: an error when its
+/// memory budget stopped it (`what` names the job), else the user did
+/// (Ctrl-C or SIGTERM; nothing was written).
+pub fn stopped(exec: &Exec, what: &str) -> Result<ExitCode> {
+    if let Some(m) = exec.memory_exceeded() {
+        return Err(crate::budget::exceeded(what, m));
+    }
+    eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
+    Ok(ExitCode::from(EXIT_CANCELLED))
+}
+
 /// The execution context of a command: `threads` workers (rayon's global
-/// pool for `None`), progress shown by `progress`.
-pub fn exec_with_bar(threads: Option<usize>, progress: &Progress) -> Result<Exec> {
+/// pool for `None`), progress shown by `progress`, within the memory
+/// budget of `memory`.
+pub fn exec_with_bar(
+    threads: Option<usize>,
+    progress: &Progress,
+    memory: &crate::budget::MemoryArgs,
+) -> Result<Exec> {
     let sink = progress.clone();
-    Ok(Exec::with_optional_threads(threads)
+    let exec = Exec::with_optional_threads(threads)
         .context("cannot start worker threads")?
-        .with_progress(move |f| sink.set(f)))
+        .with_progress(move |f| sink.set(f));
+    Ok(memory.apply(exec))
 }
 
 /// Runs the certified extraction of `solid` (its label names it in
@@ -309,7 +328,7 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     let label = solid.label.clone();
     let bar = Progress::new("extracting", args.quiet);
     let cancel = cancel_on_ctrl_c();
-    let exec = exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone());
+    let exec = exec_with_bar(args.threads, &bar, &args.memory)?.with_cancel(cancel.clone());
     let config = Options {
         eps,
         domain: domain_of(args.domain.as_deref())?,
@@ -320,17 +339,13 @@ pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);
     bar.finish();
-    let cancelled = || {
-        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
-        Ok(ExitCode::from(EXIT_CANCELLED))
-    };
     if let Err(BooleanError::Octree(OctreeError::Cancelled)) = out {
-        return cancelled();
+        return stopped(&config.exec, &label);
     }
-    let out = out.context(label)?;
+    let out = out.context(label.clone())?;
     let seconds = t0.elapsed().as_secs_f64();
     if !write_unless_cancelled(&args.output, &out.mesh, &cancel)? {
-        return cancelled();
+        return stopped(&config.exec, &label);
     }
     let c = &out.certificate;
     let name = args.output.display().to_string();

@@ -10,11 +10,12 @@ use std::time::Instant;
 use anyhow::{bail, Result};
 use clap::Args;
 use tp_field::DVec3;
-use tp_mc::{extract_field, Grid, Interpolation, Settings};
+use tp_mc::{extract_field, Grid, Interpolation, McError, Settings};
 use tp_ops::Solid;
 
 use crate::certify::{
-    certify, check_output, exec_with_bar, print_warnings, write_atomically, CertifyArgs,
+    certify, check_output, exec_with_bar, print_warnings, stopped, write_unless_cancelled,
+    CertifyArgs,
 };
 use crate::report::{print_json, table, UniformJson};
 
@@ -81,20 +82,28 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let grid = Grid::new(dims, lo, DVec3::splat(h));
 
     let bar = crate::progress::Progress::new("extracting", args.cert.quiet);
+    let cancel = crate::certify::cancel_on_ctrl_c();
     let settings = Settings {
         interpolation: if args.linear {
             Interpolation::Linear
         } else {
             Interpolation::REFINE
         },
-        exec: exec_with_bar(args.cert.threads, &bar)?,
+        exec: exec_with_bar(args.cert.threads, &bar, &args.cert.memory)?
+            .with_cancel(cancel.clone()),
         ..Settings::default()
     };
     let t0 = Instant::now();
-    let mesh = extract_field(&*field, &grid, &settings)?;
-    let seconds = t0.elapsed().as_secs_f64();
+    let mesh = extract_field(&*field, &grid, &settings);
     bar.finish();
-    write_atomically(&args.cert.output, &mesh)?;
+    if matches!(mesh, Err(McError::Cancelled)) {
+        return stopped(&settings.exec, &args.input);
+    }
+    let mesh = mesh?;
+    let seconds = t0.elapsed().as_secs_f64();
+    if !write_unless_cancelled(&args.cert.output, &mesh, &cancel)? {
+        return stopped(&settings.exec, &args.input);
+    }
     let report = mesh.report();
     let name = args.cert.output.display().to_string();
     if args.cert.json {

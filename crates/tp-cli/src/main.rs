@@ -3,6 +3,7 @@
 //! Subcommands call into the library crates; no geometry happens here.
 
 mod boolean;
+mod budget;
 mod certify;
 mod demo;
 mod extract;

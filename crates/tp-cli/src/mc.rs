@@ -59,6 +59,8 @@ pub struct McArgs {
     /// How ambiguous faces are resolved.
     #[arg(long, value_enum, default_value_t = Rule::Asymptotic)]
     face_rule: Rule,
+    #[command(flatten)]
+    memory: crate::budget::MemoryArgs,
     /// Worker threads (default: all cores). The output does not depend on
     /// it.
     #[arg(long, value_name = "N")]
@@ -132,7 +134,8 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
             Rule::JoinPositive => FaceRule::Fixed(FaceDecision::JoinPositive),
             Rule::JoinNegative => FaceRule::Fixed(FaceDecision::JoinNegative),
         },
-        exec: crate::certify::exec_with_bar(args.threads, &bar)?.with_cancel(cancel.clone()),
+        exec: crate::certify::exec_with_bar(args.threads, &bar, &args.memory)?
+            .with_cancel(cancel.clone()),
         ..Settings::default()
     };
 
@@ -141,10 +144,10 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
         Data::F32(v) => extract_grid(v, &grid, &settings),
         Data::F64(v) => extract_grid(v, &grid, &settings),
     };
+    let label = input.display().to_string();
     if matches!(mesh, Err(tp_mc::McError::Cancelled)) {
         bar.finish();
-        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
-        return Ok(ExitCode::from(crate::certify::EXIT_CANCELLED));
+        return crate::certify::stopped(&settings.exec, &label);
     }
     let mesh = mesh.with_context(|| format!("extracting the surface of {}", input.display()))?;
     let elapsed = start.elapsed();
@@ -157,8 +160,7 @@ pub fn run(args: &McArgs) -> Result<ExitCode> {
     }
     let mesh = if swap { mirror(mesh)? } else { mesh };
     if !crate::certify::write_unless_cancelled(&args.output, &mesh, &cancel)? {
-        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
-        return Ok(ExitCode::from(crate::certify::EXIT_CANCELLED));
+        return crate::certify::stopped(&settings.exec, &label);
     }
 
     let report = mesh.report();

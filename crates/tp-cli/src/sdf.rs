@@ -54,6 +54,8 @@ pub struct SdfArgs {
     /// Sample type written.
     #[arg(long, value_enum, default_value_t = Dtype::F32)]
     dtype: Dtype,
+    #[command(flatten)]
+    memory: crate::budget::MemoryArgs,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -131,15 +133,32 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         .context("cannot start worker threads")?
         .with_cancel(cancel.clone())
         .with_progress(move |f| sink.set(f));
+    let exec = args.memory.apply(exec);
+    // The f64 samples, their transpose for xyz and the f32 copy written.
+    let per_sample =
+        8 + if matches!(args.axes, crate::mc::Axes::Xyz) {
+            8
+        } else {
+            0
+        } + if matches!(args.dtype, Dtype::F32) {
+            4
+        } else {
+            0
+        };
+    let grid_name = format!(
+        "{}: a {}x{}x{} grid",
+        args.mesh.display(),
+        dims[0],
+        dims[1],
+        dims[2]
+    );
+    crate::budget::check(&exec, &grid_name, per_sample * total as u64)?;
     let t1 = Instant::now();
     let values = sdf.sample_grid(lo, h, dims, &exec);
     bar.finish();
-    let cancelled = || {
-        eprintln!("tp: cancelled (Ctrl-C or SIGTERM); nothing was written");
-        Ok(ExitCode::from(crate::certify::EXIT_CANCELLED))
-    };
+    let label = args.mesh.display().to_string();
     let Some(values) = values else {
-        return cancelled();
+        return crate::certify::stopped(&exec, &label);
     };
     let sample = t1.elapsed().as_secs_f64();
 
@@ -178,7 +197,7 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
     std::fs::write(side.path(), npy::sidecar_text(lo, DVec3::splat(h), order))
         .with_context(|| format!("writing the sidecar of {}", args.output.display()))?;
     if cancel.is_cancelled() {
-        return cancelled();
+        return crate::certify::stopped(&exec, &label);
     }
     staged.commit()?;
     side.commit()?;

@@ -37,6 +37,7 @@ mod csg;
 pub mod exec;
 mod field;
 mod interval;
+pub mod memory;
 pub mod mesh_sdf;
 mod num;
 mod offset;

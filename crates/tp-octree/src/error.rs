@@ -1,5 +1,6 @@
 //! Errors of the octree.
 
+use tp_field::exec::{Exec, MemoryExceeded};
 use tp_field::Aabb;
 use tp_mc::McError;
 
@@ -45,7 +46,7 @@ pub enum OctreeError {
     /// The cell budget would be exceeded.
     #[error(
         "cell budget exceeded: {cells} cells at level {level} (budget {budget}); \
-         raise the budget, eps or lower the maximum depth"
+         raise the budget (--max-cells), eps or lower the maximum depth"
     )]
     CellBudget {
         /// Cells there would be.
@@ -55,6 +56,11 @@ pub enum OctreeError {
         /// The level being created.
         level: u32,
     },
+    /// The job went past its memory budget
+    /// ([`Exec::with_memory_budget`](tp_field::exec::Exec::with_memory_budget)),
+    /// or the next level would have.
+    #[error("{0}; raise the budget (--max-memory), eps or lower the maximum depth")]
+    MemoryBudget(MemoryExceeded),
     /// The cancel flag was set.
     #[error("cancelled")]
     Cancelled,
@@ -62,4 +68,16 @@ pub enum OctreeError {
     /// created.
     #[error(transparent)]
     Mc(#[from] McError),
+}
+
+impl OctreeError {
+    /// `Cancelled` said as what stopped it: the memory budget of `exec`
+    /// when that was exceeded; other errors unchanged.
+    #[must_use]
+    pub fn explained(self, exec: &Exec) -> Self {
+        match (self, exec.memory_exceeded()) {
+            (OctreeError::Cancelled, Some(m)) => OctreeError::MemoryBudget(m),
+            (e, _) => e,
+        }
+    }
 }

@@ -59,3 +59,39 @@ fn a_runaway_region_does_not_stop_the_others() {
     let stopped_at = cert.uncertified.iter().map(|c| c.level).max().unwrap() as usize;
     assert!(deepest(&cert.depth_histogram) > stopped_at);
 }
+
+/// A memory budget stops a build that would pass it with
+/// [`OctreeError::MemoryBudget`], not as a user's cancel; the same build
+/// without the budget goes on (checked on a coarser eps, to stay quick).
+#[test]
+fn a_memory_budget_stops_the_build() {
+    use tp_field::exec::Exec;
+    use tp_octree::{Octree, OctreeError};
+    let f = ball(DVec3::ZERO, 1.0);
+    let Some(now) = tp_field::memory::resident_bytes() else {
+        eprintln!("skipped: no resident size on this system");
+        return;
+    };
+    // A ball at 1/20000 needs over 10^8 cells, gigabytes: 64 MiB more than
+    // the process holds now is far too little.
+    let options = Options {
+        eps: Eps::Relative(1.0 / 20_000.0),
+        max_cells: usize::MAX,
+        exec: Exec::new().with_memory_budget(now + (64 << 20)),
+        ..Options::default()
+    };
+    match Octree::build(&f, &options) {
+        Err(OctreeError::MemoryBudget(m)) => {
+            assert_eq!(m.budget, now + (64 << 20));
+            assert!(m.used > m.budget);
+        }
+        other => panic!("{:?}", other.map(|t| t.leaves().len())),
+    }
+    assert!(!options.exec.cancel_token().is_cancelled());
+    let fits = Options {
+        eps: Eps::Relative(1.0 / 64.0),
+        exec: Exec::new().with_memory_budget(now + (64 << 20)),
+        ..Options::default()
+    };
+    assert!(extract(&f, &fits).unwrap().certificate.certified);
+}

@@ -176,6 +176,14 @@ const NEIGHBOURS: [[i32; 3]; 26] = {
     out
 };
 
+/// Bytes a cell of the next level takes while it is classified (its
+/// lattice point, owner, outcome and new corner samples; about 90 on a
+/// ball's levels, rounded up), and a leaf's (its record, hint and owner):
+/// the estimates the memory budget is checked with before a level is
+/// allocated.
+const NEXT_CELL_BYTES: usize = 112;
+const LEAF_BYTES: usize = 32;
+
 /// Which failing cells of a level are reported rather than split.
 enum Stopped {
     None,
@@ -285,7 +293,10 @@ impl Octree {
     /// [`OctreeError::NoDomain`]), [`OctreeError::CellBudget`],
     /// and [`OctreeError::Cancelled`].
     pub fn build(field: &dyn ScalarField, options: &Options) -> Result<Octree, OctreeError> {
-        options.exec.install(|| Self::build_in_pool(field, options))
+        options
+            .exec
+            .install(|| Self::build_in_pool(field, options))
+            .map_err(|e| e.explained(&options.exec))
     }
 
     fn build_in_pool(field: &dyn ScalarField, o: &Options) -> Result<Octree, OctreeError> {
@@ -322,15 +333,7 @@ impl Octree {
                 o.max_cells,
             );
             tree.gather_marks(&active, &outcomes, level);
-            active = tree.keep_level(level, &active, outcomes, &stopped);
-            let cells = tree.leaves.len() + active.cells.len();
-            if cells > o.max_cells {
-                return Err(OctreeError::CellBudget {
-                    cells,
-                    budget: o.max_cells,
-                    level: level + 1,
-                });
-            }
+            active = tree.keep_level(level, &active, outcomes, &stopped, o)?;
             o.exec.progress((level + 1) as f32 / (depth + 1) as f32);
             if active.cells.is_empty() {
                 break;
@@ -491,10 +494,12 @@ impl Octree {
         active: &Active,
         outcomes: Vec<Outcome>,
         stopped: &Stopped,
-    ) -> Active {
+        o: &Options,
+    ) -> Result<Active, OctreeError> {
         let s = self.lattice_size(level);
         let small = level >= self.eps_level;
-        // Room for this level's leaves and the next level's cells at once.
+        // Room for this level's leaves and the next level's cells at once,
+        // checked against the budgets before it is taken.
         let splits = outcomes
             .par_iter()
             .enumerate()
@@ -505,6 +510,17 @@ impl Octree {
             })
             .count();
         let leaves = active.cells.len() - splits;
+        let cells = self.leaves.len() + leaves + 8 * splits;
+        if cells > o.max_cells {
+            return Err(OctreeError::CellBudget {
+                cells,
+                budget: o.max_cells,
+                level: level + 1,
+            });
+        }
+        o.exec
+            .check_memory((8 * splits * NEXT_CELL_BYTES + leaves * LEAF_BYTES) as u64)
+            .map_err(OctreeError::MemoryBudget)?;
         self.leaves.reserve(leaves);
         self.hints.reserve(leaves);
         self.owners.reserve(leaves);
@@ -550,6 +566,6 @@ impl Octree {
             self.hints.push_leaf(case, plain);
             self.owners.push(id);
         }
-        next
+        Ok(next)
     }
 }

@@ -45,7 +45,7 @@ pub struct Options {
     /// solid's symmetry planes.
     pub domain: Option<Aabb>,
     /// Cell budget: subdivision down to `eps` that would exceed it stops
-    /// with [`OctreeError::CellBudget`]. Refinement below a failing cell is
+    /// with [`OctreeError::CellBudget`], before the level is allocated. Refinement below a failing cell is
     /// capped separately, at twice the size of the tree when the last cell
     /// larger than `eps` was split (at least 2^20 cells). The cap is shared
     /// by unresolved regions (connected groups of failing cells), smallest
@@ -54,8 +54,10 @@ pub struct Options {
     pub max_cells: usize,
     /// Where it runs and how it is watched: the worker pool (the output
     /// does not depend on it), the cancel token (checked between levels
-    /// and per cell; the build then stops with [`OctreeError::Cancelled`])
-    /// and the progress sink (the fraction done).
+    /// and per cell; the build then stops with [`OctreeError::Cancelled`]),
+    /// the progress sink (the fraction done) and the memory budget
+    /// (checked before each level is allocated and watched while it is
+    /// built; [`OctreeError::MemoryBudget`]).
     pub exec: Exec,
 }
 

@@ -102,7 +102,7 @@ fn polygonize_with(
     exec: &Exec,
     use_plain: bool,
 ) -> Result<(Mesh, usize), OctreeError> {
-    exec.install(|| {
+    let out: Result<(Mesh, usize), OctreeError> = exec.install(|| {
         let leaves = Leaves {
             tree,
             field,
@@ -124,7 +124,8 @@ fn polygonize_with(
             mesh.fill_holes();
         }
         Ok((mesh, failures))
-    })
+    });
+    out.map_err(|e| e.explained(exec))
 }
 
 impl Leaves<'_> {

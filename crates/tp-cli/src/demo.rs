@@ -138,8 +138,8 @@ fn run_in(dir: &Path) -> Result<ExitCode> {
     println!("  result: {}", describe(&c.topology));
     if c.certified {
         println!(
-            "  CERTIFIED: same genus and components as the exact surface, Hausdorff distance <= {:.4}",
-            c.hausdorff_bound
+            "  CERTIFIED: same genus and components as the exact surface, Hausdorff distance <= {}",
+            tp_field::tp_mesh::Sig(c.hausdorff_bound)
         );
     } else {
         println!("  NOT CERTIFIED: {}", c.problems.join("; "));

@@ -110,8 +110,12 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
         print_json(&UniformJson::new(dims, h, seconds, &name, &report))?;
     } else {
         eprintln!(
-            "tp: uniform {}x{}x{} grid (spacing {h:.6}), {:.3} s; not certified",
-            dims[0], dims[1], dims[2], seconds
+            "tp: uniform {}x{}x{} grid (spacing {}), {:.3} s; not certified",
+            dims[0],
+            dims[1],
+            dims[2],
+            tp_field::tp_mesh::Sig(h),
+            seconds
         );
         print!("{}", table(&name, &report, 12));
     }

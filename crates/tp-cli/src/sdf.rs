@@ -228,11 +228,12 @@ pub fn run(args: &SdfArgs) -> Result<ExitCode> {
         );
     } else {
         eprintln!(
-            "{}: {}x{}x{} samples, spacing {h:.6}, sign by {method}, {:.3} s ({:.0} queries/s)",
+            "{}: {}x{}x{} samples, spacing {}, sign by {method}, {:.3} s ({:.0} queries/s)",
             args.output.display(),
             dims[0],
             dims[1],
             dims[2],
+            tp_field::tp_mesh::Sig(h),
             sample,
             total as f64 / sample
         );

@@ -193,6 +193,38 @@ pub struct Scene {
     pub file: Option<PathBuf>,
 }
 
+/// How deep operations may nest in a scene (JSON, TOML; each node is two levels of
+/// the parser's nesting): the limits of serde_json (128) and of the TOML
+/// parser's inline tables, which keep deep input from overflowing the
+/// stack. A long chain of unions is one `union` node with many children.
+pub const MAX_NESTING: (usize, usize) = (62, 39);
+
+/// A parser's message and node path, said plainly when the input nests too
+/// deep: the limit, the advice, and only the start of the path.
+fn plain_syntax(message: String, node: String, toml: bool) -> (String, String) {
+    let deep =
+        message.contains("recursion limit exceeded") || message.contains("max recursion depth");
+    if !deep {
+        return (message, node);
+    }
+    let limit = if toml { MAX_NESTING.1 } else { MAX_NESTING.0 };
+    let format = if toml { "TOML" } else { "JSON" };
+    let short: Vec<&str> = node.split('.').take(3).collect();
+    let node = if short.len() < node.split('.').count() {
+        format!("{}...", short.join("."))
+    } else {
+        node
+    };
+    (
+        format!(
+            "the scene nests operations deeper than {limit} levels, the limit for {format} scenes; \
+             union and intersection take any number of children, so write a long chain \
+             of them as one node"
+        ),
+        node,
+    )
+}
+
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
@@ -232,12 +264,13 @@ impl Scene {
         let root: Node = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let node = e.path().to_string();
             let inner = e.into_inner();
+            let (message, node) = plain_syntax(inner.to_string(), node, false);
             SceneError::Syntax {
                 file: file.map(Path::to_owned),
                 line: inner.line(),
                 column: inner.column().max(1),
                 node,
-                message: inner.to_string(),
+                message,
             }
         })?;
         de.end().map_err(|inner| SceneError::Syntax {
@@ -257,12 +290,13 @@ impl Scene {
     pub fn from_toml_str(text: &str, file: Option<&Path>) -> Result<Scene, SceneError> {
         let syntax = |e: toml::de::Error, node: String| {
             let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            let (message, node) = plain_syntax(e.message().to_string(), node, true);
             SceneError::Syntax {
                 file: file.map(Path::to_owned),
                 line,
                 column,
                 node,
-                message: e.message().to_string(),
+                message,
             }
         };
         let de = toml::Deserializer::parse(text).map_err(|e| syntax(e, String::new()))?;

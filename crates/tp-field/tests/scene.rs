@@ -230,3 +230,40 @@ fn capsules_too_short_to_tell_their_caps_apart_are_refused() {
     let f = s.build().unwrap();
     assert_eq!(f.value(DVec3::new(2.0, 0.0, 0.0)), 1.0);
 }
+
+/// Scenes nest up to `MAX_NESTING` node levels (JSON, TOML); one deeper is
+/// refused with the limit and the advice, not the parser's "recursion
+/// limit" and a path hundreds of characters long.
+#[test]
+fn nesting_limits_are_stated() {
+    use tp_field::scene::MAX_NESTING;
+    let json = |depth: usize| {
+        let mut n = r#"{"sphere": {"radius": 1}}"#.to_string();
+        for _ in 0..depth {
+            n = format!(r#"{{"union": [{n}, {{"sphere": {{"radius": 0.5}}}}]}}"#);
+        }
+        n
+    };
+    let toml = |depth: usize| {
+        let mut n = "{sphere={radius=1}}".to_string();
+        for _ in 1..depth {
+            n = format!("{{union=[{n},{{sphere={{radius=0.5}}}}]}}");
+        }
+        format!("union=[{n},{{sphere={{radius=0.5}}}}]\n")
+    };
+    let deepest = (MAX_NESTING.0, MAX_NESTING.1);
+    let ok = Scene::from_json_str(&json(deepest.0), None).unwrap();
+    assert!(ok.build().unwrap().value(DVec3::ZERO) < 0.0);
+    Scene::from_toml_str(&toml(deepest.1), None).unwrap();
+    for e in [
+        Scene::from_json_str(&json(deepest.0 + 1), None).unwrap_err(),
+        Scene::from_toml_str(&toml(deepest.1 + 1), None).unwrap_err(),
+    ] {
+        let text = e.to_string();
+        assert!(
+            text.contains("nests operations deeper than") && text.contains("one node"),
+            "{text}"
+        );
+        assert!(text.len() < 300, "{text}");
+    }
+}

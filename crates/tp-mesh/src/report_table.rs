@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use crate::TopologyReport;
+use crate::{Sig, TopologyReport};
 
 /// A [`TopologyReport`] shown as an aligned table of its counts, then one
 /// row per component (at most `max_components`) when there are several.
@@ -87,20 +87,25 @@ impl fmt::Display for ReportTable<'_> {
             s,
             "volume",
             if r.closed {
-                format!("{:.6e}", r.volume)
+                Sig(r.volume).to_string()
             } else {
-                format!("- (open; signed sum {:.6e})", r.volume)
+                format!("- (open; signed sum {})", Sig(r.volume))
             },
         )?;
-        row(s, "area", format!("{:.6e}", r.area))?;
+        row(s, "area", Sig(r.area).to_string())?;
         if !r.bounds.is_empty() {
             let (a, b) = (r.bounds.min, r.bounds.max);
             row(
                 s,
                 "bounds",
                 format!(
-                    "[{:.6}, {:.6}, {:.6}] .. [{:.6}, {:.6}, {:.6}]",
-                    a.x, a.y, a.z, b.x, b.y, b.z
+                    "[{}, {}, {}] .. [{}, {}, {}]",
+                    Sig(a.x),
+                    Sig(a.y),
+                    Sig(a.z),
+                    Sig(b.x),
+                    Sig(b.y),
+                    Sig(b.z)
                 ),
             )?;
         }
@@ -120,7 +125,7 @@ impl fmt::Display for ReportTable<'_> {
             for (i, c) in r.components.iter().enumerate().take(max_components) {
                 let g = c.genus.map_or_else(|| "-".to_string(), |g| g.to_string());
                 let v = if c.closed {
-                    format!("{:.6e}", c.volume)
+                    Sig(c.volume).to_string()
                 } else {
                     "-".into()
                 };

@@ -1,5 +1,6 @@
 //! The topology certificate returned with every extracted mesh.
 
+use tp_field::tp_mesh::Sig;
 use tp_field::{Aabb, TopologyReport};
 
 use crate::octree::{Criterion, LeafKind, Octree};
@@ -215,8 +216,8 @@ impl std::fmt::Display for Certificate {
         if self.certified {
             return write!(
                 f,
-                "\nCERTIFIED: genus and components as the exact surface, Hausdorff distance <= {:.6}",
-                self.hausdorff_bound
+                "\nCERTIFIED: genus and components as the exact surface, Hausdorff distance <= {}",
+                Sig(self.hausdorff_bound)
             );
         }
         write!(f, "\nNOT CERTIFIED:")?;
@@ -227,13 +228,13 @@ impl std::fmt::Display for Certificate {
             let (a, b) = (u.bounds.min, u.bounds.max);
             write!(
                 f,
-                "\n  cell [{:.6}, {:.6}, {:.6}]..[{:.6}, {:.6}, {:.6}] fails {}",
-                a.x,
-                a.y,
-                a.z,
-                b.x,
-                b.y,
-                b.z,
+                "\n  cell [{}, {}, {}]..[{}, {}, {}] fails {}",
+                Sig(a.x),
+                Sig(a.y),
+                Sig(a.z),
+                Sig(b.x),
+                Sig(b.y),
+                Sig(b.z),
                 u.criterion.name()
             )?;
         }

@@ -341,3 +341,23 @@ fn solids_without_bounds_name_the_domain_option() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("X0 < X1"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Item 16: numbers keep seven significant digits at any scale; a part
+/// at 1e-9 used to read `0.000000` and one at 1e308 printed 300 digits.
+#[test]
+fn numbers_are_readable_at_any_scale() {
+    let d = dir("scales");
+    for (scale, want) in [("1e-9", "1.000000e-9"), ("1e308", "1.000000e308")] {
+        let path = d.join(format!("tet-{scale}.obj"));
+        std::fs::write(
+            &path,
+            format!("v 0 0 0\nv {scale} 0 0\nv 0 {scale} 0\nv 0 0 {scale}\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"),
+        )
+        .unwrap();
+        let out = tp(&["info", s(&path)]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        let bounds = text.lines().find(|l| l.contains("bounds")).unwrap();
+        assert!(bounds.contains(want) && bounds.len() < 120, "{bounds}");
+        assert!(!text.contains("0.000000,"), "{text}");
+    }
+}

@@ -136,23 +136,29 @@ fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
 }
 
 /// Checks a mesh output path before any work is done: a known mesh
-/// format, not a directory, in a directory that exists, and not one of
-/// `inputs` (the same file, also through links; built-in `@NAME` inputs
-/// are no files) unless `force`.
+/// format, then [`check_destination`].
 pub fn check_output(output: &Path, inputs: &[&str], force: bool) -> Result<()> {
-    if output.is_dir() {
-        bail!(
-            "{}: is a directory; give a file name such as part.obj",
-            output.display()
-        );
-    }
-    if io::Format::from_path(output).is_none() {
+    if !output.is_dir() && io::Format::from_path(output).is_none() {
         let extension = output.extension().map(|e| e.to_string_lossy().into_owned());
         return Err(io::WriteError::UnknownFormat {
             path: output.to_path_buf(),
             extension,
         }
         .into());
+    }
+    check_destination(output, inputs, force)
+}
+
+/// Checks an output path before any work is done: not a directory, in a
+/// directory that exists and takes new files (a temporary file is created
+/// there and removed), and not one of `inputs` (the same file, also
+/// through links; built-in `@NAME` inputs are no files) unless `force`.
+pub fn check_destination(output: &Path, inputs: &[&str], force: bool) -> Result<()> {
+    if output.is_dir() {
+        bail!(
+            "{}: is a directory; give a file name such as part.obj",
+            output.display()
+        );
     }
     let dir = output
         .parent()
@@ -161,6 +167,17 @@ pub fn check_output(output: &Path, inputs: &[&str], force: bool) -> Result<()> {
     if !dir.is_dir() {
         bail!("{}: no such directory", dir.display());
     }
+    let probe = Staged::new(output)?;
+    let created = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(probe.path());
+    if let Err(e) = created {
+        if e.kind() != std::io::ErrorKind::AlreadyExists {
+            bail!("{}: cannot write files there ({e})", dir.display());
+        }
+    }
+    drop(probe);
     let files: Vec<&Path> = inputs
         .iter()
         .filter(|i| !i.starts_with('@'))
@@ -171,7 +188,7 @@ pub fn check_output(output: &Path, inputs: &[&str], force: bool) -> Result<()> {
 
 /// Refuses an output that is one of the `inputs` (the same file, also
 /// through links), unless `force`.
-pub fn refuse_input_as_output(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
+fn refuse_input_as_output(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
     match inputs.iter().find(|i| same_file(i, output)) {
         Some(input) if !force => bail!(
             "{}: the output is the input {}; give another output (or --force to overwrite it)",

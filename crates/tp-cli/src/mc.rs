@@ -83,7 +83,7 @@ pub struct McArgs {
 
 pub fn run(args: &McArgs) -> Result<ExitCode> {
     let input = &args.input;
-    crate::certify::refuse_input_as_output(&args.output, &[input.as_path()], args.force)?;
+    crate::certify::check_output(&args.output, &[&input.to_string_lossy()], args.force)?;
     let array = npy::read_npy(input).with_context(|| format!("reading {}", input.display()))?;
     let shape = array
         .grid_dims()

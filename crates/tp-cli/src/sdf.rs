@@ -71,7 +71,7 @@ pub struct SdfArgs {
 }
 
 pub fn run(args: &SdfArgs) -> Result<ExitCode> {
-    crate::certify::refuse_input_as_output(&args.output, &[args.mesh.as_path()], args.force)?;
+    crate::certify::check_destination(&args.output, &[&args.mesh.to_string_lossy()], args.force)?;
     if args.res < 2 || args.res > 4096 {
         bail!("--res must be between 2 and 4096, got {}", args.res);
     }

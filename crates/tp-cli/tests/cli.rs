@@ -1,6 +1,6 @@
 //! The `tp` binary end to end.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
@@ -634,12 +634,36 @@ fn output_paths_are_checked_first() {
     let dir = temp("out-dir");
     std::fs::create_dir_all(&dir).unwrap();
     let missing = dir.join("no-such-dir").join("a.obj");
-    for (out, want) in [
+    let mut cases = vec![
         (dir.join("out"), "no file extension"),
         (dir.join("o.xyz"), "unknown mesh format \"xyz\""),
         (dir.clone(), "is a directory"),
         (missing, "no such directory"),
-    ] {
+    ];
+    // A directory that takes no new files (even for root): /proc.
+    let unwritable = Path::new("/proc/tp-out.obj");
+    if cfg!(target_os = "linux") {
+        cases.push((unwritable.to_path_buf(), "cannot write files there"));
+        for args in [
+            ["sdf", "@torus", "--res", "64", "-o", "/proc/tp-out.npy"],
+            [
+                "mc",
+                "nope.npy",
+                "-o",
+                "/proc/tp-out.obj",
+                "--quiet",
+                "--json",
+            ],
+        ] {
+            let res = tp(&args);
+            let err = String::from_utf8_lossy(&res.stderr);
+            assert!(
+                err.contains("/proc: cannot write files there"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+    for (out, want) in cases {
         let t0 = std::time::Instant::now();
         let res = tp(&[
             "extract",

@@ -40,12 +40,14 @@ mod certify;
 mod error;
 mod minkowski;
 mod operand;
+mod simplify;
 
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
 pub use error::{BooleanError, LoadError, ParseOpError};
 pub use minkowski::{minkowski, minkowski_mesh, offset, MinkowskiOp, OffsetError, Tool};
 pub use operand::{load_mesh, Operand, Solid};
+pub use simplify::{simplify, Simplified, SimplifyError, Target};
 pub use tp_octree::{Eps, Options};
 
 pub use tp_field;

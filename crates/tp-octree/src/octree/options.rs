@@ -84,6 +84,15 @@ impl Options {
         }
     }
 
+    /// The defaults with `eps` in world units.
+    #[must_use]
+    pub fn absolute(eps: f64) -> Self {
+        Options {
+            eps: Eps::Absolute(eps),
+            ..Options::default()
+        }
+    }
+
     /// A quick look: `eps` 1/64 of the diagonal.
     #[must_use]
     pub fn fast() -> Self {

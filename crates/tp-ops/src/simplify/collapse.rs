@@ -1,0 +1,566 @@
+//! Edge collapses that keep the certificate: the link condition (the
+//! surface stays a manifold of the same genus), no flipped, duplicate or
+//! sliver triangles, no self-intersection (exact test against the triangles
+//! near each new one), and the two-sided `delta` envelope of the reference
+//! surface (`envelope.rs`). Collapses go cheapest first by Garland and
+//! Heckbert's error; the order is a fixed function of the input, so the
+//! output does not depend on timing or threads.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use tp_field::exec::Exec;
+use tp_field::tp_mesh::selfx::triangles_intersect;
+use tp_field::{DVec3, Mesh, MeshSdf};
+
+use super::envelope::{
+    bound_farthest, piece_to_triangle, piece_within, split4, triangle_within, trusted, Reference,
+};
+use super::grid::TriGrid;
+use super::quadric::Quadric;
+
+/// No owner: a reference piece replaced by its four halves.
+const DEAD: u32 = u32::MAX;
+
+/// How many times a reference piece may be halved to find an owner.
+const MAX_SPLITS: u32 = 3;
+
+/// The smallest shape quality (`4 sqrt 3 area / sum of squared edges`,
+/// 1 for an equilateral triangle) a collapse may create, unless the
+/// triangle was already worse.
+const MIN_QUALITY: f64 = 0.05;
+
+/// The smallest cosine between a triangle's normal before and after a
+/// collapse.
+const MIN_NORMAL_COS: f64 = 0.2;
+
+/// A reference piece's new owner: `(piece, its half when it was split,
+/// owning triangle)`.
+type Owned = (u32, Option<[DVec3; 3]>, u32);
+
+/// A heap entry: cost bits (costs are never negative, so their bits order
+/// as the numbers do), the edge, and its endpoints' stamps when pushed.
+type Entry = Reverse<(u64, u32, u32, u32, u32)>;
+
+/// The mesh being decimated and what the checks need.
+pub(super) struct Decimator<'a> {
+    reference: Reference<'a>,
+    pos: Vec<DVec3>,
+    tris: Vec<[u32; 3]>,
+    alive: Vec<bool>,
+    /// Each vertex's live triangles (empty once the vertex is gone).
+    star: Vec<Vec<u32>>,
+    /// Bumped when a vertex moves or its star changes: heap entries with an
+    /// old stamp are stale.
+    stamp: Vec<u32>,
+    quadric: Vec<Quadric>,
+    /// Each triangle's proven bound on its distance to the reference.
+    bound: Vec<f64>,
+    /// Pieces of the reference surface, each owned by the output triangle
+    /// it is within `delta` of.
+    pieces: Vec<[DVec3; 3]>,
+    owner: Vec<u32>,
+    owned: Vec<Vec<u32>>,
+    grid: TriGrid,
+    live: usize,
+    scale: f64,
+    /// Scratch: triangle marks by epoch, and the envelope's stack.
+    mark: Vec<u32>,
+    epoch: u32,
+    stack: Vec<[DVec3; 3]>,
+}
+
+/// Why a decimation stopped early.
+pub(super) enum Stop {
+    Cancelled,
+}
+
+impl<'a> Decimator<'a> {
+    /// Starts from `mesh` (a closed oriented manifold, embedded), which is
+    /// also the reference surface, `reference` its distance: each of its
+    /// triangles is a reference piece owned by itself.
+    pub(super) fn new(mesh: &'a Mesh, sdf: &'a MeshSdf) -> Self {
+        let pos = mesh.positions().to_vec();
+        let pieces: Vec<[DVec3; 3]> = mesh.triangle_positions().collect();
+        let tris = mesh.triangles().to_vec();
+        let mut star = vec![Vec::new(); pos.len()];
+        let mut quadric = vec![Quadric::default(); pos.len()];
+        for (t, tri) in tris.iter().enumerate() {
+            let q = Quadric::triangle(tri.map(|i| pos[i as usize]));
+            for &i in tri {
+                star[i as usize].push(t as u32);
+                quadric[i as usize] = quadric[i as usize].add(&q);
+            }
+        }
+        let bounds = mesh.bounds();
+        let scale = bounds
+            .min
+            .abs()
+            .max(bounds.max.abs())
+            .max_element()
+            .max(1e-300);
+        let mut d = Decimator {
+            reference: Reference { mesh, sdf },
+            pos,
+            alive: vec![true; tris.len()],
+            star,
+            stamp: vec![0; mesh.vertex_count()],
+            quadric,
+            bound: vec![0.0; tris.len()],
+            owner: (0..pieces.len() as u32).collect(),
+            owned: (0..tris.len() as u32).map(|t| vec![t]).collect(),
+            pieces,
+            grid: TriGrid::new(1.0),
+            live: tris.len(),
+            scale,
+            mark: vec![0; tris.len()],
+            epoch: 0,
+            stack: Vec::new(),
+            tris,
+        };
+        d.rebuild_grid();
+        d
+    }
+
+    pub(super) fn live_triangles(&self) -> usize {
+        self.live
+    }
+
+    fn corners(&self, t: u32) -> [DVec3; 3] {
+        self.tris[t as usize].map(|i| self.pos[i as usize])
+    }
+
+    /// The current mesh, compacted.
+    pub(super) fn mesh(&self) -> Mesh {
+        let mut index = vec![u32::MAX; self.pos.len()];
+        let mut positions = Vec::new();
+        let mut triangles = Vec::with_capacity(self.live);
+        for (t, tri) in self.tris.iter().enumerate() {
+            if !self.alive[t] {
+                continue;
+            }
+            triangles.push(tri.map(|i| {
+                if index[i as usize] == u32::MAX {
+                    index[i as usize] = positions.len() as u32;
+                    positions.push(self.pos[i as usize]);
+                }
+                index[i as usize]
+            }));
+        }
+        Mesh::new(positions, triangles).expect("indices are compacted")
+    }
+
+    /// A certified bound on the two-sided Hausdorff distance between the
+    /// current mesh and the reference (each collapse kept it below the
+    /// `delta` it ran at; this measures how far below), within `slack` of
+    /// the best this test can show.
+    pub(super) fn measure(&mut self, delta: f64, slack: f64, exec: &Exec) -> Result<f64, Stop> {
+        let mut bound = 0.0f64;
+        for (i, piece) in self.pieces.iter().enumerate() {
+            if self.owner[i] != DEAD {
+                bound = bound.max(piece_to_triangle(piece, &self.corners(self.owner[i])));
+            }
+        }
+        for t in 0..self.tris.len() {
+            if t % 4096 == 0 && exec.is_cancelled() {
+                return Err(Stop::Cancelled);
+            }
+            if !self.alive[t] {
+                continue;
+            }
+            let c = self.corners(t as u32);
+            let known = self.bound[t];
+            if known > bound {
+                let b = bound_farthest(&self.reference, &c, bound, slack, 4096);
+                bound = bound.max(known.min(b));
+            }
+        }
+        // Rounding: never report more precision than the checks had.
+        Ok((bound * (1.0 + 1e-9) + 1e-12 * self.scale).min(delta))
+    }
+
+    fn rebuild_grid(&mut self) {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for t in 0..self.tris.len() {
+            if self.alive[t] {
+                let c = self.corners(t as u32);
+                sum += c[0].distance(c[1]) + c[1].distance(c[2]) + c[2].distance(c[0]);
+                n += 3;
+            }
+        }
+        let cell = if n == 0 { 1.0 } else { 2.0 * sum / n as f64 };
+        self.grid = TriGrid::new(cell.max(1e-300));
+        for t in 0..self.tris.len() {
+            if self.alive[t] {
+                let c = self.corners(t as u32);
+                self.grid.insert(t as u32, &c);
+            }
+        }
+    }
+
+    /// Collapses edges cheapest first while each keeps every point of the
+    /// output within `delta` of the reference and back, until no collapse
+    /// passes or `floor` triangles are left.
+    pub(super) fn run(&mut self, delta: f64, floor: usize, exec: &Exec) -> Result<(), Stop> {
+        let delta = trusted(delta, self.scale);
+        let mut heap: BinaryHeap<Entry> = BinaryHeap::new();
+        for v in 0..self.pos.len() as u32 {
+            self.push_edges(v, &mut heap, true);
+        }
+        let total = heap.len().max(1);
+        let mut pops = 0usize;
+        while self.live > floor {
+            let Some(Reverse((_, u, v, su, sv))) = heap.pop() else {
+                break;
+            };
+            pops += 1;
+            if pops % 1024 == 0 {
+                if exec.is_cancelled() {
+                    return Err(Stop::Cancelled);
+                }
+                exec.progress(pops as f32 / (pops + heap.len()).max(total) as f32);
+            }
+            let (ui, vi) = (u as usize, v as usize);
+            if self.star[ui].is_empty() || self.star[vi].is_empty() {
+                continue;
+            }
+            if self.stamp[ui] != su || self.stamp[vi] != sv {
+                continue;
+            }
+            if self.try_collapse(u, v, delta) {
+                self.push_edges(u, &mut heap, false);
+                if self.grid.entries() > 8 * self.live.max(64) {
+                    self.rebuild_grid();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Pushes the edges of `v` (only to higher neighbours when `once`, so
+    /// each edge comes once from a full sweep).
+    fn push_edges(&self, v: u32, heap: &mut BinaryHeap<Entry>, once: bool) {
+        for w in self.neighbours(v) {
+            if once && w < v {
+                continue;
+            }
+            let (p, _) = self.target(v, w);
+            let cost = self.quadric[v as usize]
+                .add(&self.quadric[w as usize])
+                .error(p);
+            heap.push(Reverse((
+                cost.to_bits(),
+                v,
+                w,
+                self.stamp[v as usize],
+                self.stamp[w as usize],
+            )));
+        }
+    }
+
+    /// The vertices sharing an edge with `v`, sorted.
+    fn neighbours(&self, v: u32) -> Vec<u32> {
+        let mut n: Vec<u32> = self.star[v as usize]
+            .iter()
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&w| w != v)
+            .collect();
+        n.sort_unstable();
+        n.dedup();
+        n
+    }
+
+    /// The quadric's best point for edge `u v` (its midpoint when the
+    /// best point runs off more than the edge's length), and the midpoint.
+    fn target(&self, u: u32, v: u32) -> (DVec3, DVec3) {
+        let (a, b) = (self.pos[u as usize], self.pos[v as usize]);
+        let mid = (a + b) * 0.5;
+        let q = self.quadric[u as usize].add(&self.quadric[v as usize]);
+        let p = q.minimizer_near(mid);
+        if p.distance(mid) > a.distance(b) {
+            (mid, mid)
+        } else {
+            (p, mid)
+        }
+    }
+
+    /// Collapses `v` into `u` at the first position that passes every
+    /// check; `false` (and nothing changed) when none does.
+    fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
+        let (ui, vi) = (u as usize, v as usize);
+        let removed: Vec<u32> = self.star[ui]
+            .iter()
+            .copied()
+            .filter(|&t| self.tris[t as usize].contains(&v))
+            .collect();
+        if removed.len() != 2 || !self.link_condition(u, v, &removed) {
+            return false;
+        }
+        let changed: Vec<u32> = self.star[ui]
+            .iter()
+            .chain(&self.star[vi])
+            .copied()
+            .filter(|t| !removed.contains(t))
+            .collect();
+        let (best, mid) = self.target(u, v);
+        let mut candidates = vec![best, self.pos[ui], self.pos[vi]];
+        if best != mid {
+            candidates.insert(1, mid);
+        }
+        for p in candidates {
+            if let Some((owners, bounds)) = self.check(u, v, p, &removed, &changed, delta) {
+                for (&t, b) in changed.iter().zip(bounds) {
+                    self.bound[t as usize] = b;
+                }
+                self.commit(u, v, p, &removed, &changed, owners);
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The link condition: the only vertices adjacent to both `u` and `v`
+    /// are the far corners of the edge's two triangles.
+    fn link_condition(&self, u: u32, v: u32, removed: &[u32]) -> bool {
+        let nu = self.neighbours(u);
+        let nv = self.neighbours(v);
+        let common = nu.iter().filter(|w| nv.binary_search(w).is_ok()).count();
+        let far: Vec<u32> = removed
+            .iter()
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&w| w != u && w != v)
+            .collect();
+        common == 2 && far.len() == 2 && far[0] != far[1]
+    }
+
+    /// The corners of `t` after `v` is merged into `u` at `p`.
+    fn moved(&self, t: u32, u: u32, v: u32, p: DVec3) -> ([u32; 3], [DVec3; 3]) {
+        let idx = self.tris[t as usize].map(|i| if i == v { u } else { i });
+        let pts = idx.map(|i| if i == u { p } else { self.pos[i as usize] });
+        (idx, pts)
+    }
+
+    /// Every check of collapsing `v` into `u` at `p`; on success, the new
+    /// owners of the reference pieces the collapse touches (a piece may be
+    /// replaced by its halves: `(piece, halves..)`, `(piece, owner)`).
+    fn check(
+        &mut self,
+        u: u32,
+        v: u32,
+        p: DVec3,
+        removed: &[u32],
+        changed: &[u32],
+        delta: f64,
+    ) -> Option<(Vec<Owned>, Vec<f64>)> {
+        let new: Vec<([u32; 3], [DVec3; 3])> =
+            changed.iter().map(|&t| self.moved(t, u, v, p)).collect();
+        // Shape: no flip, no sliver, no duplicate.
+        for (k, &t) in changed.iter().enumerate() {
+            let old = self.corners(t);
+            let (n0, n1) = (normal(&old), normal(&new[k].1));
+            let (l0, l1) = (n0.length(), n1.length());
+            if l1 == 0.0 || n0.dot(n1) < MIN_NORMAL_COS * l0 * l1 {
+                return None;
+            }
+            let q = quality(&new[k].1);
+            if q < MIN_QUALITY && q < quality(&old) {
+                return None;
+            }
+            let mut key = new[k].0;
+            key.sort_unstable();
+            for other in &new[..k] {
+                let mut o = other.0;
+                o.sort_unstable();
+                if o == key {
+                    return None;
+                }
+            }
+        }
+        // Reference within delta of the output: every piece the collapse
+        // touches finds a new owner among the new triangles.
+        let mut owners = Vec::new();
+        for &t in removed.iter().chain(changed) {
+            // A changed owner's new self first, else the first new triangle.
+            let first = changed.iter().position(|&c| c == t).unwrap_or(0);
+            for &piece in &self.owned[t as usize] {
+                let tri = self.pieces[piece as usize];
+                if !own(
+                    &tri,
+                    &new,
+                    first,
+                    delta,
+                    MAX_SPLITS,
+                    piece,
+                    None,
+                    changed,
+                    &mut owners,
+                ) {
+                    return None;
+                }
+            }
+        }
+        // No self-intersection: the new triangles among themselves and
+        // against every live triangle near them.
+        for (k, n) in new.iter().enumerate() {
+            if new[..k].iter().any(|m| triangles_intersect(&n.1, &m.1)) {
+                return None;
+            }
+            self.epoch = self.epoch.wrapping_add(1);
+            if self.epoch == 0 {
+                self.mark.fill(0);
+                self.epoch = 1;
+            }
+            let lo = n.1[0].min(n.1[1]).min(n.1[2]);
+            let hi = n.1[0].max(n.1[1]).max(n.1[2]);
+            let mut hit = false;
+            let (tris, alive, pos, mark, epoch) = (
+                &self.tris,
+                &self.alive,
+                &self.pos,
+                &mut self.mark,
+                self.epoch,
+            );
+            self.grid.near(lo, hi, |s| {
+                let si = s as usize;
+                if hit || !alive[si] || mark[si] == epoch {
+                    return;
+                }
+                mark[si] = epoch;
+                if removed.contains(&s) || changed.contains(&s) {
+                    return;
+                }
+                let sp = tris[si].map(|i| pos[i as usize]);
+                let (slo, shi) = (sp[0].min(sp[1]).min(sp[2]), sp[0].max(sp[1]).max(sp[2]));
+                if slo.cmple(hi).all() && shi.cmpge(lo).all() && triangles_intersect(&n.1, &sp) {
+                    hit = true;
+                }
+            });
+            if hit {
+                return None;
+            }
+        }
+        // Output within delta of the reference: the dearest test, last.
+        let local: Vec<([DVec3; 3], f64)> = removed
+            .iter()
+            .chain(changed)
+            .map(|&t| (self.corners(t), self.bound[t as usize]))
+            .collect();
+        let mut bounds = Vec::with_capacity(new.len());
+        for n in &new {
+            bounds.push(triangle_within(
+                &self.reference,
+                &n.1,
+                &local,
+                delta,
+                &mut self.stack,
+            )?);
+        }
+        Some((owners, bounds))
+    }
+
+    fn commit(
+        &mut self,
+        u: u32,
+        v: u32,
+        p: DVec3,
+        removed: &[u32],
+        changed: &[u32],
+        owners: Vec<Owned>,
+    ) {
+        let (ui, vi) = (u as usize, v as usize);
+        for &t in removed {
+            self.alive[t as usize] = false;
+            self.owned[t as usize].clear();
+            for i in self.tris[t as usize] {
+                self.star[i as usize].retain(|&s| s != t);
+            }
+        }
+        for &t in changed {
+            let (idx, _) = self.moved(t, u, v, p);
+            self.tris[t as usize] = idx;
+            self.owned[t as usize].clear();
+        }
+        let moved_star = std::mem::take(&mut self.star[vi]);
+        self.star[ui].extend(moved_star);
+        self.star[ui].sort_unstable();
+        self.star[ui].dedup();
+        self.pos[ui] = p;
+        self.quadric[ui] = self.quadric[ui].add(&self.quadric[vi]);
+        self.stamp[ui] += 1;
+        self.stamp[vi] += 1;
+        self.live -= removed.len();
+        for &t in changed {
+            let c = self.corners(t);
+            self.grid.insert(t, &c);
+        }
+        for (piece, half, owner) in owners {
+            let id = match half {
+                None => piece,
+                Some(tri) => {
+                    self.owner[piece as usize] = DEAD;
+                    self.pieces.push(tri);
+                    self.owner.push(DEAD);
+                    (self.pieces.len() - 1) as u32
+                }
+            };
+            self.owner[id as usize] = owner;
+            self.owned[owner as usize].push(id);
+        }
+    }
+}
+
+/// Finds a new triangle (of `new`, ids `ids`) that `tri` is within
+/// `delta` of, trying first the one at position `first` (what its old
+/// owner became), halving `tri` up to `splits` times; records `(piece,
+/// half, owner)` in `owners`; `false` when some part of it has no owner.
+#[allow(clippy::too_many_arguments)]
+fn own(
+    tri: &[DVec3; 3],
+    new: &[([u32; 3], [DVec3; 3])],
+    first: usize,
+    delta: f64,
+    splits: u32,
+    piece: u32,
+    half: Option<[DVec3; 3]>,
+    ids: &[u32],
+    owners: &mut Vec<Owned>,
+) -> bool {
+    let order = std::iter::once(first).chain((0..new.len()).filter(|&k| k != first));
+    for k in order {
+        if piece_within(tri, &new[k].1, delta) {
+            owners.push((piece, half, ids[k]));
+            return true;
+        }
+    }
+    if splits == 0 {
+        return false;
+    }
+    split4(tri).iter().all(|h| {
+        own(
+            h,
+            new,
+            first,
+            delta,
+            splits - 1,
+            piece,
+            Some(*h),
+            ids,
+            owners,
+        )
+    })
+}
+
+/// Twice the area times the unit normal.
+fn normal(t: &[DVec3; 3]) -> DVec3 {
+    (t[1] - t[0]).cross(t[2] - t[0])
+}
+
+/// `4 sqrt 3 area / sum of squared edges`: 1 for an equilateral triangle,
+/// 0 for a degenerate one.
+fn quality(t: &[DVec3; 3]) -> f64 {
+    let l = t[0].distance_squared(t[1]) + t[1].distance_squared(t[2]) + t[2].distance_squared(t[0]);
+    if l == 0.0 {
+        return 0.0;
+    }
+    2.0 * 3f64.sqrt() * normal(t).length() / l
+}

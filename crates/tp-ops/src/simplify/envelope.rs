@@ -1,0 +1,193 @@
+//! The two-sided distance test of a collapse, conservative both ways.
+//!
+//! - Every point of a new triangle lies within `delta` of the reference
+//!   surface: the triangle is cut into pieces until, for each piece, the
+//!   reference's exact distance at its centroid plus the piece's radius
+//!   around it is at most `delta` (distance is 1-Lipschitz).
+//! - Every point of the reference lies within `delta` of the output: the
+//!   reference is cut into pieces (its triangles at first), each owned by
+//!   one output triangle with all three of its corners within `delta` of
+//!   that triangle. Distance to a triangle is convex, so the whole piece is
+//!   then within `delta` of it.
+
+use tp_field::mesh_sdf::closest_on_triangle;
+use tp_field::{DVec3, Mesh, MeshSdf};
+
+/// How far the reference's distance is trusted: `delta` shrunk by a
+/// rounding margin relative to the scale of the coordinates.
+pub(super) fn trusted(delta: f64, scale: f64) -> f64 {
+    delta * (1.0 - 1e-9) - 1e-12 * scale
+}
+
+/// Distance from `p` to the closed triangle `t`.
+pub(super) fn to_triangle(p: DVec3, t: &[DVec3; 3]) -> f64 {
+    p.distance(closest_on_triangle(p, t[0], t[1], t[2]).0)
+}
+
+/// The largest distance from a corner of `piece` to triangle `t`: the
+/// largest distance from any point of `piece` to `t`.
+pub(super) fn piece_to_triangle(piece: &[DVec3; 3], t: &[DVec3; 3]) -> f64 {
+    piece.iter().map(|&p| to_triangle(p, t)).fold(0.0, f64::max)
+}
+
+/// Whether every corner of `piece` (so every point of it) is within
+/// `delta` of triangle `t`, stopping at the first that is not.
+pub(super) fn piece_within(piece: &[DVec3; 3], t: &[DVec3; 3], delta: f64) -> bool {
+    piece.iter().all(|&p| to_triangle(p, t) <= delta)
+}
+
+/// The four triangles of `t` split at its edges' midpoints.
+pub(super) fn split4(t: &[DVec3; 3]) -> [[DVec3; 3]; 4] {
+    let [a, b, c] = *t;
+    let (ab, bc, ca) = ((a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5);
+    [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+}
+
+/// At most this many distance queries per triangle before it is refused
+/// (or, when measuring, its bound taken as it stands).
+const MAX_QUERIES: usize = 512;
+
+/// The reference surface: its triangles and their exact distance.
+pub(super) struct Reference<'a> {
+    pub(super) mesh: &'a Mesh,
+    pub(super) sdf: &'a MeshSdf,
+}
+
+impl Reference<'_> {
+    /// The distance from `p` to the surface and the triangle nearest `p`.
+    fn closest(&self, p: DVec3) -> (f64, [DVec3; 3]) {
+        let c = self.sdf.closest(p);
+        (c.distance, self.mesh.triangle(c.triangle as usize))
+    }
+}
+
+/// An upper bound on the largest distance from a point of `t` to the
+/// reference surface of `reference`. Pieces of `t` are refined until
+/// their bound is at most `settle` or within `slack` of the largest
+/// distance seen; `None` once some point is proven farther than `exceed`
+/// (or the query budget runs out above it).
+pub(super) fn farthest(
+    reference: &Reference<'_>,
+    t: &[DVec3; 3],
+    local: &[([DVec3; 3], f64)],
+    settle: f64,
+    exceed: f64,
+    slack: f64,
+    stack: &mut Vec<[DVec3; 3]>,
+) -> Option<f64> {
+    stack.clear();
+    stack.push(*t);
+    let r0 = t
+        .iter()
+        .map(|&p| p.distance((t[0] + t[1] + t[2]) / 3.0))
+        .fold(0.0, f64::max);
+    let (mut queries, mut seen, mut bound) = (0, 0.0f64, 0.0f64);
+    while let Some(piece) = stack.pop() {
+        // First without a query: through a triangle `s` whose own bound
+        // `b` is known, every point is within its distance to `s` plus `b`.
+        let through = local
+            .iter()
+            .map(|(s, b)| piece_to_triangle(&piece, s) + b)
+            .fold(f64::INFINITY, f64::min);
+        if through <= settle {
+            bound = bound.max(through);
+            continue;
+        }
+        let c = (piece[0] + piece[1] + piece[2]) / 3.0;
+        let r = piece.iter().map(|&p| p.distance(c)).fold(0.0, f64::max);
+        let (d, near) = reference.closest(c);
+        queries += 1;
+        seen = seen.max(d);
+        if d - r > exceed {
+            return None;
+        }
+        // Two upper bounds: the Lipschitz one, and the farthest corner
+        // from the reference triangle nearest the centroid (distance to one
+        // triangle is convex).
+        let upper = (d + r).min(piece_to_triangle(&piece, &near)).min(through);
+        if upper <= settle.max(seen + slack) || queries >= MAX_QUERIES || r <= 1e-6 * r0 {
+            if upper > exceed {
+                return None;
+            }
+            bound = bound.max(upper);
+            continue;
+        }
+        stack.extend(split4(&piece));
+    }
+    Some(bound)
+}
+
+/// A piece of a triangle by its distance bound, for [`bound_farthest`].
+struct Bounded {
+    upper: f64,
+    piece: [DVec3; 3],
+}
+
+impl PartialEq for Bounded {
+    fn eq(&self, o: &Self) -> bool {
+        self.upper.total_cmp(&o.upper).is_eq()
+    }
+}
+impl Eq for Bounded {}
+impl PartialOrd for Bounded {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Bounded {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.upper.total_cmp(&o.upper)
+    }
+}
+
+/// An upper bound on the largest distance from a point of `t` to the
+/// reference surface, refined best first (the piece with the largest bound
+/// is halved) until it is at most `floor` (nothing to gain: a larger bound
+/// is already known elsewhere), within `slack` of the largest distance
+/// seen, or `max_queries` distance queries are spent.
+pub(super) fn bound_farthest(
+    reference: &Reference<'_>,
+    t: &[DVec3; 3],
+    floor: f64,
+    slack: f64,
+    max_queries: usize,
+) -> f64 {
+    let bounded = |piece: [DVec3; 3]| {
+        let c = (piece[0] + piece[1] + piece[2]) / 3.0;
+        let r = piece.iter().map(|&p| p.distance(c)).fold(0.0, f64::max);
+        let (d, near) = reference.closest(c);
+        let upper = (d + r).min(piece_to_triangle(&piece, &near));
+        (Bounded { upper, piece }, d)
+    };
+    let mut heap = std::collections::BinaryHeap::new();
+    let (first, mut seen) = bounded(*t);
+    heap.push(first);
+    let mut queries = 1;
+    while let Some(top) = heap.peek() {
+        if top.upper <= floor.max(seen + slack) || queries + 4 > max_queries {
+            return top.upper;
+        }
+        let top = heap.pop().expect("peeked");
+        for half in split4(&top.piece) {
+            let (b, d) = bounded(half);
+            seen = seen.max(d);
+            heap.push(b);
+            queries += 1;
+        }
+    }
+    seen
+}
+
+/// A bound at most `delta` on the distance from every point of `t` to the
+/// reference surface, or `None` when none is found (conservatively:
+/// `None` may be wrong, a bound is not). `local` are triangles with known
+/// bounds (the ones `t` replaces).
+pub(super) fn triangle_within(
+    reference: &Reference<'_>,
+    t: &[DVec3; 3],
+    local: &[([DVec3; 3], f64)],
+    delta: f64,
+    stack: &mut Vec<[DVec3; 3]>,
+) -> Option<f64> {
+    farthest(reference, t, local, delta, delta, 0.0, stack)
+}

@@ -117,7 +117,7 @@ pub fn domain_of(domain: Option<&[f64]>) -> Result<Option<tp_field::Aabb>> {
     Ok(Some(tp_field::Aabb::new(lo, hi)))
 }
 
-fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
+pub fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
     Ok(match (eps, eps_rel) {
         (Some(e), _) => {
             if !(e.is_finite() && e > 0.0) {

@@ -14,6 +14,7 @@ mod offset;
 mod progress;
 mod report;
 mod sdf;
+mod simplify;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +23,7 @@ use clap::{Parser, Subcommand};
 
 /// What the exit code says, for every subcommand.
 const EXIT_CODES: &str =
-    "Exit codes: 0 done (for extract, boolean, csg, offset and minkowski: certified); \
+    "Exit codes: 0 done (for extract, boolean, csg, offset, minkowski and simplify: certified); \
 3 mesh written but not certified; 1 error (bad input, I/O); 2 usage; \
 130 cancelled by Ctrl-C or SIGTERM (nothing written, no temporary file left).";
 
@@ -73,6 +74,12 @@ enum Command {
     /// certified octree, with the report of `tp extract` (same JSON, same
     /// exit codes). Certified for meshes.
     Minkowski(minkowski::MinkowskiArgs),
+    /// Fewer triangles with a certificate: the input's genus and
+    /// components, a closed embedded manifold, and a two-sided Hausdorff
+    /// distance to the input within the stated bound (`--eps`/`--eps-rel`,
+    /// or a target `--triangles N`/`--ratio F` reached with the smallest
+    /// bound found). A mesh that bounds no solid is made watertight first.
+    Simplify(simplify::SimplifyArgs),
     /// The certified pipeline on a built-in scene (a mesh plate minus
     /// algebraic holes, with a thin wall, next to a ball across a small
     /// gap), printed next to uniform-grid Marching Cubes of the same
@@ -119,6 +126,7 @@ fn main() -> ExitCode {
         Command::Csg(args) => boolean::run_csg(&args),
         Command::Offset(args) => offset::run(&args),
         Command::Minkowski(args) => minkowski::run(&args),
+        Command::Simplify(args) => simplify::run(&args),
         Command::Demo { out } => demo::run(out),
         Command::Selftest { out } => info::demo(out),
     };

@@ -53,3 +53,41 @@ fn info_json_agrees_with_inventory() {
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// `tp simplify --ratio 0.1` on closed corpus meshes of several genera
+/// keeps each one's genus and components as the corpus's own table gives
+/// them, certified within the default tolerance.
+#[test]
+fn simplify_keeps_the_corpus_topology() {
+    let Some(dir) = tp_field::testing::corpus_dir() else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("inventory.json")).expect("inventory.json");
+    let inventory: serde_json::Map<String, Value> = serde_json::from_str(&text).unwrap();
+    for name in ["torus", "eight", "3holes", "tray-bottom"] {
+        let facts = &inventory[name];
+        let input = dir.join(facts["file"].as_str().unwrap());
+        let out_path = std::env::temp_dir().join(format!("tp-simplify-{name}.obj"));
+        let out = Command::new(env!("CARGO_BIN_EXE_tp"))
+            .args(["simplify", "--ratio", "0.1", "--json", "-q", "-o"])
+            .arg(&out_path)
+            .arg(&input)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(j["certified"], true, "{name}");
+        assert_eq!(j["mesh"]["genus"], facts["genus"], "{name}");
+        assert_eq!(j["mesh"]["components"], facts["components"], "{name}");
+        assert!(
+            j["triangles"].as_u64().unwrap() * 5 < facts["triangles"].as_u64().unwrap(),
+            "{name}"
+        );
+        assert!(j["hausdorff_bound"].as_f64().unwrap() <= j["eps"].as_f64().unwrap());
+        std::fs::remove_file(&out_path).ok();
+    }
+}

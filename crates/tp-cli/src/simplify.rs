@@ -1,0 +1,132 @@
+//! `tp simplify`: fewer triangles with a certificate: the input's genus
+//! and components, a closed embedded manifold, and a two-sided Hausdorff
+//! distance to the input within the bound (ADR 0014).
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use serde::Serialize;
+use tp_field::tp_mesh::Sig;
+use tp_ops::{Options, SimplifyError, Target};
+
+use crate::certify::{
+    cancel_on_ctrl_c, check_output, domain_of, eps_of, exec_with_bar, print_warnings, stopped,
+    write_unless_cancelled, CertifyArgs, EXIT_UNCERTIFIED,
+};
+use crate::progress::Progress;
+use crate::report::{print_json, table, CertificateJson, MeshJson};
+
+#[derive(Args)]
+pub struct SimplifyArgs {
+    /// The mesh: a file or `@NAME` for a built-in mesh. One that is not a
+    /// closed oriented embedded manifold is first made watertight (the
+    /// solid its winding number bounds) through the certified octree.
+    input: String,
+    /// Stop at this many triangles (or fewer), with the smallest bound
+    /// found on the way; `--eps`/`--eps-rel` cap the bound.
+    #[arg(long, value_name = "N", conflicts_with = "ratio")]
+    triangles: Option<usize>,
+    /// Stop at this fraction of the input's triangles (as `--triangles`).
+    #[arg(long, value_name = "F")]
+    ratio: Option<f64>,
+    #[command(flatten)]
+    cert: CertifyArgs,
+}
+
+/// The JSON of `tp simplify`: the keys of `tp extract` and the input.
+#[derive(Serialize)]
+struct SimplifyJson<'a> {
+    #[serde(flatten)]
+    certificate: CertificateJson<'a>,
+    /// The input's report (keys of `tp info --json`).
+    input: MeshJson<'a>,
+    input_triangles: usize,
+    triangles: usize,
+    target_reached: bool,
+    repaired: bool,
+}
+
+pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
+    let a = &args.cert;
+    check_output(&a.output, &[&args.input], a.force)?;
+    let target = match (args.triangles, args.ratio) {
+        (Some(n), _) => Target::Triangles(n),
+        (None, Some(f)) if (0.0..=1.0).contains(&f) => Target::Ratio(f),
+        (None, Some(f)) => bail!("--ratio must be a fraction between 0 and 1, got {f}"),
+        (None, None) => Target::Tolerance,
+    };
+    let eps = eps_of(a.eps, a.eps_rel)?;
+    let mesh = tp_ops::load_mesh(&args.input, None)?;
+    let bar = Progress::new("simplifying", a.quiet);
+    let cancel = cancel_on_ctrl_c();
+    let exec = exec_with_bar(a.threads, &bar, &a.memory)?.with_cancel(cancel.clone());
+    let config = Options {
+        eps,
+        domain: domain_of(a.domain.as_deref())?,
+        max_depth: a.max_depth,
+        max_cells: a.max_cells,
+        exec,
+    };
+    let t0 = Instant::now();
+    let out = tp_ops::simplify(&mesh, &args.input, target, &config);
+    bar.finish();
+    let out = match out {
+        Err(e) if e.is_cancelled() => return stopped(&config.exec, &args.input),
+        Err(SimplifyError::Empty) => bail!("{}: no triangle of non-zero area", args.input),
+        other => other.with_context(|| args.input.clone())?,
+    };
+    let seconds = t0.elapsed().as_secs_f64();
+    if !write_unless_cancelled(&a.output, &out.mesh, &cancel)? {
+        return stopped(&config.exec, &args.input);
+    }
+    let c = &out.certificate;
+    let name = a.output.display().to_string();
+    if a.json {
+        print_json(&SimplifyJson {
+            certificate: CertificateJson::new(c, seconds, &name),
+            input: MeshJson::new(&args.input, &out.input),
+            input_triangles: out.input.triangles,
+            triangles: out.mesh.triangle_count(),
+            target_reached: out.target_reached,
+            repaired: out.repaired,
+        })?;
+    } else {
+        print_warnings(&c.warnings);
+        let how = if out.repaired {
+            " (made watertight through the certified octree first)"
+        } else {
+            ""
+        };
+        eprintln!(
+            "tp: {} -> {} triangles{how}, {seconds:.3} s",
+            out.input.triangles,
+            out.mesh.triangle_count()
+        );
+        if c.certified {
+            eprintln!(
+                "tp: CERTIFIED: genus and components as the input, Hausdorff distance to it <= {}",
+                Sig(c.hausdorff_bound)
+            );
+        } else {
+            eprintln!("tp: NOT CERTIFIED:");
+            for p in &c.problems {
+                eprintln!("tp:   {p}");
+            }
+        }
+        if !out.target_reached {
+            eprintln!(
+                "tp: the triangle target was not reached within the tolerance {} without \
+                 changing the topology: this is the smallest certified mesh found",
+                Sig(c.eps)
+            );
+        }
+        print!("{}", table(&name, &c.topology, 12));
+    }
+    Ok(if c.certified {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_UNCERTIFIED)
+    })
+}

@@ -20,7 +20,7 @@ mod quadric;
 
 use tp_field::tp_mesh::TopologyReport;
 use tp_field::{Mesh, MeshSdf, Warning};
-use tp_octree::{Certificate, Eps, LeafCounts, OctreeError, Options};
+use tp_octree::{Certificate, Eps, OctreeError, Options};
 
 use crate::{certify, BooleanError, Solid};
 use collapse::{Decimator, Stop};
@@ -222,20 +222,10 @@ fn clean_start(mesh: &Mesh) -> Mesh {
 /// The certificate of a decimation without an octree.
 fn plain_certificate(start: &Mesh, eps: f64, warnings: Vec<tp_field::Warning>) -> Certificate {
     Certificate {
-        certified: true,
-        eps,
-        hausdorff_bound: 0.0,
         domain: start.bounds(),
-        max_depth: 0,
-        max_depth_reached: 0,
-        leaves: LeafCounts::default(),
-        depth_histogram: Vec::new(),
-        uncertified: Vec::new(),
-        patch_failures: 0,
-        samples: 0,
         topology: start.report(),
-        problems: Vec::new(),
         warnings,
+        ..Certificate::empty(eps)
     }
 }
 

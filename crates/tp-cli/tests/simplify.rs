@@ -50,3 +50,50 @@ fn simplify_reports_what_it_wrote() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// SIGTERM during a simplification: exit 130, no output, no temporary
+/// file beside the input.
+#[test]
+fn simplify_is_cancelled_by_a_signal() {
+    let dir = std::env::temp_dir().join(format!("tp-simplify-signal-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let fine = dir.join("fine.obj");
+    let f = fine.to_str().unwrap();
+    let made = tp(&["extract", "@sphere", "--eps-rel", "1/300", "-q", "-o", f]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let out = dir.join("small.obj");
+    let child = Command::new(env!("CARGO_BIN_EXE_tp"))
+        .args([
+            "simplify",
+            f,
+            "--ratio",
+            "0.01",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs_f64(0.5));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("fine.obj")]);
+    std::fs::remove_dir_all(&dir).ok();
+}

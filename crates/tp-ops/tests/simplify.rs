@@ -205,3 +205,31 @@ fn a_spike_longer_than_the_tolerance_is_kept() {
         "the tip is {gap} from the output"
     );
 }
+
+/// The same mesh, bit for bit, on one thread and on two, for a clean
+/// input and for one repaired through the octree.
+#[test]
+fn output_does_not_depend_on_threads() {
+    use tp_ops::tp_field::exec::Exec;
+    let torus = shapes::torus(1.0, 0.3, 48, 16);
+    let mut boxes = shapes::cuboid(DVec3::ONE);
+    boxes
+        .append(
+            &shapes::cuboid(DVec3::ONE)
+                .transformed(&DAffine3::from_translation(DVec3::splat(0.4)))
+                .unwrap(),
+        )
+        .unwrap();
+    for (mesh, rel) in [(&torus, 64.0), (&boxes, 16.0)] {
+        let run = |threads| {
+            let options =
+                Options::relative(1.0 / rel).with_exec(Exec::with_threads(threads).unwrap());
+            simplify(mesh, "mesh", Target::Ratio(0.2), &options)
+                .unwrap()
+                .mesh
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one.triangles(), two.triangles());
+        assert_eq!(one.positions(), two.positions());
+    }
+}

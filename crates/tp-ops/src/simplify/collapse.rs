@@ -62,6 +62,8 @@ pub(super) struct Decimator<'a> {
     owner: Vec<u32>,
     owned: Vec<Vec<u32>>,
     grid: TriGrid,
+    /// Live triangles when the grid was last built.
+    grid_live: usize,
     live: usize,
     scale: f64,
     /// Scratch: triangle marks by epoch, and the envelope's stack.
@@ -111,6 +113,7 @@ impl<'a> Decimator<'a> {
             owned: (0..tris.len() as u32).map(|t| vec![t]).collect(),
             pieces,
             grid: TriGrid::new(1.0),
+            grid_live: 0,
             live: tris.len(),
             scale,
             mark: vec![0; tris.len()],
@@ -190,6 +193,7 @@ impl<'a> Decimator<'a> {
         }
         let cell = if n == 0 { 1.0 } else { 2.0 * sum / n as f64 };
         self.grid = TriGrid::new(cell.max(1e-300));
+        self.grid_live = self.live;
         for t in 0..self.tris.len() {
             if self.alive[t] {
                 let c = self.corners(t as u32);
@@ -201,15 +205,24 @@ impl<'a> Decimator<'a> {
     /// Collapses edges cheapest first while each keeps every point of the
     /// output within `delta` of the reference and back, until no collapse
     /// passes or `floor` triangles are left.
-    pub(super) fn run(&mut self, delta: f64, floor: usize, exec: &Exec) -> Result<(), Stop> {
+    /// `patience`: stop after this many failed collapses in a row (the
+    /// costliest edges come last and mostly fail; a later pass at a larger
+    /// `delta` takes them up).
+    pub(super) fn run(
+        &mut self,
+        delta: f64,
+        floor: usize,
+        patience: usize,
+        exec: &Exec,
+    ) -> Result<(), Stop> {
         let delta = trusted(delta, self.scale);
         let mut heap: BinaryHeap<Entry> = BinaryHeap::new();
         for v in 0..self.pos.len() as u32 {
             self.push_edges(v, &mut heap, true);
         }
         let total = heap.len().max(1);
-        let mut pops = 0usize;
-        while self.live > floor {
+        let (mut pops, mut failures) = (0usize, 0usize);
+        while self.live > floor && failures < patience {
             let Some(Reverse((_, u, v, su, sv))) = heap.pop() else {
                 break;
             };
@@ -227,9 +240,13 @@ impl<'a> Decimator<'a> {
             if self.stamp[ui] != su || self.stamp[vi] != sv {
                 continue;
             }
+            failures += 1;
             if self.try_collapse(u, v, delta) {
+                failures = 0;
                 self.push_edges(u, &mut heap, false);
-                if self.grid.entries() > 8 * self.live.max(64) {
+                // Triangles grow as they get fewer: new cells for them when
+                // half are gone, or when stale entries pile up.
+                if self.grid.entries() > 8 * self.live.max(64) || 2 * self.live < self.grid_live {
                     self.rebuild_grid();
                 }
             }
@@ -244,7 +261,7 @@ impl<'a> Decimator<'a> {
             if once && w < v {
                 continue;
             }
-            let (p, _) = self.target(v, w);
+            let p = self.target(v, w);
             let cost = self.quadric[v as usize]
                 .add(&self.quadric[w as usize])
                 .error(p);
@@ -271,16 +288,16 @@ impl<'a> Decimator<'a> {
     }
 
     /// The quadric's best point for edge `u v` (its midpoint when the
-    /// best point runs off more than the edge's length), and the midpoint.
-    fn target(&self, u: u32, v: u32) -> (DVec3, DVec3) {
+    /// best point runs off more than the edge's length).
+    fn target(&self, u: u32, v: u32) -> DVec3 {
         let (a, b) = (self.pos[u as usize], self.pos[v as usize]);
         let mid = (a + b) * 0.5;
         let q = self.quadric[u as usize].add(&self.quadric[v as usize]);
         let p = q.minimizer_near(mid);
         if p.distance(mid) > a.distance(b) {
-            (mid, mid)
+            mid
         } else {
-            (p, mid)
+            p
         }
     }
 
@@ -302,12 +319,11 @@ impl<'a> Decimator<'a> {
             .copied()
             .filter(|t| !removed.contains(t))
             .collect();
-        let (best, mid) = self.target(u, v);
-        let mut candidates = vec![best, self.pos[ui], self.pos[vi]];
-        if best != mid {
-            candidates.insert(1, mid);
-        }
-        for p in candidates {
+        let best = self.target(u, v);
+        let q = self.quadric[ui].add(&self.quadric[vi]);
+        let (a, b) = (self.pos[ui], self.pos[vi]);
+        let end = if q.error(a) <= q.error(b) { a } else { b };
+        for p in [best, end] {
             if let Some((owners, bounds)) = self.check(u, v, p, &removed, &changed, delta) {
                 for (&t, b) in changed.iter().zip(bounds) {
                     self.bound[t as usize] = b;

@@ -92,6 +92,10 @@ fn cancelled() -> SimplifyError {
 /// of the tolerance.
 const MEASURE_SLACK: f64 = 0.01;
 
+/// Failed collapses in a row that end a pass of the schedule before its
+/// last.
+const PATIENCE: usize = 2000;
+
 /// The tolerances tried in turn for a triangle-count target, as fractions
 /// of the tolerance.
 const SCHEDULE: [f64; 4] = [1.0 / 64.0, 1.0 / 16.0, 1.0 / 4.0, 1.0];
@@ -184,7 +188,12 @@ pub fn simplify(
             k as f32 / passes.len() as f32,
             (k + 1) as f32 / passes.len() as f32,
         );
-        d.run(budget * f, floor, &span)
+        let patience = if k + 1 < passes.len() {
+            PATIENCE
+        } else {
+            usize::MAX
+        };
+        d.run(budget * f, floor, patience, &span)
             .map_err(|Stop::Cancelled| cancelled())?;
         if d.live_triangles() <= floor {
             break;

@@ -12,6 +12,7 @@ mod mc;
 mod minkowski;
 mod offset;
 mod progress;
+mod remesh;
 mod report;
 mod sdf;
 mod simplify;
@@ -23,7 +24,7 @@ use clap::{Parser, Subcommand};
 
 /// What the exit code says, for every subcommand.
 const EXIT_CODES: &str =
-    "Exit codes: 0 done (for extract, boolean, csg, offset, minkowski and simplify: certified); \
+    "Exit codes: 0 done (for extract, boolean, csg, offset, minkowski, simplify and remesh: certified); \
 3 mesh written but not certified; 1 error (bad input, I/O); 2 usage; \
 130 cancelled by Ctrl-C or SIGTERM (nothing written, no temporary file left).";
 
@@ -80,6 +81,11 @@ enum Command {
     /// or a target `--triangles N`/`--ratio F` reached with the smallest
     /// bound found). A mesh that bounds no solid is made watertight first.
     Simplify(simplify::SimplifyArgs),
+    /// Triangles of a target edge length, well shaped, creases kept, with
+    /// the certificate of `simplify` (the input's genus and components, an
+    /// embedded closed manifold, the two-sided Hausdorff bound) and the
+    /// triangle quality (angles, valences).
+    Remesh(remesh::RemeshArgs),
     /// The certified pipeline on a built-in scene (a mesh plate minus
     /// algebraic holes, with a thin wall, next to a ball across a small
     /// gap), printed next to uniform-grid Marching Cubes of the same
@@ -127,6 +133,7 @@ fn main() -> ExitCode {
         Command::Offset(args) => offset::run(&args),
         Command::Minkowski(args) => minkowski::run(&args),
         Command::Simplify(args) => simplify::run(&args),
+        Command::Remesh(args) => remesh::run(&args),
         Command::Demo { out } => demo::run(out),
         Command::Selftest { out } => info::demo(out),
     };

@@ -8,7 +8,9 @@ use std::time::Instant;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use serde::Serialize;
-use tp_field::tp_mesh::Sig;
+use tp_field::exec::Cancel;
+use tp_field::tp_mesh::{Quality, Sig, TopologyReport};
+use tp_octree::Certificate;
 use tp_ops::{Options, SimplifyError, Target};
 
 use crate::certify::{
@@ -35,9 +37,10 @@ pub struct SimplifyArgs {
     cert: CertifyArgs,
 }
 
-/// The JSON of `tp simplify`: the keys of `tp extract` and the input.
+/// The JSON of `tp simplify` and `tp remesh`: the keys of `tp extract`
+/// and the input's.
 #[derive(Serialize)]
-struct SimplifyJson<'a> {
+struct EditJson<'a> {
     #[serde(flatten)]
     certificate: CertificateJson<'a>,
     /// The input's report (keys of `tp info --json`).
@@ -46,6 +49,37 @@ struct SimplifyJson<'a> {
     triangles: usize,
     target_reached: bool,
     repaired: bool,
+    /// Angles (min, max, shares under 20 and 10 degrees) and valences.
+    quality: &'a Quality,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    edge_length: Option<f64>,
+}
+
+/// What an edit (`simplify`, `remesh`) gives back to be written and told.
+pub struct Edited<'a> {
+    pub mesh: &'a tp_field::Mesh,
+    pub certificate: &'a Certificate,
+    pub input: &'a TopologyReport,
+    pub repaired: bool,
+    pub quality: &'a Quality,
+    pub target_reached: bool,
+    pub edge_length: Option<f64>,
+}
+
+/// The options and the execution context of an edit, from the command line.
+pub fn config_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Cancel)> {
+    let eps = eps_of(a.eps, a.eps_rel)?;
+    let bar = Progress::new(what, a.quiet);
+    let cancel = cancel_on_ctrl_c();
+    let exec = exec_with_bar(a.threads, &bar, &a.memory)?.with_cancel(cancel.clone());
+    let config = Options {
+        eps,
+        domain: domain_of(a.domain.as_deref())?,
+        max_depth: a.max_depth,
+        max_cells: a.max_cells,
+        exec,
+    };
+    Ok((config, bar, cancel))
 }
 
 pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
@@ -57,18 +91,8 @@ pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
         (None, Some(f)) => bail!("--ratio must be a fraction between 0 and 1, got {f}"),
         (None, None) => Target::Tolerance,
     };
-    let eps = eps_of(a.eps, a.eps_rel)?;
     let mesh = tp_ops::load_mesh(&args.input, None)?;
-    let bar = Progress::new("simplifying", a.quiet);
-    let cancel = cancel_on_ctrl_c();
-    let exec = exec_with_bar(a.threads, &bar, &a.memory)?.with_cancel(cancel.clone());
-    let config = Options {
-        eps,
-        domain: domain_of(a.domain.as_deref())?,
-        max_depth: a.max_depth,
-        max_cells: a.max_cells,
-        exec,
-    };
+    let (config, bar, cancel) = config_of(a, "simplifying")?;
     let t0 = Instant::now();
     let out = tp_ops::simplify(&mesh, &args.input, target, &config);
     bar.finish();
@@ -77,20 +101,50 @@ pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
         Err(SimplifyError::Empty) => bail!("{}: no triangle of non-zero area", args.input),
         other => other.with_context(|| args.input.clone())?,
     };
-    let seconds = t0.elapsed().as_secs_f64();
-    if !write_unless_cancelled(&a.output, &out.mesh, &cancel)? {
-        return stopped(&config.exec, &args.input);
+    let edited = Edited {
+        mesh: &out.mesh,
+        certificate: &out.certificate,
+        input: &out.input,
+        repaired: out.repaired,
+        quality: &out.quality,
+        target_reached: out.target_reached,
+        edge_length: None,
+    };
+    write_and_report(
+        a,
+        &args.input,
+        &edited,
+        t0.elapsed().as_secs_f64(),
+        &config,
+        &cancel,
+    )
+}
+
+/// Writes an edit's mesh atomically (unless cancelled) and tells what it
+/// is: JSON or a summary and the table; the exit code by the certificate.
+pub fn write_and_report(
+    a: &CertifyArgs,
+    label: &str,
+    out: &Edited<'_>,
+    seconds: f64,
+    config: &Options,
+    cancel: &Cancel,
+) -> Result<ExitCode> {
+    if !write_unless_cancelled(&a.output, out.mesh, cancel)? {
+        return stopped(&config.exec, label);
     }
-    let c = &out.certificate;
+    let c = out.certificate;
     let name = a.output.display().to_string();
     if a.json {
-        print_json(&SimplifyJson {
+        print_json(&EditJson {
             certificate: CertificateJson::new(c, seconds, &name),
-            input: MeshJson::new(&args.input, &out.input),
+            input: MeshJson::new(label, out.input),
             input_triangles: out.input.triangles,
             triangles: out.mesh.triangle_count(),
             target_reached: out.target_reached,
             repaired: out.repaired,
+            quality: out.quality,
+            edge_length: out.edge_length,
         })?;
     } else {
         print_warnings(&c.warnings);
@@ -115,6 +169,14 @@ pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
                 eprintln!("tp:   {p}");
             }
         }
+        let q = out.quality;
+        eprintln!(
+            "tp: angles {:.1} to {:.1} degrees, {:.1}% under 20, {:.1}% under 10",
+            q.min_angle,
+            q.max_angle,
+            100.0 * q.under_20,
+            100.0 * q.under_10
+        );
         if !out.target_reached {
             eprintln!(
                 "tp: the triangle target was not reached within the tolerance {} without \

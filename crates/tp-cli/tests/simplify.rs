@@ -38,6 +38,15 @@ fn simplify_reports_what_it_wrote() {
     );
     assert!(n * 5 <= input, "{n} of {input}");
     assert!(j["hausdorff_bound"].as_f64().unwrap() > 0.0);
+    let q = &j["quality"];
+    assert!(q["min_angle"].as_f64().unwrap() > 0.0);
+    let used: u64 = q["valence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(used, j["mesh"]["vertices"].as_u64().unwrap());
     let info = tp(&["info", "--json", o]);
     let back: Value = serde_json::from_slice(&info.stdout).unwrap();
     assert_eq!(back["triangles"].as_u64(), Some(n));
@@ -95,5 +104,46 @@ fn simplify_is_cancelled_by_a_signal() {
         .map(|e| e.file_name())
         .collect();
     assert_eq!(left, vec![std::ffi::OsString::from("fine.obj")]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `tp remesh` reports the edge length aimed at and the quality of what
+/// it wrote, certified; a bad feature angle names the option.
+#[test]
+fn remesh_reports_its_quality() {
+    let dir = std::env::temp_dir().join(format!("tp-remesh-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("cube.obj");
+    let o = out.to_str().unwrap();
+    let run = tp(&[
+        "remesh",
+        "@cube",
+        "-o",
+        o,
+        "--edge-length",
+        "0.25",
+        "--eps",
+        "0.01",
+        "--json",
+        "-q",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let j: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(j["certified"], true);
+    assert_eq!(j["edge_length"], 0.25);
+    assert_eq!(j["mesh"]["genus"], 0);
+    assert!(j["triangles"].as_u64().unwrap() > 12);
+    let q = &j["quality"];
+    assert!(q["min_angle"].as_f64().unwrap() >= 20.0, "{q}");
+    let info = tp(&["info", "--json", o]);
+    let back: Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(back["triangles"], j["triangles"]);
+    let bad = tp(&["remesh", "@cube", "-o", o, "--feature-angle", "200", "-q"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--feature-angle"));
     std::fs::remove_dir_all(&dir).ok();
 }

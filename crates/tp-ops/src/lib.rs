@@ -16,10 +16,11 @@
 //! Layout: `operand.rs` (operands and the loader), `error.rs`,
 //! `certify.rs` (the certified extraction), and one file per application
 //! (`boolean.rs`, `minkowski.rs`: offsets by a signed distance and sums
-//! with a ball).
+//! with a ball or a convex polytope; `simplify/`: [`simplify`] and
+//! [`remesh`] by checked edits, ADR 0014).
 //!
-//! Minkowski sums of two solids, simplification and remeshing are planned
-//! (see `docs/ARCHITECTURE.md`).
+//! Minkowski sums of two non-convex solids are planned (see
+//! `docs/ARCHITECTURE.md`).
 //!
 //! ```
 //! use std::sync::Arc;
@@ -47,7 +48,7 @@ pub use certify::{certify, evaluate_field};
 pub use error::{BooleanError, LoadError, ParseOpError};
 pub use minkowski::{minkowski, minkowski_mesh, offset, MinkowskiOp, OffsetError, Tool};
 pub use operand::{load_mesh, Operand, Solid};
-pub use simplify::{simplify, Simplified, SimplifyError, Target};
+pub use simplify::{remesh, simplify, RemeshOptions, Remeshed, Simplified, SimplifyError, Target};
 pub use tp_octree::{Eps, Options};
 
 pub use tp_field;

@@ -233,3 +233,57 @@ fn output_does_not_depend_on_threads() {
         assert_eq!(one.positions(), two.positions());
     }
 }
+
+/// Remeshing a UV sphere (slivers at its poles) to its mean edge length:
+/// certified as a simplification is, and its worst angles get better.
+#[test]
+fn remeshing_a_uv_sphere_improves_its_angles_and_keeps_the_certificate() {
+    let sphere = shapes::uv_sphere(1.0, 48, 24);
+    let before = sphere.quality();
+    let r = tp_ops::remesh(
+        &sphere,
+        "sphere",
+        &tp_ops::RemeshOptions::default(),
+        &Options::relative(1.0 / 128.0),
+    )
+    .unwrap();
+    let s = Simplified {
+        mesh: r.mesh.clone(),
+        certificate: r.certificate.clone(),
+        input: r.input.clone(),
+        repaired: r.repaired,
+        quality: r.quality.clone(),
+        target_reached: true,
+    };
+    check(&sphere, &s);
+    assert_eq!(r.quality, r.mesh.quality());
+    assert!(
+        r.quality.min_angle > 2.0 * before.min_angle,
+        "{:?} vs {before:?}",
+        r.quality
+    );
+    assert!(
+        r.quality.under_20 < before.under_20 / 2.0,
+        "{:?} vs {before:?}",
+        r.quality
+    );
+}
+
+/// A cube's creases and corners are kept: every corner is still a vertex.
+#[test]
+fn remeshing_keeps_creases() {
+    let cube = shapes::cuboid(DVec3::ONE);
+    let options = tp_ops::RemeshOptions {
+        edge_length: Some(0.2),
+        ..Default::default()
+    };
+    let r = tp_ops::remesh(&cube, "cube", &options, &Options::absolute(0.01)).unwrap();
+    assert!(r.certificate.certified, "{:?}", r.certificate.problems);
+    assert!(r.mesh.triangle_count() > 100, "{}", r.mesh.triangle_count());
+    for corner in cube.positions() {
+        assert!(r.mesh.positions().contains(corner), "{corner} lost");
+    }
+    assert_eq!(self_intersections(&r.mesh), 0);
+    let (a, b) = sampled_hausdorff(&r.mesh, &cube);
+    assert!(a <= r.certificate.hausdorff_bound && b <= r.certificate.hausdorff_bound);
+}

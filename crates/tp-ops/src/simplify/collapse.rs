@@ -36,7 +36,7 @@ const MIN_NORMAL_COS: f64 = 0.2;
 
 /// A reference piece's new owner: `(piece, its half when it was split,
 /// owning triangle)`.
-type Owned = (u32, Option<[DVec3; 3]>, u32);
+pub(super) type Owned = (u32, Option<[DVec3; 3]>, u32);
 
 /// A heap entry: cost bits (costs are never negative, so their bits order
 /// as the numbers do), the edge, and its endpoints' stamps when pushed.
@@ -44,32 +44,39 @@ type Entry = Reverse<(u64, u32, u32, u32, u32)>;
 
 /// The mesh being decimated and what the checks need.
 pub(super) struct Decimator<'a> {
-    reference: Reference<'a>,
-    pos: Vec<DVec3>,
-    tris: Vec<[u32; 3]>,
-    alive: Vec<bool>,
+    pub(super) reference: Reference<'a>,
+    pub(super) pos: Vec<DVec3>,
+    pub(super) tris: Vec<[u32; 3]>,
+    pub(super) alive: Vec<bool>,
     /// Each vertex's live triangles (empty once the vertex is gone).
-    star: Vec<Vec<u32>>,
+    pub(super) star: Vec<Vec<u32>>,
     /// Bumped when a vertex moves or its star changes: heap entries with an
     /// old stamp are stale.
-    stamp: Vec<u32>,
-    quadric: Vec<Quadric>,
+    pub(super) stamp: Vec<u32>,
+    pub(super) quadric: Vec<Quadric>,
     /// Each triangle's proven bound on its distance to the reference.
-    bound: Vec<f64>,
+    pub(super) bound: Vec<f64>,
     /// Pieces of the reference surface, each owned by the output triangle
     /// it is within `delta` of.
-    pieces: Vec<[DVec3; 3]>,
-    owner: Vec<u32>,
-    owned: Vec<Vec<u32>>,
-    grid: TriGrid,
+    pub(super) pieces: Vec<[DVec3; 3]>,
+    pub(super) owner: Vec<u32>,
+    pub(super) owned: Vec<Vec<u32>>,
+    pub(super) grid: TriGrid,
     /// Live triangles when the grid was last built.
-    grid_live: usize,
-    live: usize,
-    scale: f64,
+    pub(super) grid_live: usize,
+    pub(super) live: usize,
+    pub(super) scale: f64,
     /// Scratch: triangle marks by epoch, and the envelope's stack.
-    mark: Vec<u32>,
-    epoch: u32,
-    stack: Vec<[DVec3; 3]>,
+    pub(super) mark: Vec<u32>,
+    pub(super) epoch: u32,
+    pub(super) stack: Vec<[DVec3; 3]>,
+    /// Vertices that may not move or go (on creases, for remeshing).
+    pub(super) locked: Vec<bool>,
+    /// No collapse may make an edge longer than this (remeshing).
+    pub(super) max_edge: f64,
+    /// Planes `(triangle, point, normal)` that cut the pieces a triangle
+    /// owns before they look for new owners (an edge split sets them).
+    pub(super) cuts: Vec<(u32, DVec3, DVec3)>,
 }
 
 /// Why a decimation stopped early.
@@ -119,6 +126,9 @@ impl<'a> Decimator<'a> {
             mark: vec![0; tris.len()],
             epoch: 0,
             stack: Vec::new(),
+            locked: vec![false; mesh.vertex_count()],
+            max_edge: f64::INFINITY,
+            cuts: Vec::new(),
             tris,
         };
         d.rebuild_grid();
@@ -129,7 +139,7 @@ impl<'a> Decimator<'a> {
         self.live
     }
 
-    fn corners(&self, t: u32) -> [DVec3; 3] {
+    pub(super) fn corners(&self, t: u32) -> [DVec3; 3] {
         self.tris[t as usize].map(|i| self.pos[i as usize])
     }
 
@@ -276,7 +286,7 @@ impl<'a> Decimator<'a> {
     }
 
     /// The vertices sharing an edge with `v`, sorted.
-    fn neighbours(&self, v: u32) -> Vec<u32> {
+    pub(super) fn neighbours(&self, v: u32) -> Vec<u32> {
         let mut n: Vec<u32> = self.star[v as usize]
             .iter()
             .flat_map(|&t| self.tris[t as usize])
@@ -303,7 +313,7 @@ impl<'a> Decimator<'a> {
 
     /// Collapses `v` into `u` at the first position that passes every
     /// check; `false` (and nothing changed) when none does.
-    fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
+    pub(super) fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
         let (ui, vi) = (u as usize, v as usize);
         let removed: Vec<u32> = self.star[ui]
             .iter()
@@ -337,7 +347,7 @@ impl<'a> Decimator<'a> {
 
     /// The link condition: the only vertices adjacent to both `u` and `v`
     /// are the far corners of the edge's two triangles.
-    fn link_condition(&self, u: u32, v: u32, removed: &[u32]) -> bool {
+    pub(super) fn link_condition(&self, u: u32, v: u32, removed: &[u32]) -> bool {
         let nu = self.neighbours(u);
         let nv = self.neighbours(v);
         let common = nu.iter().filter(|w| nv.binary_search(w).is_ok()).count();
@@ -350,7 +360,7 @@ impl<'a> Decimator<'a> {
     }
 
     /// The corners of `t` after `v` is merged into `u` at `p`.
-    fn moved(&self, t: u32, u: u32, v: u32, p: DVec3) -> ([u32; 3], [DVec3; 3]) {
+    pub(super) fn moved(&self, t: u32, u: u32, v: u32, p: DVec3) -> ([u32; 3], [DVec3; 3]) {
         let idx = self.tris[t as usize].map(|i| if i == v { u } else { i });
         let pts = idx.map(|i| if i == u { p } else { self.pos[i as usize] });
         (idx, pts)
@@ -359,7 +369,7 @@ impl<'a> Decimator<'a> {
     /// Every check of collapsing `v` into `u` at `p`; on success, the new
     /// owners of the reference pieces the collapse touches (a piece may be
     /// replaced by its halves: `(piece, halves..)`, `(piece, owner)`).
-    fn check(
+    pub(super) fn check(
         &mut self,
         u: u32,
         v: u32,
@@ -368,8 +378,20 @@ impl<'a> Decimator<'a> {
         changed: &[u32],
         delta: f64,
     ) -> Option<(Vec<Owned>, Vec<f64>)> {
+        if (u != v && self.locked[v as usize])
+            || (self.locked[u as usize] && p != self.pos[u as usize])
+        {
+            return None;
+        }
         let new: Vec<([u32; 3], [DVec3; 3])> =
             changed.iter().map(|&t| self.moved(t, u, v, p)).collect();
+        if u != v && self.max_edge.is_finite() {
+            let long =
+                |t: &[DVec3; 3]| (0..3).any(|i| t[i].distance(t[(i + 1) % 3]) > self.max_edge);
+            if new.iter().any(|n| long(&n.1)) {
+                return None;
+            }
+        }
         // Shape: no flip, no sliver, no duplicate.
         for (k, &t) in changed.iter().enumerate() {
             let old = self.corners(t);
@@ -392,26 +414,52 @@ impl<'a> Decimator<'a> {
                 }
             }
         }
+        let old: Vec<u32> = removed.iter().chain(changed).copied().collect();
+        self.check_new(&new, &old, changed, delta)
+    }
+
+    /// The checks every edit shares, for triangles `new` (ids `ids`, in
+    /// order) replacing the triangles `old`: the pieces `old` own find
+    /// owners among `new`, no new triangle meets another or a live one
+    /// near it (besides `old`), and every new triangle is within `delta`
+    /// of the reference. On success, the new owners and each new
+    /// triangle's proven bound.
+    pub(super) fn check_new(
+        &mut self,
+        new: &[([u32; 3], [DVec3; 3])],
+        old: &[u32],
+        ids: &[u32],
+        delta: f64,
+    ) -> Option<(Vec<Owned>, Vec<f64>)> {
         // Reference within delta of the output: every piece the collapse
         // touches finds a new owner among the new triangles.
         let mut owners = Vec::new();
-        for &t in removed.iter().chain(changed) {
-            // A changed owner's new self first, else the first new triangle.
-            let first = changed.iter().position(|&c| c == t).unwrap_or(0);
+        for &t in old {
+            // An old owner's new self first, else the first new triangle.
+            let first = ids.iter().position(|&c| c == t).unwrap_or(0);
+            let cut = self.cuts.iter().find(|c| c.0 == t).map(|c| (c.1, c.2));
             for &piece in &self.owned[t as usize] {
                 let tri = self.pieces[piece as usize];
-                if !own(
-                    &tri,
-                    &new,
-                    first,
-                    delta,
-                    MAX_SPLITS,
-                    piece,
-                    None,
-                    changed,
-                    &mut owners,
-                ) {
-                    return None;
+                let parts = match cut {
+                    Some((at, normal)) => cut_by_plane(&tri, at, normal),
+                    None => vec![tri],
+                };
+                let whole = parts.len() == 1;
+                for part in parts {
+                    let half = (!whole).then_some(part);
+                    if !own(
+                        &part,
+                        new,
+                        first,
+                        delta,
+                        MAX_SPLITS,
+                        piece,
+                        half,
+                        ids,
+                        &mut owners,
+                    ) {
+                        return None;
+                    }
                 }
             }
         }
@@ -442,7 +490,7 @@ impl<'a> Decimator<'a> {
                     return;
                 }
                 mark[si] = epoch;
-                if removed.contains(&s) || changed.contains(&s) {
+                if old.contains(&s) {
                     return;
                 }
                 let sp = tris[si].map(|i| pos[i as usize]);
@@ -456,13 +504,12 @@ impl<'a> Decimator<'a> {
             }
         }
         // Output within delta of the reference: the dearest test, last.
-        let local: Vec<([DVec3; 3], f64)> = removed
+        let local: Vec<([DVec3; 3], f64)> = old
             .iter()
-            .chain(changed)
             .map(|&t| (self.corners(t), self.bound[t as usize]))
             .collect();
         let mut bounds = Vec::with_capacity(new.len());
-        for n in &new {
+        for n in new {
             bounds.push(triangle_within(
                 &self.reference,
                 &n.1,
@@ -474,7 +521,7 @@ impl<'a> Decimator<'a> {
         Some((owners, bounds))
     }
 
-    fn commit(
+    pub(super) fn commit(
         &mut self,
         u: u32,
         v: u32,
@@ -501,7 +548,9 @@ impl<'a> Decimator<'a> {
         self.star[ui].sort_unstable();
         self.star[ui].dedup();
         self.pos[ui] = p;
-        self.quadric[ui] = self.quadric[ui].add(&self.quadric[vi]);
+        if u != v {
+            self.quadric[ui] = self.quadric[ui].add(&self.quadric[vi]);
+        }
         self.stamp[ui] += 1;
         self.stamp[vi] += 1;
         self.live -= removed.len();
@@ -509,6 +558,12 @@ impl<'a> Decimator<'a> {
             let c = self.corners(t);
             self.grid.insert(t, &c);
         }
+        self.adopt(owners);
+    }
+
+    /// Records the new owners of reference pieces (a piece replaced by its
+    /// halves dies).
+    pub(super) fn adopt(&mut self, owners: Vec<Owned>) {
         for (piece, half, owner) in owners {
             let id = match half {
                 None => piece,
@@ -525,12 +580,45 @@ impl<'a> Decimator<'a> {
     }
 }
 
+/// `tri` cut by the plane through `at` with normal `normal`: itself when
+/// the plane misses its inside, else the triangles of its two sides (fans
+/// of the clipped polygons; they cover it up to rounding).
+fn cut_by_plane(tri: &[DVec3; 3], at: DVec3, normal: DVec3) -> Vec<[DVec3; 3]> {
+    let side: [f64; 3] = std::array::from_fn(|i| normal.dot(tri[i] - at));
+    if side.iter().all(|&x| x >= 0.0) || side.iter().all(|&x| x <= 0.0) {
+        return vec![*tri];
+    }
+    let (mut above, mut below) = (Vec::with_capacity(4), Vec::with_capacity(4));
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        let (p, q, sp, sq) = (tri[i], tri[j], side[i], side[j]);
+        if sp >= 0.0 {
+            above.push(p);
+        }
+        if sp <= 0.0 {
+            below.push(p);
+        }
+        if (sp > 0.0 && sq < 0.0) || (sp < 0.0 && sq > 0.0) {
+            let x = p + (q - p) * (sp / (sp - sq));
+            above.push(x);
+            below.push(x);
+        }
+    }
+    let mut out = Vec::with_capacity(3);
+    for poly in [above, below] {
+        for k in 1..poly.len().saturating_sub(1) {
+            out.push([poly[0], poly[k], poly[k + 1]]);
+        }
+    }
+    out
+}
+
 /// Finds a new triangle (of `new`, ids `ids`) that `tri` is within
 /// `delta` of, trying first the one at position `first` (what its old
 /// owner became), halving `tri` up to `splits` times; records `(piece,
 /// half, owner)` in `owners`; `false` when some part of it has no owner.
 #[allow(clippy::too_many_arguments)]
-fn own(
+pub(super) fn own(
     tri: &[DVec3; 3],
     new: &[([u32; 3], [DVec3; 3])],
     first: usize,
@@ -567,13 +655,13 @@ fn own(
 }
 
 /// Twice the area times the unit normal.
-fn normal(t: &[DVec3; 3]) -> DVec3 {
+pub(super) fn normal(t: &[DVec3; 3]) -> DVec3 {
     (t[1] - t[0]).cross(t[2] - t[0])
 }
 
 /// `4 sqrt 3 area / sum of squared edges`: 1 for an equilateral triangle,
 /// 0 for a degenerate one.
-fn quality(t: &[DVec3; 3]) -> f64 {
+pub(super) fn quality(t: &[DVec3; 3]) -> f64 {
     let l = t[0].distance_squared(t[1]) + t[1].distance_squared(t[2]) + t[2].distance_squared(t[0]);
     if l == 0.0 {
         return 0.0;

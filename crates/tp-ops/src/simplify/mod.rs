@@ -14,16 +14,19 @@
 //! (the collapses and their checks).
 
 mod collapse;
+mod edits;
 mod envelope;
 mod grid;
 mod quadric;
+mod remesh;
 
-use tp_field::tp_mesh::TopologyReport;
+use tp_field::tp_mesh::{Quality, TopologyReport};
 use tp_field::{Mesh, MeshSdf, Warning};
 use tp_octree::{Certificate, Eps, OctreeError, Options};
 
 use crate::{certify, BooleanError, Solid};
 use collapse::{Decimator, Stop};
+pub use remesh::{remesh, RemeshOptions, Remeshed};
 
 /// How far to simplify.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +54,8 @@ pub struct Simplified {
     pub input: TopologyReport,
     /// Whether the input was first made watertight through the octree.
     pub repaired: bool,
+    /// The output's triangle shapes (angles, valences).
+    pub quality: Quality,
     /// Whether a triangle-count target was reached (always `true` for
     /// [`Target::Tolerance`]); when not, the mesh is the smallest found
     /// within the bound.
@@ -114,22 +119,11 @@ pub fn simplify(
     target: Target,
     config: &Options,
 ) -> Result<Simplified, SimplifyError> {
-    let input = mesh.report();
-    let diagonal = mesh.bounds().diagonal();
-    let eps = match config.eps {
-        Eps::Absolute(e) => e,
-        Eps::Relative(r) => r * diagonal,
-    };
-    if !(eps > 0.0 && eps.is_finite()) {
-        return Err(SimplifyError::BadTarget(format!(
-            "the tolerance must be a positive number (got {eps})"
-        )));
-    }
     let floor = match target {
         Target::Tolerance => 0,
         Target::Triangles(n) => n,
         Target::Ratio(f) if (0.0..=1.0).contains(&f) => {
-            (f * input.triangles as f64).round() as usize
+            (f * mesh.triangle_count() as f64).round() as usize
         }
         Target::Ratio(f) => {
             return Err(SimplifyError::BadTarget(format!(
@@ -137,46 +131,22 @@ pub fn simplify(
             )))
         }
     };
-    let solid = Solid::from_mesh(mesh, label).map_err(|_| SimplifyError::Empty)?;
-    let clean = solid.warnings.iter().all(|w| match w {
-        Warning::About { warning, .. } => {
-            matches!(**warning, Warning::Repaired { .. } | Warning::InsideOut)
-        }
-        _ => false,
-    });
-    let exec = &config.exec;
-    // The mesh to decimate, its own reference, and what is already spent.
-    let (start, mut certificate, spent) = if clean {
-        let start = clean_start(mesh);
-        let c = plain_certificate(&start, eps, solid.warnings.clone());
-        (start, c, 0.0)
-    } else {
-        let half = Options {
-            eps: Eps::Absolute(eps / 2.0),
-            ..config.clone()
-        };
-        let half = half.with_exec(exec.span(0.0, 0.3));
-        let out = certify(solid, &half)?;
-        if !out.certificate.certified {
+    let start = match begin(mesh, label, config)? {
+        Begun::Ready(start) => start,
+        Begun::Uncertified(out, input) => {
             return Ok(Simplified {
                 target_reached: out.mesh.triangle_count() <= floor.max(1),
+                quality: out.mesh.quality(),
                 mesh: out.mesh,
                 certificate: out.certificate,
                 input,
                 repaired: true,
-            });
+            })
         }
-        let spent = out.certificate.hausdorff_bound;
-        (out.mesh, out.certificate, spent)
     };
-    let budget = eps - spent;
-    let phase = if clean {
-        exec.clone()
-    } else {
-        exec.span(0.3, 1.0)
-    };
-    let reference = MeshSdf::new(&start).map_err(|_| SimplifyError::Empty)?;
-    let mut d = Decimator::new(&start, &reference);
+    let budget = start.eps - start.spent;
+    let reference = MeshSdf::new(&start.mesh).map_err(|_| SimplifyError::Empty)?;
+    let mut d = Decimator::new(&start.mesh, &reference);
     // A count is reached at the smallest tolerance of a short schedule, so
     // that the bound is not spent where it need not be.
     let passes: &[f64] = match target {
@@ -184,7 +154,7 @@ pub fn simplify(
         _ => &SCHEDULE,
     };
     for (k, &f) in passes.iter().enumerate() {
-        let span = phase.span(
+        let span = start.phase.span(
             k as f32 / passes.len() as f32,
             (k + 1) as f32 / passes.len() as f32,
         );
@@ -199,20 +169,105 @@ pub fn simplify(
             break;
         }
     }
-    let delta = d
-        .measure(budget, MEASURE_SLACK * budget, &phase)
-        .map_err(|Stop::Cancelled| cancelled())?;
-    let out = d.mesh();
-    certificate.hausdorff_bound = spent + delta;
-    certificate.eps = eps;
-    guard(&out, &start.report(), &mut certificate);
+    let (out, certificate) = finish(&mut d, &start)?;
     Ok(Simplified {
         target_reached: out.triangle_count() <= floor || target == Target::Tolerance,
+        quality: out.quality(),
         mesh: out,
         certificate,
-        input,
-        repaired: !clean,
+        input: start.input,
+        repaired: !start.clean,
     })
+}
+
+/// The mesh an edit starts from, which is also its reference, and what
+/// is already spent of the tolerance.
+struct Start {
+    mesh: Mesh,
+    certificate: Certificate,
+    spent: f64,
+    eps: f64,
+    /// Decimated as it is (no repair through the octree).
+    clean: bool,
+    input: TopologyReport,
+    /// Progress and cancellation of the edits (after any repair).
+    phase: tp_field::exec::Exec,
+}
+
+/// A start, or a repair extraction that could not be certified.
+enum Begun {
+    Ready(Start),
+    Uncertified(tp_octree::Extraction, TopologyReport),
+}
+
+/// The tolerance of `config` for `mesh`, and the mesh to edit: the input
+/// itself when it is a closed oriented embedded manifold, else its
+/// certified repair at half the tolerance.
+fn begin(mesh: &Mesh, label: &str, config: &Options) -> Result<Begun, SimplifyError> {
+    let input = mesh.report();
+    let diagonal = mesh.bounds().diagonal();
+    let eps = match config.eps {
+        Eps::Absolute(e) => e,
+        Eps::Relative(r) => r * diagonal,
+    };
+    if !(eps > 0.0 && eps.is_finite()) {
+        return Err(SimplifyError::BadTarget(format!(
+            "the tolerance must be a positive number (got {eps})"
+        )));
+    }
+    let solid = Solid::from_mesh(mesh, label).map_err(|_| SimplifyError::Empty)?;
+    let clean = solid.warnings.iter().all(|w| match w {
+        Warning::About { warning, .. } => {
+            matches!(**warning, Warning::Repaired { .. } | Warning::InsideOut)
+        }
+        _ => false,
+    });
+    let exec = &config.exec;
+    if clean {
+        let start = clean_start(mesh);
+        let certificate = plain_certificate(&start, eps, solid.warnings.clone());
+        return Ok(Begun::Ready(Start {
+            mesh: start,
+            certificate,
+            spent: 0.0,
+            eps,
+            clean,
+            input,
+            phase: exec.clone(),
+        }));
+    }
+    let half = Options {
+        eps: Eps::Absolute(eps / 2.0),
+        ..config.clone()
+    };
+    let out = certify(solid, &half.with_exec(exec.span(0.0, 0.3)))?;
+    if !out.certificate.certified {
+        return Ok(Begun::Uncertified(out, input));
+    }
+    Ok(Begun::Ready(Start {
+        spent: out.certificate.hausdorff_bound,
+        mesh: out.mesh,
+        certificate: out.certificate,
+        eps,
+        clean,
+        input,
+        phase: exec.span(0.3, 1.0),
+    }))
+}
+
+/// The edited mesh with its certificate: the bound measured, the outside
+/// guard run.
+fn finish(d: &mut Decimator<'_>, start: &Start) -> Result<(Mesh, Certificate), SimplifyError> {
+    let budget = start.eps - start.spent;
+    let delta = d
+        .measure(budget, MEASURE_SLACK * budget, &start.phase)
+        .map_err(|Stop::Cancelled| cancelled())?;
+    let out = d.mesh();
+    let mut certificate = start.certificate.clone();
+    certificate.hausdorff_bound = start.spent + delta;
+    certificate.eps = start.eps;
+    guard(&out, &start.mesh.report(), &mut certificate);
+    Ok((out, certificate))
 }
 
 /// The input as its solid reads it: exact repairs (merged duplicates,

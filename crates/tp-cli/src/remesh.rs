@@ -1,0 +1,79 @@
+//! `tp remesh`: triangles of a target edge length, well shaped, creases
+//! kept, with the certificate of `tp simplify` (ADR 0014).
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use tp_ops::{RemeshOptions, SimplifyError};
+
+use crate::certify::{check_output, stopped, CertifyArgs};
+use crate::simplify::{config_of, write_and_report, Edited};
+
+#[derive(Args)]
+pub struct RemeshArgs {
+    /// The mesh: a file or `@NAME` for a built-in mesh (one that bounds no
+    /// solid is made watertight first, as `tp simplify` does).
+    input: String,
+    /// The target edge length (default: the input's mean edge length).
+    #[arg(long, value_name = "L")]
+    edge_length: Option<f64>,
+    /// Edges whose triangles turn by more than this many degrees are
+    /// creases: their vertices are kept.
+    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
+    feature_angle: f64,
+    /// Rounds of split, collapse, flip and smooth.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    iterations: usize,
+    #[command(flatten)]
+    cert: CertifyArgs,
+}
+
+pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
+    let a = &args.cert;
+    check_output(&a.output, &[&args.input], a.force)?;
+    if let Some(l) = args.edge_length {
+        if !(l.is_finite() && l > 0.0) {
+            bail!("--edge-length must be a finite positive length, got {l}");
+        }
+    }
+    if !(0.0..=180.0).contains(&args.feature_angle) {
+        bail!(
+            "--feature-angle must be between 0 and 180 degrees, got {}",
+            args.feature_angle
+        );
+    }
+    let mesh = tp_ops::load_mesh(&args.input, None)?;
+    let (config, bar, cancel) = config_of(a, "remeshing")?;
+    let options = RemeshOptions {
+        edge_length: args.edge_length,
+        feature_angle: args.feature_angle,
+        iterations: args.iterations,
+    };
+    let t0 = Instant::now();
+    let out = tp_ops::remesh(&mesh, &args.input, &options, &config);
+    bar.finish();
+    let out = match out {
+        Err(e) if e.is_cancelled() => return stopped(&config.exec, &args.input),
+        Err(SimplifyError::Empty) => bail!("{}: no triangle of non-zero area", args.input),
+        other => other.with_context(|| args.input.clone())?,
+    };
+    let edited = Edited {
+        mesh: &out.mesh,
+        certificate: &out.certificate,
+        input: &out.input,
+        repaired: out.repaired,
+        quality: &out.quality,
+        target_reached: true,
+        edge_length: Some(out.edge_length),
+    };
+    write_and_report(
+        a,
+        &args.input,
+        &edited,
+        t0.elapsed().as_secs_f64(),
+        &config,
+        &cancel,
+    )
+}

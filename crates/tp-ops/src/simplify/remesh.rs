@@ -1,0 +1,271 @@
+//! Certified remeshing: triangles of a target edge length, well shaped,
+//! by the usual loop (split long edges, collapse short ones, flip towards
+//! valence 6, move vertices to the centroid of their neighbours in their
+//! tangent plane), every edit checked as a collapse is (ADR 0014), so the
+//! input's genus and components and the two-sided bound hold throughout.
+//! Vertices on creases sharper than the feature angle stay where they are.
+
+use tp_field::tp_mesh::{Quality, TopologyReport};
+use tp_field::{DVec3, Mesh, MeshSdf};
+use tp_octree::{Certificate, Options};
+
+use super::collapse::{Decimator, Stop};
+use super::{begin, cancelled, finish, Begun, SimplifyError};
+
+/// What `remesh` aims at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RemeshOptions {
+    /// The target edge length (default: the input's mean edge length).
+    pub edge_length: Option<f64>,
+    /// Edges whose triangles' normals differ by more than this (degrees)
+    /// are creases: their vertices are kept.
+    pub feature_angle: f64,
+    /// Rounds of split, collapse, flip and move.
+    pub iterations: usize,
+}
+
+impl Default for RemeshOptions {
+    fn default() -> Self {
+        RemeshOptions {
+            edge_length: None,
+            feature_angle: 45.0,
+            iterations: 5,
+        }
+    }
+}
+
+/// A certified remeshing.
+#[derive(Clone, Debug)]
+pub struct Remeshed {
+    /// The new mesh.
+    pub mesh: Mesh,
+    /// As [`super::Simplified::certificate`].
+    pub certificate: Certificate,
+    /// The input's topology.
+    pub input: TopologyReport,
+    /// Whether the input was first made watertight through the octree.
+    pub repaired: bool,
+    /// The output's triangle shapes.
+    pub quality: Quality,
+    /// The edge length aimed at.
+    pub edge_length: f64,
+}
+
+/// Remeshes `mesh` (`label` names it in warnings) to triangles of about
+/// `options.edge_length`, within the tolerance `config.eps` of its
+/// surface, keeping its genus and components.
+///
+/// # Errors
+/// As [`super::simplify`]; a target edge length that is not positive.
+pub fn remesh(
+    mesh: &Mesh,
+    label: &str,
+    options: &RemeshOptions,
+    config: &Options,
+) -> Result<Remeshed, SimplifyError> {
+    let start = match begin(mesh, label, config)? {
+        Begun::Ready(start) => start,
+        Begun::Uncertified(out, input) => {
+            return Ok(Remeshed {
+                quality: out.mesh.quality(),
+                edge_length: options.edge_length.unwrap_or(0.0),
+                mesh: out.mesh,
+                certificate: out.certificate,
+                input,
+                repaired: true,
+            })
+        }
+    };
+    let length = match options.edge_length {
+        Some(l) => l,
+        None => mean_edge(&start.mesh),
+    };
+    if !(length > 0.0 && length.is_finite()) {
+        return Err(SimplifyError::BadTarget(format!(
+            "the edge length must be a positive number (got {length})"
+        )));
+    }
+    let delta = start.eps - start.spent;
+    let reference = MeshSdf::new(&start.mesh).map_err(|_| SimplifyError::Empty)?;
+    let mut d = Decimator::new(&start.mesh, &reference);
+    d.locked = creases(&start.mesh, options.feature_angle);
+    d.max_edge = 4.0 / 3.0 * length;
+    let rounds = options.iterations.max(1);
+    for k in 0..rounds {
+        let exec = start
+            .phase
+            .span(k as f32 / rounds as f32, (k + 1) as f32 / rounds as f32);
+        d.remesh_round(length, delta, &exec)
+            .map_err(|Stop::Cancelled| cancelled())?;
+    }
+    let (out, certificate) = finish(&mut d, &start)?;
+    Ok(Remeshed {
+        quality: out.quality(),
+        mesh: out,
+        certificate,
+        input: start.input,
+        repaired: !start.clean,
+        edge_length: length,
+    })
+}
+
+fn mean_edge(m: &Mesh) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for t in m.triangle_positions() {
+        for i in 0..3 {
+            sum += t[i].distance(t[(i + 1) % 3]);
+            n += 1;
+        }
+    }
+    if n == 0 {
+        0.0
+    } else {
+        sum / n as f64
+    }
+}
+
+/// The vertices on an edge whose two triangles' normals differ by more
+/// than `angle` degrees.
+fn creases(m: &Mesh, angle: f64) -> Vec<bool> {
+    let cos = angle.to_radians().cos();
+    let normals: Vec<DVec3> = m
+        .triangle_positions()
+        .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
+        .collect();
+    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * m.triangle_count());
+    for (t, tri) in m.triangles().iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (tri[i], tri[(i + 1) % 3]);
+            edges.push(([a.min(b), a.max(b)], t as u32));
+        }
+    }
+    edges.sort_unstable();
+    let mut locked = vec![false; m.vertex_count()];
+    for pair in edges.windows(2) {
+        if pair[0].0 == pair[1].0
+            && normals[pair[0].1 as usize].dot(normals[pair[1].1 as usize]) < cos
+        {
+            for v in pair[0].0 {
+                locked[v as usize] = true;
+            }
+        }
+    }
+    locked
+}
+
+impl Decimator<'_> {
+    /// The live edges as `(u, v)` with `u < v`, sorted.
+    fn edges(&self) -> Vec<(u32, u32)> {
+        let mut e: Vec<(u32, u32)> = Vec::new();
+        for (t, tri) in self.tris.iter().enumerate() {
+            if self.alive[t] {
+                for i in 0..3 {
+                    let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                    e.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+        e.sort_unstable();
+        e.dedup();
+        e
+    }
+
+    fn length(&self, (u, v): (u32, u32)) -> f64 {
+        self.pos[u as usize].distance(self.pos[v as usize])
+    }
+
+    fn has_edge(&self, u: u32, v: u32) -> bool {
+        !self.star[u as usize].is_empty()
+            && self.star[u as usize]
+                .iter()
+                .any(|&t| self.tris[t as usize].contains(&v))
+    }
+
+    /// One round of splits, collapses, flips and moves, in a fixed order.
+    fn remesh_round(
+        &mut self,
+        length: f64,
+        delta: f64,
+        exec: &tp_field::exec::Exec,
+    ) -> Result<(), Stop> {
+        let delta = super::envelope::trusted(delta, self.scale);
+        let check = |k: usize| -> Result<(), Stop> {
+            if k % 256 == 0 && exec.is_cancelled() {
+                return Err(Stop::Cancelled);
+            }
+            Ok(())
+        };
+        // Long edges split, longest first.
+        let mut long: Vec<(u32, u32)> = self
+            .edges()
+            .into_iter()
+            .filter(|&e| self.length(e) > 4.0 / 3.0 * length)
+            .collect();
+        long.sort_by(|&a, &b| self.length(b).total_cmp(&self.length(a)).then(a.cmp(&b)));
+        for (k, (u, v)) in long.into_iter().enumerate() {
+            check(k)?;
+            if self.has_edge(u, v) {
+                self.split(u, v, delta);
+            }
+        }
+        exec.progress(0.25);
+        // Short edges collapsed, shortest first.
+        let mut short: Vec<(u32, u32)> = self
+            .edges()
+            .into_iter()
+            .filter(|&e| self.length(e) < 0.8 * length)
+            .collect();
+        short.sort_by(|&a, &b| self.length(a).total_cmp(&self.length(b)).then(a.cmp(&b)));
+        for (k, (u, v)) in short.into_iter().enumerate() {
+            check(k)?;
+            if self.has_edge(u, v)
+                && self.length((u, v)) < 0.8 * length
+                && !self.try_collapse(u, v, delta)
+            {
+                self.try_collapse(v, u, delta);
+            }
+        }
+        exec.progress(0.5);
+        // Flips towards valence 6.
+        for (k, (u, v)) in self.edges().into_iter().enumerate() {
+            check(k)?;
+            if !self.has_edge(u, v) {
+                continue;
+            }
+            let Some((t1, t2)) = self.edge_pair(u, v) else {
+                continue;
+            };
+            let (a, b) = (self.far(t1, u, v), self.far(t2, u, v));
+            let val = |w: u32| self.neighbours(w).len() as i64;
+            let dev = |x: i64| (x - 6).abs();
+            let (vu, vv, va, vb) = (val(u), val(v), val(a), val(b));
+            let before = dev(vu) + dev(vv) + dev(va) + dev(vb);
+            let after = dev(vu - 1) + dev(vv - 1) + dev(va + 1) + dev(vb + 1);
+            if after < before {
+                self.flip(u, v, delta);
+            }
+        }
+        exec.progress(0.75);
+        // Moves to the neighbours' centroid in the tangent plane.
+        for v in 0..self.pos.len() as u32 {
+            check(v as usize)?;
+            if self.locked[v as usize] || self.star[v as usize].is_empty() {
+                continue;
+            }
+            let ring = self.neighbours(v);
+            let c = ring.iter().map(|&w| self.pos[w as usize]).sum::<DVec3>() / ring.len() as f64;
+            let n = self.star[v as usize]
+                .iter()
+                .map(|&t| {
+                    let p = self.corners(t);
+                    (p[1] - p[0]).cross(p[2] - p[0])
+                })
+                .sum::<DVec3>()
+                .normalize_or_zero();
+            let p = self.pos[v as usize];
+            let target = c + n * n.dot(p - c);
+            self.relocate(v, target, delta);
+        }
+        Ok(())
+    }
+}

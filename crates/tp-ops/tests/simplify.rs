@@ -277,11 +277,23 @@ fn remeshing_keeps_creases() {
         edge_length: Some(0.2),
         ..Default::default()
     };
-    let r = tp_ops::remesh(&cube, "cube", &options, &Options::absolute(0.01)).unwrap();
+    let r = tp_ops::remesh(&cube, "cube", &options, &Options::absolute(0.1)).unwrap();
     assert!(r.certificate.certified, "{:?}", r.certificate.problems);
     assert!(r.mesh.triangle_count() > 100, "{}", r.mesh.triangle_count());
     for corner in cube.positions() {
         assert!(r.mesh.positions().contains(corner), "{corner} lost");
+    }
+    // The output passes through every point of the cube's twelve edges:
+    // no crease is cut off (a chamfer would miss them).
+    for a in cube.positions() {
+        for b in cube.positions() {
+            if (*a - *b).abs().element_sum() == 1.0 {
+                for k in 1..10 {
+                    let p = a.lerp(*b, f64::from(k) / 10.0);
+                    assert!(mesh_distance(&r.mesh, p) < 1e-12, "{p} is off the output");
+                }
+            }
+        }
     }
     assert_eq!(self_intersections(&r.mesh), 0);
     let (a, b) = sampled_hausdorff(&r.mesh, &cube);

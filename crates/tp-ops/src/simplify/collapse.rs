@@ -70,8 +70,14 @@ pub(super) struct Decimator<'a> {
     pub(super) mark: Vec<u32>,
     pub(super) epoch: u32,
     pub(super) stack: Vec<[DVec3; 3]>,
-    /// Vertices that may not move or go (on creases, for remeshing).
+    /// Vertices that may not move or go (crease ends and corners, for
+    /// remeshing).
     pub(super) locked: Vec<bool>,
+    /// Vertices inside a crease (two crease edges): they may only slide
+    /// into a crease neighbour.
+    pub(super) on_crease: Vec<bool>,
+    /// The crease edges, as sorted pairs.
+    pub(super) creases: rustc_hash::FxHashSet<[u32; 2]>,
     /// No collapse may make an edge longer than this (remeshing).
     pub(super) max_edge: f64,
     /// Planes `(triangle, point, normal)` that cut the pieces a triangle
@@ -127,6 +133,8 @@ impl<'a> Decimator<'a> {
             epoch: 0,
             stack: Vec::new(),
             locked: vec![false; mesh.vertex_count()],
+            on_crease: vec![false; mesh.vertex_count()],
+            creases: Default::default(),
             max_edge: f64::INFINITY,
             cuts: Vec::new(),
             tris,
@@ -339,6 +347,7 @@ impl<'a> Decimator<'a> {
                     self.bound[t as usize] = b;
                 }
                 self.commit(u, v, p, &removed, &changed, owners);
+                self.merge_creases(u, v);
                 return true;
             }
         }
@@ -378,9 +387,7 @@ impl<'a> Decimator<'a> {
         changed: &[u32],
         delta: f64,
     ) -> Option<(Vec<Owned>, Vec<f64>)> {
-        if (u != v && self.locked[v as usize])
-            || (self.locked[u as usize] && p != self.pos[u as usize])
-        {
+        if !self.may_move(u, v, p) {
             return None;
         }
         let new: Vec<([u32; 3], [DVec3; 3])> =

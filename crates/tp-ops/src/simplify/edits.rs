@@ -12,7 +12,43 @@ use super::collapse::{normal, quality, Decimator, Owned};
 /// pair it replaces.
 const FLIP_NORMAL_COS: f64 = 0.5;
 
+/// An edge as a sorted pair.
+pub(super) fn key(u: u32, v: u32) -> [u32; 2] {
+    [u.min(v), u.max(v)]
+}
+
 impl Decimator<'_> {
+    pub(super) fn is_crease(&self, u: u32, v: u32) -> bool {
+        self.creases.contains(&key(u, v))
+    }
+
+    /// Whether `v` may merge into `u` at `p` (or, `u == v`, move to `p`):
+    /// corners never go or move; a crease vertex only slides along a
+    /// crease edge into its neighbour; a vertex that stays on a crease stays
+    /// where it is.
+    pub(super) fn may_move(&self, u: u32, v: u32, p: DVec3) -> bool {
+        let (ui, vi) = (u as usize, v as usize);
+        if u == v {
+            return !self.locked[vi] && !self.on_crease[vi];
+        }
+        if self.locked[vi] || (self.on_crease[vi] && !(self.is_crease(u, v) && p == self.pos[ui])) {
+            return false;
+        }
+        !((self.locked[ui] || self.on_crease[ui]) && p != self.pos[ui])
+    }
+
+    /// After `v` merged into `u`: `v`'s crease edges become `u`'s.
+    pub(super) fn merge_creases(&mut self, u: u32, v: u32) {
+        if !self.on_crease[v as usize] {
+            return;
+        }
+        self.creases.remove(&key(u, v));
+        for w in self.neighbours(u) {
+            if self.creases.remove(&key(v, w)) {
+                self.creases.insert(key(u, w));
+            }
+        }
+    }
     /// The two live triangles on edge `u v`, the first running `u -> v`.
     pub(super) fn edge_pair(&self, u: u32, v: u32) -> Option<(u32, u32)> {
         let on: Vec<u32> = self.star[u as usize]
@@ -73,15 +109,20 @@ impl Decimator<'_> {
         self.star.push(Vec::new());
         self.stamp.push(0);
         self.quadric.push(Default::default());
-        self.locked
-            .push(self.locked[u as usize] && self.locked[v as usize]);
+        self.locked.push(false);
+        let crease = self.creases.remove(&key(u, v));
+        self.on_crease.push(crease);
+        if crease {
+            self.creases.insert(key(u, m));
+            self.creases.insert(key(m, v));
+        }
         self.apply(&[t1, t2], &idx, &ids, owners, &bounds);
         true
     }
 
     /// Flips edge `u v` to the edge between its far corners.
     pub(super) fn flip(&mut self, u: u32, v: u32, delta: f64) -> bool {
-        if self.locked[u as usize] && self.locked[v as usize] {
+        if self.is_crease(u, v) {
             return false;
         }
         let Some((t1, t2)) = self.edge_pair(u, v) else {

@@ -3,13 +3,15 @@
 //! valence 6, move vertices to the centroid of their neighbours in their
 //! tangent plane), every edit checked as a collapse is (ADR 0014), so the
 //! input's genus and components and the two-sided bound hold throughout.
-//! Vertices on creases sharper than the feature angle stay where they are.
+//! Corners and crease ends stay where they are; vertices inside a crease
+//! only slide along it into a neighbour.
 
 use tp_field::tp_mesh::{Quality, TopologyReport};
 use tp_field::{DVec3, Mesh, MeshSdf};
 use tp_octree::{Certificate, Options};
 
 use super::collapse::{Decimator, Stop};
+use super::edits::key;
 use super::{begin, cancelled, finish, Begun, SimplifyError};
 
 /// What `remesh` aims at.
@@ -88,7 +90,11 @@ pub fn remesh(
     let delta = start.eps - start.spent;
     let reference = MeshSdf::new(&start.mesh).map_err(|_| SimplifyError::Empty)?;
     let mut d = Decimator::new(&start.mesh, &reference);
-    d.locked = creases(&start.mesh, options.feature_angle);
+    let (edges, degree) = creases(&start.mesh, options.feature_angle);
+    // Crease ends and corners stay; vertices inside a crease slide along it.
+    d.locked = degree.iter().map(|&k| k != 0 && k != 2).collect();
+    d.on_crease = degree.iter().map(|&k| k == 2).collect();
+    d.creases = edges.into_iter().collect();
     d.max_edge = 4.0 / 3.0 * length;
     let rounds = options.iterations.max(1);
     for k in 0..rounds {
@@ -124,9 +130,9 @@ fn mean_edge(m: &Mesh) -> f64 {
     }
 }
 
-/// The vertices on an edge whose two triangles' normals differ by more
-/// than `angle` degrees.
-fn creases(m: &Mesh, angle: f64) -> Vec<bool> {
+/// The crease edges of `m` (their two triangles' normals differ by more
+/// than `angle` degrees), and each vertex's number of them.
+fn creases(m: &Mesh, angle: f64) -> (Vec<[u32; 2]>, Vec<u32>) {
     let cos = angle.to_radians().cos();
     let normals: Vec<DVec3> = m
         .triangle_positions()
@@ -135,22 +141,23 @@ fn creases(m: &Mesh, angle: f64) -> Vec<bool> {
     let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * m.triangle_count());
     for (t, tri) in m.triangles().iter().enumerate() {
         for i in 0..3 {
-            let (a, b) = (tri[i], tri[(i + 1) % 3]);
-            edges.push(([a.min(b), a.max(b)], t as u32));
+            edges.push((key(tri[i], tri[(i + 1) % 3]), t as u32));
         }
     }
     edges.sort_unstable();
-    let mut locked = vec![false; m.vertex_count()];
+    let mut degree = vec![0; m.vertex_count()];
+    let mut out = Vec::new();
     for pair in edges.windows(2) {
         if pair[0].0 == pair[1].0
             && normals[pair[0].1 as usize].dot(normals[pair[1].1 as usize]) < cos
         {
+            out.push(pair[0].0);
             for v in pair[0].0 {
-                locked[v as usize] = true;
+                degree[v as usize] += 1;
             }
         }
     }
-    locked
+    (out, degree)
 }
 
 impl Decimator<'_> {
@@ -249,7 +256,10 @@ impl Decimator<'_> {
         // Moves to the neighbours' centroid in the tangent plane.
         for v in 0..self.pos.len() as u32 {
             check(v as usize)?;
-            if self.locked[v as usize] || self.star[v as usize].is_empty() {
+            if self.locked[v as usize]
+                || self.on_crease[v as usize]
+                || self.star[v as usize].is_empty()
+            {
                 continue;
             }
             let ring = self.neighbours(v);

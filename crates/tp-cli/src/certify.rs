@@ -117,7 +117,7 @@ pub fn domain_of(domain: Option<&[f64]>) -> Result<Option<tp_field::Aabb>> {
     Ok(Some(tp_field::Aabb::new(lo, hi)))
 }
 
-pub fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
+fn eps_of(eps: Option<f64>, eps_rel: Option<f64>) -> Result<Eps> {
     Ok(match (eps, eps_rel) {
         (Some(e), _) => {
             if !(e.is_finite() && e > 0.0) {
@@ -335,24 +335,31 @@ pub fn exec_with_bar(
     Ok(memory.apply(exec))
 }
 
+/// The options of a run from the command line, with its progress bar
+/// (labelled `what`) and the Ctrl-C/SIGTERM token its `exec` holds.
+pub fn options_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Cancel)> {
+    let eps = eps_of(a.eps, a.eps_rel)?;
+    let bar = Progress::new(what, a.quiet);
+    let cancel = cancel_on_ctrl_c();
+    let exec = exec_with_bar(a.threads, &bar, &a.memory)?.with_cancel(cancel.clone());
+    let config = Options {
+        eps,
+        domain: domain_of(a.domain.as_deref())?,
+        max_depth: a.max_depth,
+        max_cells: a.max_cells,
+        exec,
+    };
+    Ok((config, bar, cancel))
+}
+
 /// Runs the certified extraction of `solid` (its label names it in
 /// errors) with the command-line options, writes the mesh atomically,
 /// prints the certificate (JSON or a summary) and returns the exit code: 0
 /// certified, [`EXIT_UNCERTIFIED`] written but not certified.
 pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
-    let eps = eps_of(args.eps, args.eps_rel)?;
+    let (config, bar, cancel) = options_of(args, "extracting")?;
     print_warnings(&solid.warnings);
     let label = solid.label.clone();
-    let bar = Progress::new("extracting", args.quiet);
-    let cancel = cancel_on_ctrl_c();
-    let exec = exec_with_bar(args.threads, &bar, &args.memory)?.with_cancel(cancel.clone());
-    let config = Options {
-        eps,
-        domain: domain_of(args.domain.as_deref())?,
-        max_depth: args.max_depth,
-        max_cells: args.max_cells,
-        exec,
-    };
     let t0 = Instant::now();
     let out = tp_ops::certify(solid, &config);
     bar.finish();

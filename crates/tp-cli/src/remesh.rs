@@ -4,12 +4,12 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{bail, Result};
 use clap::Args;
-use tp_ops::{RemeshOptions, SimplifyError};
+use tp_ops::RemeshOptions;
 
-use crate::certify::{check_output, stopped, CertifyArgs};
-use crate::simplify::{config_of, write_and_report, Edited};
+use crate::certify::{check_output, options_of, CertifyArgs};
+use crate::simplify::{outcome, write_and_report, Edited};
 
 #[derive(Args)]
 pub struct RemeshArgs {
@@ -44,8 +44,9 @@ pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
             args.feature_angle
         );
     }
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    let (config, bar, cancel) = options_of(a, "remeshing")?;
     let mesh = tp_ops::load_mesh(&args.input, None)?;
-    let (config, bar, cancel) = config_of(a, "remeshing")?;
     let options = RemeshOptions {
         edge_length: args.edge_length,
         feature_angle: args.feature_angle,
@@ -54,10 +55,9 @@ pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
     let t0 = Instant::now();
     let out = tp_ops::remesh(&mesh, &args.input, &options, &config);
     bar.finish();
-    let out = match out {
-        Err(e) if e.is_cancelled() => return stopped(&config.exec, &args.input),
-        Err(SimplifyError::Empty) => bail!("{}: no triangle of non-zero area", args.input),
-        other => other.with_context(|| args.input.clone())?,
+    let out = match outcome(out, &config.exec, &args.input)? {
+        Ok(out) => out,
+        Err(code) => return Ok(code),
     };
     let edited = Edited {
         mesh: &out.mesh,

@@ -8,16 +8,15 @@ use std::time::Instant;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use serde::Serialize;
-use tp_field::exec::Cancel;
+use tp_field::exec::{Cancel, Exec};
 use tp_field::tp_mesh::{Quality, Sig, TopologyReport};
 use tp_octree::Certificate;
 use tp_ops::{Options, SimplifyError, Target};
 
 use crate::certify::{
-    cancel_on_ctrl_c, check_output, domain_of, eps_of, exec_with_bar, print_warnings, stopped,
-    write_unless_cancelled, CertifyArgs, EXIT_UNCERTIFIED,
+    check_output, options_of, print_warnings, stopped, write_unless_cancelled, CertifyArgs,
+    EXIT_UNCERTIFIED,
 };
-use crate::progress::Progress;
 use crate::report::{print_json, table, CertificateJson, MeshJson};
 
 #[derive(Args)]
@@ -66,20 +65,18 @@ pub struct Edited<'a> {
     pub edge_length: Option<f64>,
 }
 
-/// The options and the execution context of an edit, from the command line.
-pub fn config_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Cancel)> {
-    let eps = eps_of(a.eps, a.eps_rel)?;
-    let bar = Progress::new(what, a.quiet);
-    let cancel = cancel_on_ctrl_c();
-    let exec = exec_with_bar(a.threads, &bar, &a.memory)?.with_cancel(cancel.clone());
-    let config = Options {
-        eps,
-        domain: domain_of(a.domain.as_deref())?,
-        max_depth: a.max_depth,
-        max_cells: a.max_cells,
-        exec,
-    };
-    Ok((config, bar, cancel))
+/// The result of an edit, or how the command ends without one: the exit
+/// of a cancelled run, an error naming the input.
+pub fn outcome<T>(
+    out: Result<T, SimplifyError>,
+    exec: &Exec,
+    label: &str,
+) -> Result<Result<T, ExitCode>> {
+    match out {
+        Err(e) if e.is_cancelled() => stopped(exec, label).map(Err),
+        Err(SimplifyError::Empty) => bail!("{label}: no triangle of non-zero area"),
+        other => Ok(Ok(other.with_context(|| label.to_string())?)),
+    }
 }
 
 pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
@@ -91,15 +88,15 @@ pub fn run(args: &SimplifyArgs) -> Result<ExitCode> {
         (None, Some(f)) => bail!("--ratio must be a fraction between 0 and 1, got {f}"),
         (None, None) => Target::Tolerance,
     };
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    let (config, bar, cancel) = options_of(a, "simplifying")?;
     let mesh = tp_ops::load_mesh(&args.input, None)?;
-    let (config, bar, cancel) = config_of(a, "simplifying")?;
     let t0 = Instant::now();
     let out = tp_ops::simplify(&mesh, &args.input, target, &config);
     bar.finish();
-    let out = match out {
-        Err(e) if e.is_cancelled() => return stopped(&config.exec, &args.input),
-        Err(SimplifyError::Empty) => bail!("{}: no triangle of non-zero area", args.input),
-        other => other.with_context(|| args.input.clone())?,
+    let out = match outcome(out, &config.exec, &args.input)? {
+        Ok(out) => out,
+        Err(code) => return Ok(code),
     };
     let edited = Edited {
         mesh: &out.mesh,

@@ -89,7 +89,7 @@ fn simplify_is_cancelled_by_a_signal() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs_f64(0.5));
+    std::thread::sleep(std::time::Duration::from_secs_f64(1.0));
     let sent = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()

@@ -61,18 +61,17 @@ impl Reference<'_> {
     }
 }
 
-/// An upper bound on the largest distance from a point of `t` to the
-/// reference surface of `reference`. Pieces of `t` are refined until
-/// their bound is at most `settle` or within `slack` of the largest
-/// distance seen; `None` once some point is proven farther than `exceed`
-/// (or the query budget runs out above it).
-pub(super) fn farthest(
+/// A bound at most `delta` on the distance from every point of `t` to the
+/// reference surface, or `None` when none is found (conservatively:
+/// `None` may be wrong, a bound is not). `local` are triangles with known
+/// bounds (the ones `t` replaces). Pieces of `t` are refined until their
+/// bound is at most `delta`; `None` once some point is proven farther (or
+/// the query budget runs out above it).
+pub(super) fn triangle_within(
     reference: &Reference<'_>,
     t: &[DVec3; 3],
     local: &[([DVec3; 3], f64)],
-    settle: f64,
-    exceed: f64,
-    slack: f64,
+    delta: f64,
     stack: &mut Vec<[DVec3; 3]>,
 ) -> Option<f64> {
     stack.clear();
@@ -89,7 +88,7 @@ pub(super) fn farthest(
             .iter()
             .map(|(s, b)| piece_to_triangle(&piece, s) + b)
             .fold(f64::INFINITY, f64::min);
-        if through <= settle {
+        if through <= delta {
             bound = bound.max(through);
             continue;
         }
@@ -98,15 +97,15 @@ pub(super) fn farthest(
         let (d, near) = reference.closest(c);
         queries += 1;
         seen = seen.max(d);
-        if d - r > exceed {
+        if d - r > delta {
             return None;
         }
         // Two upper bounds: the Lipschitz one, and the farthest corner
         // from the reference triangle nearest the centroid (distance to one
         // triangle is convex).
         let upper = (d + r).min(piece_to_triangle(&piece, &near)).min(through);
-        if upper <= settle.max(seen + slack) || queries >= MAX_QUERIES || r <= 1e-6 * r0 {
-            if upper > exceed {
+        if upper <= delta.max(seen) || queries >= MAX_QUERIES || r <= 1e-6 * r0 {
+            if upper > delta {
                 return None;
             }
             bound = bound.max(upper);
@@ -176,18 +175,4 @@ pub(super) fn bound_farthest(
         }
     }
     seen
-}
-
-/// A bound at most `delta` on the distance from every point of `t` to the
-/// reference surface, or `None` when none is found (conservatively:
-/// `None` may be wrong, a bound is not). `local` are triangles with known
-/// bounds (the ones `t` replaces).
-pub(super) fn triangle_within(
-    reference: &Reference<'_>,
-    t: &[DVec3; 3],
-    local: &[([DVec3; 3], f64)],
-    delta: f64,
-    stack: &mut Vec<[DVec3; 3]>,
-) -> Option<f64> {
-    farthest(reference, t, local, delta, delta, 0.0, stack)
 }

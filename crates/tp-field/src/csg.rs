@@ -37,6 +37,23 @@ pub enum CsgError {
     NoOperands(&'static str),
 }
 
+/// Whether `f`, whose surface provably does not meet the box `b` (its
+/// piece list there is complete and empty), is positive on `b` (`Some(true)`)
+/// or negative (`Some(false)`): it has one sign throughout, its enclosure's
+/// or else its value's at the centre (near the surface, just outside the
+/// box, the enclosure cannot tell).
+fn quiet_sign(f: &dyn ScalarField, b: &Aabb) -> Option<bool> {
+    let i = f.interval(b);
+    if i.is_positive() {
+        return Some(true);
+    }
+    if i.is_negative() {
+        return Some(false);
+    }
+    let v = f.value(b.center());
+    (v != 0.0 && v.is_finite()).then_some(v > 0.0)
+}
+
 /// [`ScalarField::meets_surface`] of a minimum (`covering = -1`, a union)
 /// or maximum (`covering = 1`, an intersection) of `fields`: its surface
 /// lies on theirs, so none meets `b` where no child's does; and where some

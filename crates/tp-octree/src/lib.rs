@@ -94,7 +94,7 @@ pub use tp_mc::tp_field::DVec3;
 pub use tp_mc;
 pub use tp_mc::tp_field;
 
-use tp_field::{Mesh, ScalarField};
+use tp_field::{Aabb, Mesh, ScalarField};
 
 /// A mesh and the certificate that comes with it.
 #[derive(Debug)]
@@ -117,8 +117,12 @@ pub struct Extraction {
 /// As [`Octree::build`], and [`OctreeError::Mc`] if polygonization fails.
 pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction, OctreeError> {
     // A solid whose bounds are empty (an intersection of solids apart, a
-    // part minus a larger one) is empty: a certified empty result.
-    if options.domain.is_none() && field.bounds().is_some_and(|b| b.is_empty()) {
+    // part minus a larger one) is empty: a certified empty result. So is
+    // one whose bounds are flat (solids touching at a face, an edge or a
+    // corner, intersected): the regularized set has no interior there
+    // (ADR 0011).
+    let no_interior = |b: Aabb| !(0..3).all(|k| b.min[k] < b.max[k]);
+    if options.domain.is_none() && field.bounds().is_some_and(no_interior) {
         let eps = match options.eps {
             Eps::Absolute(e) => e,
             Eps::Relative(_) => 0.0,

@@ -176,6 +176,9 @@ fn table_rows_as_meshes() {
         let b = mesh_solid(&cube_mesh(moved), "b");
         let out = certify(Op::Union.combine(&a, &b).unwrap(), &at_128()).unwrap();
         check(name, &out, comps, 0, 2.0);
+        // Touching solids meet in no volume (their bounds meet in a flat box).
+        let out = certify(Op::Intersection.combine(&a, &b).unwrap(), &at_128()).unwrap();
+        check(&format!("{name}, intersection"), &out, 0, 0, 0.0);
     }
     let (outer, inner) = (prism(1.0, 1.0, 12), prism(0.8, 1.0, 12));
     // A regular 12-gon of circumradius r has area 3 r^2; the height is 1.
@@ -196,17 +199,37 @@ fn table_rows_as_meshes() {
     check("two posts", &out, 2, 0, 2.0 * 0.09);
 }
 
+/// A cube intersected with the union of a cube touching it at a corner and
+/// a small cube inside it: one component, the small cube (the corner
+/// contact adds no volume, and the cells about it carry neighbouring faces
+/// that do not reach them).
+#[test]
+fn a_corner_contact_inside_an_intersection_adds_nothing() {
+    let a = mesh_solid(&cube_mesh(DVec3::ZERO), "a");
+    let small = shapes::cuboid(DVec3::splat(0.2))
+        .transformed(&DAffine3::from_translation(DVec3::splat(-0.2)))
+        .unwrap();
+    let mut b = cube_mesh(DVec3::ONE);
+    b.append(&small).unwrap();
+    let b = mesh_solid(&b, "b");
+    let out = certify(Op::Intersection.combine(&a, &b).unwrap(), &at_128()).unwrap();
+    check("corner and small cube", &out, 1, 0, 0.008);
+}
+
 /// A turn off every axis.
 fn turn() -> DQuat {
     DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.65)
 }
 
 /// The table's rows turned as a whole, as primitives (a scene whose root
-/// is a rotation is extracted in its node's frame) and, for the shared
-/// face and corner, as turned meshes sharing those vertices (and the
-/// face's triangles). Turned meshes touching along an edge have no exact
-/// point on the edge for the star test: never certified wrong, and the
-/// mesh written is closed all the same.
+/// is a rotation is extracted in its node's frame) and as turned meshes
+/// sharing the contact's vertices (and the face's triangles): union,
+/// intersection (empty) and difference. The star point of an edge contact
+/// is a point of the shared edge's line, exact on the planes through it
+/// though its coordinates are rounded. The turned difference across a
+/// shared face is not certified: at the face's corners the two cubes' side
+/// faces are coplanar only up to rounding (a near-coincidence, reported);
+/// the mesh written is closed all the same.
 #[test]
 fn table_rows_turned_off_the_axes() {
     let turned = |f: Field| -> Field {
@@ -229,15 +252,15 @@ fn table_rows_turned_off_the_axes() {
     check("two posts", &out, 2, 0, 2.0 * 0.09);
     // Meshes.
     let a = mesh_solid(&turned_cube_mesh(o, turn()), "a");
-    for (name, moved, comps, certifies) in [
-        ("shared face", DVec3::X, 1, true),
-        ("shared corner", DVec3::ONE, 2, true),
-        ("shared edge", DVec3::new(1.0, 1.0, 0.0), 2, false),
-    ] {
+    for (name, moved, comps) in CONTACTS {
         let b = mesh_solid(&turned_cube_mesh(moved, turn()), "b");
         let out = certify(Op::Union.combine(&a, &b).unwrap(), &at_128()).unwrap();
-        if certifies || out.certificate.certified {
-            check(name, &out, comps, 0, 2.0);
+        check(name, &out, comps, 0, 2.0);
+        let out = certify(Op::Intersection.combine(&a, &b).unwrap(), &at_128()).unwrap();
+        check(&format!("{name}, intersection"), &out, 0, 0, 0.0);
+        let out = certify(Op::Difference.combine(&a, &b).unwrap(), &at_128()).unwrap();
+        if name != "shared face" || out.certificate.certified {
+            check(&format!("{name}, difference"), &out, 1, 0, 1.0);
         }
         // Certified or not, the mesh written is closed (holes beside
         // uncertified cells are fanned shut).

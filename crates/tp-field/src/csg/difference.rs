@@ -129,7 +129,7 @@ impl Surface for Difference {
             out.truncate(start);
             return true;
         }
-        if !first_has && (minus.is_empty() || self.first.interval(b).is_positive()) {
+        if !first_has && (minus.is_empty() || super::quiet_sign(&*self.first, b) == Some(true)) {
             return true;
         }
         for mut piece in minus {

@@ -103,7 +103,11 @@ impl Surface for Intersection {
                 pieceless.push(f);
             }
         }
-        if out.len() > start && pieceless.iter().any(|f| f.interval(b).is_positive()) {
+        if out.len() > start
+            && pieceless
+                .iter()
+                .any(|f| super::quiet_sign(&***f, b) == Some(true))
+        {
             out.truncate(start);
         }
         true

@@ -63,7 +63,10 @@ impl ScalarField for MeshSdf {
         true
     }
     fn bounds(&self) -> Option<Aabb> {
-        Some(self.bounds.padded(self.margin))
+        // The vertices' box, exactly: the solid (any winding-number region
+        // too) lies in their convex hull, and an intersection of solids
+        // that only touch gets a flat box.
+        Some(self.bounds)
     }
     fn surface(&self) -> Option<&dyn Surface> {
         Some(self)

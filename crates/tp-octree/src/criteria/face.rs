@@ -4,7 +4,7 @@
 
 use tp_field::{Aabb, ScalarField};
 
-use super::prep::{FaceBox, Prep};
+use super::prep::{prepare, FaceBox, Prep};
 use super::star::{star_fast, star_ok};
 
 /// F's answer on one face.
@@ -114,9 +114,29 @@ impl<'p> Faces<'_, 'p> {
         // boundary of the other sign are cut off one by one, the part of its
         // own sign is connected.
         let required = (crossings == 0).then_some(neg[cs[0]]);
-        match star_fast(touching, &fb, Some(axis), required, tau)
-            .or_else(|| star_ok(touching, &fb, Some(axis), required, tau))
-        {
+        let star = |touching: &[&Prep<'_>]| {
+            star_fast(touching, &fb, Some(axis), required, tau)
+                .or_else(|| star_ok(touching, &fb, Some(axis), required, tau))
+        };
+        let own_pieces = || {
+            // The face's own pieces: the field lists for the flat box only
+            // what holds its surface there (an intersection drops a solid's
+            // faces where another is provably outside: two turned solids
+            // touching along an edge).
+            let mut own = Vec::new();
+            if !field.surface()?.pieces(&fb, &mut own) {
+                return None;
+            }
+            let preps = prepare(&own, Some(&fb));
+            let refs: Vec<&Prep<'_>> = preps.iter().filter(|p| p.meets(&face)).collect();
+            if refs.is_empty() {
+                return (crossings == 0).then(|| neg[cs[0]]);
+            }
+            star(&refs)
+        };
+        // Failing that, on the face's own pieces.
+        let star = star(touching).or_else(own_pieces);
+        match star {
             Some(inside) => FaceAnswer::Star(inside),
             // Last resort for a face without crossings: the field's own
             // enclosure may still exclude 0 there (one more evaluation for a

@@ -269,14 +269,94 @@ fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool 
     }
     // A vertex the tight triangles share (solids meeting at a corner of
     // turned meshes).
-    tight.iter().any(|q| match q.piece().surface {
+    let vertex = tight.iter().any(|q| match world_triangle(q) {
+        Some(t) => t.iter().any(|&v| b.contains(v) && outside_all(v)),
+        None => false,
+    });
+    vertex || on_shared_edge(preps, &tight, b, tau)
+}
+
+/// A triangle piece in world coordinates.
+fn world_triangle<'a>(q: &'a Prep<'_>) -> Option<&'a [DVec3; 3]> {
+    match &q.piece().surface {
         tp_field::PieceSurface::Triangle(t)
             if q.piece().to_local == tp_field::DAffine3::IDENTITY =>
         {
-            t.iter().any(|&v| b.contains(v) && outside_all(v))
+            Some(t)
         }
-        _ => false,
+        _ => None,
+    }
+}
+
+/// [`touching_star`] on a line: when the tight pieces are world triangles
+/// that all have two vertices `a` and `e` (solids meeting along an edge
+/// of turned meshes), every point of the line through them lies exactly on
+/// every tight plane, though its coordinates are not floats. A point of
+/// that line in `b` (on a face, where the line crosses it) is then outside
+/// or on every tight piece exactly; it is computed rounded, within far less
+/// than `tau`, and every other piece must pass it with the margin `tau`.
+fn on_shared_edge(preps: &[&Prep<'_>], tight: &[&Prep<'_>], b: &Aabb, tau: f64) -> bool {
+    let Some(first) = tight.first().and_then(|q| world_triangle(q)) else {
+        return false;
+    };
+    let mut shared = first.iter().filter(|v| {
+        tight
+            .iter()
+            .all(|q| world_triangle(q).is_some_and(|t| t.contains(v)))
+    });
+    let (Some(&a), Some(&e)) = (shared.next(), shared.next()) else {
+        return false;
+    };
+    let Some(p) = line_point_in(a, e, b, tau) else {
+        return false;
+    };
+    preps.iter().all(|q| {
+        tight.iter().any(|t| std::ptr::eq(*t, *q))
+            || match q {
+                Prep::Tri { n, d, .. } => (n.dot(p) - d) / n.length() > tau,
+                _ => q.radial_ok(p, false, b),
+            }
     })
+}
+
+/// A point of the line through `a` and `e` at least `tau` inside the box
+/// `b` (across its other axes if it is flat: where the line crosses it,
+/// if the line is not nearly parallel to it), rounded.
+fn line_point_in(a: DVec3, e: DVec3, b: &Aabb, tau: f64) -> Option<DVec3> {
+    let d = e - a;
+    if let Some(axis) = (0..3).find(|&k| b.min[k] == b.max[k]) {
+        let steep = d[axis].abs() > 1e-6 * d.length();
+        if !steep {
+            return None;
+        }
+        let t = (b.min[axis] - a[axis]) / d[axis];
+        let mut p = a + t * d;
+        p[axis] = b.min[axis];
+        let inside = (0..3)
+            .filter(|&k| k != axis)
+            .all(|k| b.min[k] + tau < p[k] && p[k] < b.max[k] - tau);
+        return (inside && p.is_finite()).then_some(p);
+    }
+    // The line clipped to the box shrunk by tau; its middle.
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..3 {
+        let (lo, hi) = (b.min[k] + tau, b.max[k] - tau);
+        if d[k] == 0.0 {
+            if !(lo < a[k] && a[k] < hi) {
+                return None;
+            }
+            continue;
+        }
+        let (u, v) = ((lo - a[k]) / d[k], (hi - a[k]) / d[k]);
+        t0 = t0.max(u.min(v));
+        t1 = t1.min(u.max(v));
+    }
+    let meets = t0 < t1;
+    if !meets {
+        return None;
+    }
+    let p = a + 0.5 * (t0 + t1) * d;
+    (p.is_finite() && (0..3).all(|k| b.min[k] + tau < p[k] && p[k] < b.max[k] - tau)).then_some(p)
 }
 
 /// The corner or centre of `b` with the largest slack, if it exceeds `tau`:

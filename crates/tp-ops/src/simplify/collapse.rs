@@ -14,7 +14,8 @@ use tp_field::tp_mesh::selfx::triangles_intersect;
 use tp_field::{DVec3, Mesh, MeshSdf};
 
 use super::envelope::{
-    bound_farthest, piece_to_triangle, piece_within, split4, triangle_within, trusted, Reference,
+    bound_farthest, piece_to_triangle, piece_within, shift, split4, to_triangle, triangle_within,
+    trusted, Reference,
 };
 use super::grid::TriGrid;
 use super::quadric::Quadric;
@@ -35,8 +36,8 @@ const MIN_QUALITY: f64 = 0.05;
 const MIN_NORMAL_COS: f64 = 0.2;
 
 /// A reference piece's new owner: `(piece, its half when it was split,
-/// owning triangle)`.
-pub(super) type Owned = (u32, Option<[DVec3; 3]>, u32);
+/// owning triangle, the piece's proven distance to it)`.
+pub(super) type Owned = (u32, Option<[DVec3; 3]>, u32, f64);
 
 /// A heap entry: cost bits (costs are never negative, so their bits order
 /// as the numbers do), the edge, and its endpoints' stamps when pushed.
@@ -59,6 +60,9 @@ pub(super) struct Decimator<'a> {
     /// Pieces of the reference surface, each owned by the output triangle
     /// it is within `delta` of.
     pub(super) pieces: Vec<[DVec3; 3]>,
+    /// Each piece's proven bound on its distance to its owner (a quick
+    /// accept when the owner moves a little, [`shift`]).
+    pub(super) piece_far: Vec<f64>,
     pub(super) owner: Vec<u32>,
     pub(super) owned: Vec<Vec<u32>>,
     pub(super) grid: TriGrid,
@@ -123,6 +127,7 @@ impl<'a> Decimator<'a> {
             quadric,
             bound: vec![0.0; tris.len()],
             owner: (0..pieces.len() as u32).collect(),
+            piece_far: vec![0.0; pieces.len()],
             owned: (0..tris.len() as u32).map(|t| vec![t]).collect(),
             pieces,
             grid: TriGrid::new(1.0),
@@ -445,8 +450,12 @@ impl<'a> Decimator<'a> {
             // An old owner's new self first, else the first new triangle.
             let first = ids.iter().position(|&c| c == t).unwrap_or(0);
             let cut = self.cuts.iter().find(|c| c.0 == t).map(|c| (c.1, c.2));
+            // Every point of `t` is within this of `new[first]`.
+            let moved = shift(&self.corners(t), &new[first].1);
             for &piece in &self.owned[t as usize] {
                 let tri = self.pieces[piece as usize];
+                // A half of the piece is no farther from `t` than it.
+                let known = self.piece_far[piece as usize] + moved;
                 let parts = match cut {
                     Some((at, normal)) => cut_by_plane(&tri, at, normal),
                     None => vec![tri],
@@ -457,7 +466,7 @@ impl<'a> Decimator<'a> {
                     if !own(
                         &part,
                         new,
-                        first,
+                        (first, known),
                         delta,
                         MAX_SPLITS,
                         piece,
@@ -571,17 +580,19 @@ impl<'a> Decimator<'a> {
     /// Records the new owners of reference pieces (a piece replaced by its
     /// halves dies).
     pub(super) fn adopt(&mut self, owners: Vec<Owned>) {
-        for (piece, half, owner) in owners {
+        for (piece, half, owner, far) in owners {
             let id = match half {
                 None => piece,
                 Some(tri) => {
                     self.owner[piece as usize] = DEAD;
                     self.pieces.push(tri);
+                    self.piece_far.push(0.0);
                     self.owner.push(DEAD);
                     (self.pieces.len() - 1) as u32
                 }
             };
             self.owner[id as usize] = owner;
+            self.piece_far[id as usize] = far;
             self.owned[owner as usize].push(id);
         }
     }
@@ -621,14 +632,16 @@ fn cut_by_plane(tri: &[DVec3; 3], at: DVec3, normal: DVec3) -> Vec<[DVec3; 3]> {
 }
 
 /// Finds a new triangle (of `new`, ids `ids`) that `tri` is within
-/// `delta` of, trying first the one at position `first` (what its old
-/// owner became), halving `tri` up to `splits` times; records `(piece,
-/// half, owner)` in `owners`; `false` when some part of it has no owner.
+/// `delta` of, trying first the one at position `first.0` (what its old
+/// owner became; `first.1` bounds `tri`'s distance to it without a
+/// query), halving `tri` up to `splits` times; records `(piece, half,
+/// owner, distance)` in `owners`; `false` when some part of it has no
+/// owner.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn own(
     tri: &[DVec3; 3],
     new: &[([u32; 3], [DVec3; 3])],
-    first: usize,
+    (first, known): (usize, f64),
     delta: f64,
     splits: u32,
     piece: u32,
@@ -636,21 +649,31 @@ pub(super) fn own(
     ids: &[u32],
     owners: &mut Vec<Owned>,
 ) -> bool {
+    if known <= delta {
+        owners.push((piece, half, ids[first], known));
+        return true;
+    }
     let order = std::iter::once(first).chain((0..new.len()).filter(|&k| k != first));
     for k in order {
-        if piece_within(tri, &new[k].1, delta) {
-            owners.push((piece, half, ids[k]));
+        if let Some(far) = piece_within(tri, &new[k].1, delta) {
+            owners.push((piece, half, ids[k], far));
             return true;
         }
     }
     if splits == 0 {
         return false;
     }
+    // A corner farther than `delta` from every new triangle stays so in
+    // each half that holds it: no split can find it an owner.
+    let reached = |p: DVec3| new.iter().any(|n| to_triangle(p, &n.1) <= delta);
+    if !tri.iter().all(|&p| reached(p)) {
+        return false;
+    }
     split4(tri).iter().all(|h| {
         own(
             h,
             new,
-            first,
+            (first, f64::INFINITY),
             delta,
             splits - 1,
             piece,

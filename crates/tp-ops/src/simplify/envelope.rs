@@ -30,10 +30,26 @@ pub(super) fn piece_to_triangle(piece: &[DVec3; 3], t: &[DVec3; 3]) -> f64 {
     piece.iter().map(|&p| to_triangle(p, t)).fold(0.0, f64::max)
 }
 
-/// Whether every corner of `piece` (so every point of it) is within
-/// `delta` of triangle `t`, stopping at the first that is not.
-pub(super) fn piece_within(piece: &[DVec3; 3], t: &[DVec3; 3], delta: f64) -> bool {
-    piece.iter().all(|&p| to_triangle(p, t) <= delta)
+/// The largest distance from a corner of `piece` (so from any point of
+/// it) to triangle `t`, if it is at most `delta`; stops at the first corner
+/// farther.
+pub(super) fn piece_within(piece: &[DVec3; 3], t: &[DVec3; 3], delta: f64) -> Option<f64> {
+    let mut far = 0.0f64;
+    for &p in piece {
+        far = far.max(to_triangle(p, t));
+        if far > delta {
+            return None;
+        }
+    }
+    Some(far)
+}
+
+/// The largest distance from a point of triangle `new` to triangle `old`
+/// is at most this: the map between them by barycentric coordinates moves
+/// no point farther than its farthest-moved corner (corners paired in
+/// order, whatever the edit).
+pub(super) fn shift(old: &[DVec3; 3], new: &[DVec3; 3]) -> f64 {
+    (0..3).map(|i| old[i].distance(new[i])).fold(0.0, f64::max)
 }
 
 /// The four triangles of `t` split at its edges' midpoints.
@@ -84,10 +100,19 @@ pub(super) fn triangle_within(
     while let Some(piece) = stack.pop() {
         // First without a query: through a triangle `s` whose own bound
         // `b` is known, every point is within its distance to `s` plus `b`.
-        let through = local
-            .iter()
-            .map(|(s, b)| piece_to_triangle(&piece, s) + b)
-            .fold(f64::INFINITY, f64::min);
+        let mut through = f64::INFINITY;
+        for (s, b) in local {
+            // The same minimum as over every corner and triangle, skipping
+            // a triangle once a corner shows it cannot beat the best.
+            let mut far = *b;
+            for &p in &piece {
+                far = far.max(to_triangle(p, s) + b);
+                if far >= through {
+                    break;
+                }
+            }
+            through = through.min(far);
+        }
         if through <= delta {
             bound = bound.max(through);
             continue;

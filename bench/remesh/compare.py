@@ -10,7 +10,8 @@ its surface-distance check on) at tp's edge length, rerun once with the
 length scaled so that its vertex count matches tp's. For both: vertices,
 time, the smallest angle and the shares of angles under 20 and 10
 degrees (computed here), the topology change against the input,
-faces in self-intersections (pymeshlab's per-face test) and the
+faces in self-intersections (pymeshlab's per-face test, confirmed
+exactly as in `bench/simplify/compare.py`) and the
 two-sided Hausdorff distance to the input (as in
 `bench/simplify/compare.py`), as a fraction of the diagonal; for tp also
 its certified bound.
@@ -91,8 +92,8 @@ def main():
             row = dict(model=name, tool=label, vertices=int(len(np.unique(OF))), seconds=s, topology_kept=same,
                        genus=t["genus"], components=t["components"], min_angle=float(a.min()),
                        under20=float((a < 20).mean()), under10=float((a < 10).mean()),
-                       self_intersecting_faces=simplify.self_intersecting_faces(OV, OF),
                        hausdorff=simplify.hausdorff(OV, OF, V, F, rng) / diag)
+            row["self_intersecting_faces"], row["flagged_by_pymeshlab"] = simplify.self_intersecting_faces(OV, OF)
             if r is not None:
                 row.update(certified=r["certified"], bound=r["hausdorff_bound"] / diag)
                 if r["certified"] and (not same or row["self_intersecting_faces"] or row["hausdorff"] > row["bound"]):

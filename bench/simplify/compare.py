@@ -11,7 +11,8 @@ For each corpus model and ratio (10% and 1% of the triangles):
 - for every output: triangles, time, the topology change against the
   input (components, genus, closed; `../shared/peers/common.py`), faces in
   self-intersections (pymeshlab's per-face test, an outside tool for tp's
-  output too) and the two-sided Hausdorff distance to the input (every
+  output too, each candidate confirmed in exact rational arithmetic by
+  `exact_selfx.py`) and the two-sided Hausdorff distance to the input (every
   output vertex, the input's vertices and SAMPLES random points on each
   surface, exact point-to-mesh distances by libigl), as a fraction of the
   input's bounding-box diagonal; for tp also its certified bound.
@@ -65,11 +66,18 @@ def hausdorff(V1, F1, V2, F2, rng):
 
 
 def self_intersecting_faces(V, F):
+    """Faces in self-intersections: pymeshlab's per-face test (floating
+    point; it flags nearly coplanar neighbours) confirmed exactly
+    (`exact_selfx.py`). Returns (confirmed, flagged)."""
     import pymeshlab
+    from exact_selfx import confirmed_faces
+    if len(F) == 0:
+        return 0, 0
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(np.asarray(V, float), np.asarray(F, np.int32)))
     ms.compute_selection_by_self_intersections_per_face()
-    return int(ms.current_mesh().selected_face_number())
+    flagged = np.where(ms.current_mesh().face_selection_array())[0].tolist()
+    return confirmed_faces(np.asarray(V, float), np.asarray(F, np.int64), flagged), len(flagged)
 
 
 def peers(V, F, target):
@@ -158,8 +166,8 @@ def main():
                 row = dict(model=name, ratio=ratio, tool=label, triangles=int(len(OF)), seconds=secs,
                            topology_kept=same, genus=t["genus"], components=t["components"],
                            nonmanifold_edges=t["nonmanifold_edges"], boundary_edges=t["boundary_edges"],
-                           self_intersecting_faces=self_intersecting_faces(OV, OF) if len(OF) else 0,
                            hausdorff=hausdorff(OV, OF, V, F, rng) / diag)
+                row["self_intersecting_faces"], row["flagged_by_pymeshlab"] = self_intersecting_faces(OV, OF)
                 if rep is not None:
                     row.update(certified=rep["certified"], bound=rep["hausdorff_bound"] / diag,
                                target_reached=rep["target_reached"])

@@ -31,6 +31,7 @@ import json, os, subprocess, sys, tempfile, time
 HERE = os.path.dirname(os.path.abspath(__file__))
 PEERS = os.environ.get("TP_PEERS", os.path.join(HERE, "../../../shared/peers"))
 sys.path.insert(0, PEERS)
+sys.path.insert(0, os.path.join(HERE, ".."))
 
 import numpy as np  # noqa: E402
 import igl  # noqa: E402
@@ -38,6 +39,7 @@ import manifold3d as m3  # noqa: E402
 import skimage.measure as skm  # noqa: E402
 import trimesh  # noqa: E402
 from common import load, topology  # noqa: E402
+import sampling  # noqa: E402
 
 EPS = int(os.environ.get("EPS", "64"))
 OPS = os.environ.get("OPS", "union,difference,intersection").split(",")
@@ -76,21 +78,8 @@ def to_vf(M):
     return np.asarray(m.vert_properties[:, :3], float), np.asarray(m.tri_verts, np.int64)
 
 
-def surface_points(V, F, n, rng):
-    tm = trimesh.Trimesh(V, F, process=False)
-    pts, _ = trimesh.sample.sample_surface(tm, n, seed=int(rng.integers(1 << 31)))
-    return np.asarray(pts, float)
-
-
-def one_sided(P, V, F):
-    d2, _, _ = igl.point_mesh_squared_distance(P, V, F.astype(np.int64))
-    return float(np.sqrt(d2.max())) if len(d2) else 0.0
-
-
 def hausdorff(V1, F1, V2, F2, rng):
-    a = np.vstack([V1, surface_points(V1, F1, SAMPLES, rng)])
-    b = np.vstack([V2, surface_points(V2, F2, SAMPLES, rng)])
-    return max(one_sided(a, V2, F2), one_sided(b, V1, F1))
+    return sampling.hausdorff(V1, F1, V2, F2, rng, SAMPLES)
 
 
 def tp_boolean(a, b, op, out):

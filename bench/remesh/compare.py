@@ -95,10 +95,7 @@ def main():
                        hausdorff=simplify.hausdorff(OV, OF, V, F, rng) / diag)
             row["self_intersecting_faces"], row["flagged_by_pymeshlab"] = simplify.self_intersecting_faces(OV, OF)
             if r is not None:
-                row.update(certified=r["certified"], bound=r["hausdorff_bound"] / diag)
-                if r["certified"] and (not same or row["self_intersecting_faces"] or row["hausdorff"] > row["bound"]):
-                    bad += 1
-                    row["wrong"] = True
+                bad += simplify.verdict(row, r, same, diag)
             rows.append(row)
             print(json.dumps(row), flush=True)
     print()

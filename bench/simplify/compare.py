@@ -31,11 +31,12 @@ import json, os, subprocess, sys, tempfile, time
 HERE = os.path.dirname(os.path.abspath(__file__))
 PEERS = os.environ.get("TP_PEERS", os.path.join(HERE, "../../../shared/peers"))
 sys.path.insert(0, PEERS)
+sys.path.insert(0, os.path.join(HERE, ".."))
 
 import numpy as np  # noqa: E402
-import igl  # noqa: E402
 import trimesh  # noqa: E402
 from common import load, topology  # noqa: E402
+import sampling  # noqa: E402
 
 MODELS = os.environ.get("TP_MODELS", os.path.join(HERE, "../../../shared/models"))
 RATIOS = [float(r) for r in os.environ.get("RATIOS", "0.1,0.01").split(",")]
@@ -45,24 +46,18 @@ TP_ARGS = os.environ.get("TP_ARGS", "").split()
 DEFAULT = ["armadillo-igl", "fertility", "igea", "rocker-arm", "tray-bottom", "botijo"]
 
 
-def surface_points(V, F, n, rng):
-    tm = trimesh.Trimesh(V, F, process=False)
-    pts, _ = trimesh.sample.sample_surface(tm, n, seed=int(rng.integers(1 << 31)))
-    return np.asarray(pts, float)
-
-
-def one_sided(P, V, F):
-    d2, _, _ = igl.point_mesh_squared_distance(P, V, F.astype(np.int64))
-    return float(np.sqrt(d2.max())) if len(d2) else float("inf")
-
-
 def hausdorff(V1, F1, V2, F2, rng):
-    """Two-sided, sampled both ways with exact point-to-mesh distances."""
-    if len(F1) == 0 or len(F2) == 0:
-        return float("inf")
-    a = np.vstack([V1, surface_points(V1, F1, SAMPLES, rng)])
-    b = np.vstack([V2, surface_points(V2, F2, SAMPLES, rng)])
-    return max(one_sided(a, V2, F2), one_sided(b, V1, F1))
+    return sampling.hausdorff(V1, F1, V2, F2, rng, SAMPLES)
+
+
+def verdict(row, rep, same, diag):
+    """Adds tp's certificate to `row`; whether a certified output broke
+    it (topology changed, a self-intersection, or farther than its bound)."""
+    row.update(certified=rep["certified"], bound=rep["hausdorff_bound"] / diag)
+    wrong = rep["certified"] and (not same or row["self_intersecting_faces"] > 0 or row["hausdorff"] > row["bound"])
+    if wrong:
+        row["wrong"] = True
+    return wrong
 
 
 def self_intersecting_faces(V, F):
@@ -169,11 +164,8 @@ def main():
                            hausdorff=hausdorff(OV, OF, V, F, rng) / diag)
                 row["self_intersecting_faces"], row["flagged_by_pymeshlab"] = self_intersecting_faces(OV, OF)
                 if rep is not None:
-                    row.update(certified=rep["certified"], bound=rep["hausdorff_bound"] / diag,
-                               target_reached=rep["target_reached"])
-                    if rep["certified"] and (not same or row["self_intersecting_faces"] or row["hausdorff"] > row["bound"]):
-                        bad += 1
-                        row["wrong"] = True
+                    row["target_reached"] = rep["target_reached"]
+                    bad += verdict(row, rep, same, diag)
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     print()

@@ -8,7 +8,7 @@ use clap::Args;
 use tp_field::scene::Scene;
 use tp_ops::{Op, Solid};
 
-use crate::certify::{certify, check_output, CertifyArgs};
+use crate::certify::{cancel_on_ctrl_c, certify, check_output, CertifyArgs};
 
 #[derive(Args)]
 pub struct BooleanArgs {
@@ -35,6 +35,8 @@ pub struct CsgArgs {
 
 pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.a, &args.b], args.cert.force)?;
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    cancel_on_ctrl_c();
     let a = Solid::load(&args.a)?;
     let b = Solid::load(&args.b)?;
     let solid = args
@@ -46,6 +48,8 @@ pub fn run_boolean(args: &BooleanArgs) -> Result<ExitCode> {
 
 pub fn run_csg(args: &CsgArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.scene], args.cert.force)?;
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    cancel_on_ctrl_c();
     let scene = Scene::from_path(&args.scene)?;
     certify(Solid::from_scene(&scene, &args.scene)?, &args.cert)
 }

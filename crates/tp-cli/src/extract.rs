@@ -14,8 +14,8 @@ use tp_mc::{extract_field, Grid, Interpolation, McError, Settings};
 use tp_ops::Solid;
 
 use crate::certify::{
-    certify, check_output, exec_with_bar, print_warnings, stopped, write_unless_cancelled,
-    CertifyArgs,
+    cancel_on_ctrl_c, certify, check_output, exec_with_bar, print_warnings, stopped,
+    write_unless_cancelled, CertifyArgs,
 };
 use crate::report::{print_json, table, UniformJson};
 
@@ -43,6 +43,8 @@ pub struct ExtractArgs {
 
 pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.input], args.cert.force)?;
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    cancel_on_ctrl_c();
     match args.uniform {
         Some(n) => run_uniform(args, n),
         None => certify(Solid::load(&args.input)?, &args.cert),
@@ -82,7 +84,7 @@ fn run_uniform(args: &ExtractArgs, n: usize) -> Result<ExitCode> {
     let grid = Grid::new(dims, lo, DVec3::splat(h));
 
     let bar = crate::progress::Progress::new("extracting", args.cert.quiet);
-    let cancel = crate::certify::cancel_on_ctrl_c();
+    let cancel = cancel_on_ctrl_c();
     let settings = Settings {
         interpolation: if args.linear {
             Interpolation::Linear

@@ -9,7 +9,7 @@ use clap::Args;
 use tp_field::scene::Scene;
 use tp_ops::{MinkowskiOp, Solid, Tool};
 
-use crate::certify::{certify, check_output, CertifyArgs};
+use crate::certify::{cancel_on_ctrl_c, certify, check_output, CertifyArgs};
 
 #[derive(Args)]
 pub struct MinkowskiArgs {
@@ -35,6 +35,8 @@ pub struct MinkowskiArgs {
 
 pub fn run(args: &MinkowskiArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.a, &args.b], args.cert.force)?;
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    cancel_on_ctrl_c();
     let tool = load_tool(&args.b)?;
     let tool = if args.negate_b { tool.negated() } else { tool };
     let solid = match tool {

@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::Args;
 use tp_ops::Solid;
 
-use crate::certify::{certify, check_output, CertifyArgs};
+use crate::certify::{cancel_on_ctrl_c, certify, check_output, CertifyArgs};
 
 #[derive(Args)]
 pub struct OffsetArgs {
@@ -26,6 +26,8 @@ pub struct OffsetArgs {
 
 pub fn run(args: &OffsetArgs) -> Result<ExitCode> {
     check_output(&args.cert.output, &[&args.input], args.cert.force)?;
+    // Signals are caught from here on: a TERM while reading exits 130 too.
+    cancel_on_ctrl_c();
     let solid = Solid::load(&args.input)?;
     certify(tp_ops::offset(&solid, args.distance)?, &args.cert)
 }

@@ -361,3 +361,57 @@ fn numbers_are_readable_at_any_scale() {
         assert!(!text.contains("0.000000,"), "{text}");
     }
 }
+
+/// A TERM that arrives while a certified command still reads its input
+/// exits 130 like one during the work (the handler is installed before
+/// the read), with nothing written: extract, boolean and offset on a
+/// 45 MB OBJ (two million unreferenced vertices and a tetrahedron, so the
+/// reading is long and the rest is short) signalled 0.3 s in.
+#[cfg(unix)]
+#[test]
+fn signals_while_reading_the_input_exit_130() {
+    use std::fmt::Write as _;
+    let d = dir("signal-read");
+    let input = d.join("slow.obj");
+    let mut text = String::with_capacity(48 << 20);
+    for k in 0..2_000_000 {
+        writeln!(text, "v {}.5 {}.25 7.125", k % 1000 + 10, k / 1000).unwrap();
+    }
+    text.push_str("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n");
+    let b = 2_000_001;
+    for [i, j, l] in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+        writeln!(text, "f {} {} {}", b + i, b + j, b + l).unwrap();
+    }
+    std::fs::write(&input, text).unwrap();
+    let out = d.join("out.obj");
+    let (i, o) = (s(&input), s(&out));
+    for args in [
+        vec!["extract", i, "-o", o],
+        vec!["boolean", i, "@sphere", "--op", "union", "-o", o],
+        vec!["offset", i, "--distance", "0.1", "-o", o],
+    ] {
+        let child = Command::new(tp_path())
+            .args(&args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs_f64(0.3));
+        let sent = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let done = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(130), "{}: {err}", args[0]);
+        assert!(!out.exists(), "{}: wrote {o}", args[0]);
+        assert!(
+            temporaries(&d).is_empty(),
+            "{}: {:?}",
+            args[0],
+            temporaries(&d)
+        );
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -5,6 +5,8 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+mod common;
+
 fn tp(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_tp"))
         .args(args)
@@ -713,26 +715,18 @@ fn signals_cancel_with_exit_code_130_and_leave_nothing() {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join("sphere.obj");
-        let child = Command::new(env!("CARGO_BIN_EXE_tp"))
-            .args([
+        let done = common::signalled(
+            &[
                 "extract",
                 "@sphere",
                 "--eps-rel",
                 "1/1500",
                 "-o",
                 out.to_str().unwrap(),
-            ])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(std::time::Duration::from_secs_f64(after));
-        let sent = Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(sent.success());
-        let done = child.wait_with_output().unwrap();
+            ],
+            signal,
+            after,
+        );
         let err = String::from_utf8_lossy(&done.stderr);
         assert_eq!(
             done.status.code(),

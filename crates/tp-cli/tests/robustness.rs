@@ -14,6 +14,8 @@ use std::process::{Command, Output};
 use serde_json::Value;
 use tp_mc::npy::{self, Data};
 
+mod common;
+
 fn tp_path() -> &'static str {
     env!("CARGO_BIN_EXE_tp")
 }
@@ -390,19 +392,7 @@ fn signals_while_reading_the_input_exit_130() {
         vec!["boolean", i, "@sphere", "--op", "union", "-o", o],
         vec!["offset", i, "--distance", "0.1", "-o", o],
     ] {
-        let child = Command::new(tp_path())
-            .args(&args)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(std::time::Duration::from_secs_f64(0.3));
-        let sent = Command::new("kill")
-            .args(["-TERM", &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(sent.success());
-        let done = child.wait_with_output().unwrap();
+        let done = common::signalled(&args, "-TERM", 0.3);
         let err = String::from_utf8_lossy(&done.stderr);
         assert_eq!(done.status.code(), Some(130), "{}: {err}", args[0]);
         assert!(!out.exists(), "{}: wrote {o}", args[0]);

@@ -5,6 +5,8 @@ use std::process::Command;
 
 use serde_json::Value;
 
+mod common;
+
 fn tp(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_tp"))
         .args(args)
@@ -76,26 +78,18 @@ fn simplify_is_cancelled_by_a_signal() {
         String::from_utf8_lossy(&made.stderr)
     );
     let out = dir.join("small.obj");
-    let child = Command::new(env!("CARGO_BIN_EXE_tp"))
-        .args([
+    let done = common::signalled(
+        &[
             "simplify",
             f,
             "--ratio",
             "0.01",
             "-o",
             out.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs_f64(1.0));
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let done = child.wait_with_output().unwrap();
+        ],
+        "-TERM",
+        1.0,
+    );
     let err = String::from_utf8_lossy(&done.stderr);
     assert_eq!(done.status.code(), Some(130), "{err}");
     let left: Vec<_> = std::fs::read_dir(&dir)

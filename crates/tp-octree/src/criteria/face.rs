@@ -127,7 +127,8 @@ impl<'p> Faces<'_, 'p> {
             if !field.surface()?.pieces(&fb, &mut own) {
                 return None;
             }
-            let preps = prepare(&own, Some(&fb));
+            // (No corner sides: the star tests do not read them.)
+            let preps = prepare(&own, None);
             let refs: Vec<&Prep<'_>> = preps.iter().filter(|p| p.meets(&face)).collect();
             if refs.is_empty() {
                 return (crossings == 0).then(|| neg[cs[0]]);

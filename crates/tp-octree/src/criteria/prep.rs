@@ -194,6 +194,15 @@ impl Prep<'_> {
         }
     }
 
+    /// The triangle, when the piece is one in world coordinates (a mesh's
+    /// own, not placed by a transform).
+    pub(super) fn world_triangle(&self) -> Option<&[DVec3; 3]> {
+        match &self.piece().surface {
+            PieceSurface::Triangle(t) if self.piece().to_local == DAffine3::IDENTITY => Some(t),
+            _ => None,
+        }
+    }
+
     /// Whether the piece may meet the (possibly flat) world box `b`, with
     /// `b`'s padding for rounding: see [`FaceBox`].
     pub(super) fn meets(&self, b: &FaceBox) -> bool {

@@ -19,7 +19,7 @@
 
 use tp_field::coplanar::{coincidence, line_crosses_inside, Coincidence};
 use tp_field::mesh_sdf::CrossingTriangle;
-use tp_field::{Aabb, DAffine3, DVec3, Piece, PieceSurface, RootCount, ScalarField};
+use tp_field::{Aabb, DVec3, RootCount, ScalarField};
 
 use super::prep::Prep;
 
@@ -106,14 +106,7 @@ pub(super) fn regular_pieces<'p>(
 /// The triangle every member of `plane` is, when they are all the same
 /// triangle in world coordinates (the same three vertices, in any order).
 fn one_triangle(preps: &[&Prep<'_>], plane: &Plane) -> Option<[DVec3; 3]> {
-    let tri = |k: usize| match preps[k].piece() {
-        Piece {
-            surface: PieceSurface::Triangle(t),
-            to_local,
-            ..
-        } if *to_local == DAffine3::IDENTITY => Some(*t),
-        _ => None,
-    };
+    let tri = |k: usize| preps[k].world_triangle().copied();
     let t = tri(plane.members[0].0)?;
     let key = |t: &[DVec3; 3]| {
         let mut k = t.map(|p| p.to_array().map(f64::to_bits));
@@ -146,12 +139,7 @@ fn triangle_sides(
         if member(k) {
             continue;
         }
-        let PieceSurface::Triangle(u) = &q.piece().surface else {
-            return None;
-        };
-        if q.piece().to_local != DAffine3::IDENTITY {
-            return None;
-        }
+        let u = q.world_triangle()?;
         if !misses_inside(u, t) {
             return None;
         }

@@ -269,23 +269,11 @@ fn touching_star(preps: &[&Prep<'_>], b: &Aabb, guess: DVec3, tau: f64) -> bool 
     }
     // A vertex the tight triangles share (solids meeting at a corner of
     // turned meshes).
-    let vertex = tight.iter().any(|q| match world_triangle(q) {
+    let vertex = tight.iter().any(|q| match q.world_triangle() {
         Some(t) => t.iter().any(|&v| b.contains(v) && outside_all(v)),
         None => false,
     });
     vertex || on_shared_edge(preps, &tight, b, tau)
-}
-
-/// A triangle piece in world coordinates.
-fn world_triangle<'a>(q: &'a Prep<'_>) -> Option<&'a [DVec3; 3]> {
-    match &q.piece().surface {
-        tp_field::PieceSurface::Triangle(t)
-            if q.piece().to_local == tp_field::DAffine3::IDENTITY =>
-        {
-            Some(t)
-        }
-        _ => None,
-    }
 }
 
 /// [`touching_star`] on a line: when the tight pieces are world triangles
@@ -296,13 +284,13 @@ fn world_triangle<'a>(q: &'a Prep<'_>) -> Option<&'a [DVec3; 3]> {
 /// or on every tight piece exactly; it is computed rounded, within far less
 /// than `tau`, and every other piece must pass it with the margin `tau`.
 fn on_shared_edge(preps: &[&Prep<'_>], tight: &[&Prep<'_>], b: &Aabb, tau: f64) -> bool {
-    let Some(first) = tight.first().and_then(|q| world_triangle(q)) else {
+    let Some(first) = tight.first().and_then(|q| q.world_triangle()) else {
         return false;
     };
     let mut shared = first.iter().filter(|v| {
         tight
             .iter()
-            .all(|q| world_triangle(q).is_some_and(|t| t.contains(v)))
+            .all(|q| q.world_triangle().is_some_and(|t| t.contains(v)))
     });
     let (Some(&a), Some(&e)) = (shared.next(), shared.next()) else {
         return false;

@@ -49,6 +49,16 @@ pub struct CertifyArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Creases whose surface normals differ by more than this angle
+    /// (degrees) get vertices on them, inside certified cells and on their
+    /// faces, wherever the certificate allows (default 30; for `tp remesh`,
+    /// edges turning by more are creases whose vertices stay, default 45).
+    #[arg(long, value_name = "DEG")]
+    pub feature_angle: Option<f64>,
+    /// Keep every cell's plain polygon: no vertices placed on creases and
+    /// corners (sharp edges come out chamfered).
+    #[arg(long)]
+    pub no_features: bool,
     /// Write the output even when it is one of the inputs (the same file,
     /// also through links), which is refused otherwise.
     #[arg(long)]
@@ -335,6 +345,15 @@ pub fn exec_with_bar(
     Ok(memory.apply(exec))
 }
 
+/// The feature angle of the command line, `None` with `--no-features`.
+fn feature_angle_of(a: &CertifyArgs) -> Result<Option<f64>> {
+    let angle = a.feature_angle.unwrap_or(tp_octree::DEFAULT_FEATURE_ANGLE);
+    if !(angle > 0.0 && angle < 180.0) {
+        bail!("--feature-angle must be between 0 and 180 degrees, got {angle}");
+    }
+    Ok((!a.no_features).then_some(angle))
+}
+
 /// The options of a run from the command line, with its progress bar
 /// (labelled `what`) and the Ctrl-C/SIGTERM token its `exec` holds.
 pub fn options_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Cancel)> {
@@ -348,6 +367,7 @@ pub fn options_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Can
         max_depth: a.max_depth,
         max_cells: a.max_cells,
         exec,
+        feature_angle: feature_angle_of(a)?,
     };
     Ok((config, bar, cancel))
 }

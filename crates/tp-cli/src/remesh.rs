@@ -19,16 +19,16 @@ pub struct RemeshArgs {
     /// The target edge length (default: the input's mean edge length).
     #[arg(long, value_name = "L")]
     edge_length: Option<f64>,
-    /// Edges whose triangles turn by more than this many degrees are
-    /// creases: their vertices are kept.
-    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
-    feature_angle: f64,
     /// Rounds of split, collapse, flip and smooth.
     #[arg(long, value_name = "N", default_value_t = 5)]
     iterations: usize,
     #[command(flatten)]
     cert: CertifyArgs,
 }
+
+/// The default crease angle of remeshing, in degrees: edges whose
+/// triangles turn by more are creases, their vertices kept.
+const REMESH_FEATURE_ANGLE: f64 = 45.0;
 
 pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
     let a = &args.cert;
@@ -38,18 +38,12 @@ pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
             bail!("--edge-length must be a finite positive length, got {l}");
         }
     }
-    if !(0.0..=180.0).contains(&args.feature_angle) {
-        bail!(
-            "--feature-angle must be between 0 and 180 degrees, got {}",
-            args.feature_angle
-        );
-    }
     // Signals are caught from here on: a TERM while reading exits 130 too.
     let (config, bar, cancel) = options_of(a, "remeshing")?;
     let mesh = tp_ops::load_mesh(&args.input, None)?;
     let options = RemeshOptions {
         edge_length: args.edge_length,
-        feature_angle: args.feature_angle,
+        feature_angle: a.feature_angle.unwrap_or(REMESH_FEATURE_ANGLE),
         iterations: args.iterations,
     };
     let t0 = Instant::now();

@@ -159,6 +159,7 @@ pub struct CertificateJson<'a> {
     domain: BoxJson,
     samples: usize,
     patch_failures: usize,
+    features: FeaturesJson,
     problems: &'a [String],
     /// The warnings as the user reads them.
     warnings: Vec<String>,
@@ -173,6 +174,14 @@ struct CellJson {
     max: [f64; 3],
     level: u32,
     criterion: &'static str,
+}
+
+/// [`tp_octree::FeatureCounts`] in [`CertificateJson`].
+#[derive(Serialize)]
+struct FeaturesJson {
+    vertices: usize,
+    face_points: usize,
+    fallbacks: usize,
 }
 
 /// [`LeafCounts`] in [`CertificateJson`].
@@ -223,6 +232,11 @@ impl<'a> CertificateJson<'a> {
             domain: BoxJson::from(&c.domain),
             samples: c.samples,
             patch_failures: c.patch_failures,
+            features: FeaturesJson {
+                vertices: c.features.vertices,
+                face_points: c.features.face_points,
+                fallbacks: c.features.fallbacks,
+            },
             problems: &c.problems,
             warnings: c.warnings.iter().map(ToString::to_string).collect(),
             seconds,

@@ -334,6 +334,54 @@ fn extract_certified_reports_and_exit_codes() {
 }
 
 #[test]
+fn extract_places_feature_vertices_unless_turned_off() {
+    let scene = temp("turned-box.json");
+    std::fs::write(
+        &scene,
+        r#"{"transform": {"rotate": {"axis": [0.3, 0.5, 1], "degrees": 17}, "node": {"box": {"size": [1, 0.7, 0.5]}}}}"#,
+    )
+    .unwrap();
+    let out = temp("turned-box.obj");
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "extract",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(&["--eps-rel", "1/16", "--json", "-q"]);
+        a.extend_from_slice(extra);
+        let run = tp(&a);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        serde_json::from_slice::<Value>(&run.stdout).unwrap()["features"].clone()
+    };
+    let sharp = run(&[]);
+    assert!(sharp["vertices"].as_u64().unwrap() > 0, "{sharp}");
+    assert!(sharp["face_points"].as_u64().unwrap() > 0, "{sharp}");
+    let plain = run(&["--no-features"]);
+    for key in ["vertices", "face_points", "fallbacks"] {
+        assert_eq!(plain[key], 0, "{plain}");
+    }
+    // A sharper angle than the box's right angles finds no crease.
+    assert_eq!(run(&["--feature-angle", "100"])["vertices"], 0);
+    let bad = tp(&[
+        "extract",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--feature-angle",
+        "0",
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--feature-angle"));
+}
+
+#[test]
 fn extract_remeshes_a_builtin_mesh_with_its_topology() {
     let out = temp("torus-remeshed.obj");
     let run = tp(&[

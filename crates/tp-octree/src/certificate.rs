@@ -26,6 +26,19 @@ impl LeafCounts {
     }
 }
 
+/// The sharp features an extraction placed (ADR 0015).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FeatureCounts {
+    /// Certified cells whose polygon is fanned from a vertex on the crease
+    /// or corner inside it.
+    pub vertices: usize,
+    /// Points on a crease where it crosses a face square with one chord.
+    pub face_points: usize,
+    /// Certified cells with a crease that kept the plain polygon (more than
+    /// one loop, or the feature point outside the cell).
+    pub fallbacks: usize,
+}
+
 /// A leaf that could not be certified.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UncertifiedCell {
@@ -86,10 +99,17 @@ pub struct Certificate {
     /// that know the inputs (`tp_ops`, the CLI); empty from
     /// [`crate::extract`].
     pub warnings: Vec<tp_field::Warning>,
+    /// The sharp features placed (all zero with them turned off).
+    pub features: FeatureCounts,
 }
 
 impl Certificate {
-    pub(crate) fn new(tree: &Octree, topology: TopologyReport, patch_failures: usize) -> Self {
+    pub(crate) fn new(
+        tree: &Octree,
+        topology: TopologyReport,
+        patch_failures: usize,
+        features: FeatureCounts,
+    ) -> Self {
         let mut leaves = LeafCounts::default();
         let mut depth_histogram = vec![0; tree.depth() as usize + 1];
         let mut uncertified = Vec::new();
@@ -160,6 +180,7 @@ impl Certificate {
             topology,
             problems,
             warnings: Vec::new(),
+            features,
         }
     }
 
@@ -182,6 +203,7 @@ impl Certificate {
             topology: tp_field::Mesh::empty().report(),
             problems: Vec::new(),
             warnings: Vec::new(),
+            features: FeatureCounts::default(),
         }
     }
 

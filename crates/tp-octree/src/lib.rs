@@ -83,10 +83,13 @@ pub mod lp;
 mod octree;
 mod polygonize;
 
-pub use certificate::{Certificate, LeafCounts, UncertifiedCell};
+pub use certificate::{Certificate, FeatureCounts, LeafCounts, UncertifiedCell};
 pub use error::OctreeError;
-pub use octree::{Criterion, Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH};
-pub use polygonize::polygonize;
+pub use octree::{
+    Criterion, Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, DEFAULT_FEATURE_ANGLE,
+    MAX_DEPTH,
+};
+pub use polygonize::{polygonize, Polygonized};
 
 pub use glam::DVec2;
 pub use tp_mc::tp_field::DVec3;
@@ -143,7 +146,15 @@ pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction,
             ..options.clone()
         },
     )?;
-    let (mesh, failures) = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
-    let certificate = Certificate::new(&tree, mesh.report(), failures);
-    Ok(Extraction { mesh, certificate })
+    let out = polygonize(
+        &tree,
+        field,
+        options.feature_angle,
+        &options.exec.span(0.8, 1.0),
+    )?;
+    let certificate = Certificate::new(&tree, out.mesh.report(), out.failures, out.features);
+    Ok(Extraction {
+        mesh: out.mesh,
+        certificate,
+    })
 }

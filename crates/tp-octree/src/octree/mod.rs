@@ -25,7 +25,9 @@ mod samples;
 pub(crate) use hints::Hints;
 use lattice::{CellKey, PointKey};
 use lattice::{Corner, FaceKey};
-pub use options::{Criterion, Eps, Leaf, LeafKind, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH};
+pub use options::{
+    Criterion, Eps, Leaf, LeafKind, Options, DEFAULT_EXTRA_DEPTH, DEFAULT_FEATURE_ANGLE, MAX_DEPTH,
+};
 use samples::Samples;
 
 /// An adaptive octree whose leaves passed (or are reported as failing) the

@@ -59,7 +59,16 @@ pub struct Options {
     /// (checked before each level is allocated and watched while it is
     /// built; [`OctreeError::MemoryBudget`]).
     pub exec: Exec,
+    /// Sharp features (ADR 0015): creases whose surface normals differ by
+    /// more than this angle (degrees) get vertices on them, inside the
+    /// certified cells and on their faces, wherever the certificate allows
+    /// (the cells' topology argument is unchanged); `None` keeps every
+    /// cell's plain polygon. Default: [`DEFAULT_FEATURE_ANGLE`].
+    pub feature_angle: Option<f64>,
 }
+
+/// The default [`Options::feature_angle`], in degrees.
+pub const DEFAULT_FEATURE_ANGLE: f64 = 30.0;
 
 /// The default is [`Options::fast`].
 impl Default for Options {
@@ -70,6 +79,7 @@ impl Default for Options {
             domain: None,
             max_cells: 40_000_000,
             exec: Exec::default(),
+            feature_angle: Some(DEFAULT_FEATURE_ANGLE),
         }
     }
 }

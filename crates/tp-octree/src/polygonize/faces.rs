@@ -29,6 +29,7 @@ impl Leaves<'_> {
             _ => self.neg(p),
         };
         sc.chords.clear();
+        sc.lone.clear();
         for f in 0..6 {
             let (axis, side) = (f / 2, f as u32 % 2);
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -136,6 +137,11 @@ impl Leaves<'_> {
                 chords.push((keys[i], keys[j], mid));
             },
         );
+        if sc.record && n == 2 {
+            if let Some(&(a, b, None)) = sc.chords.last() {
+                sc.lone.push((a, b, sq.o, sq.s, axis));
+            }
+        }
     }
 
     /// The keys of the `count` crossings of the lattice edge from `lo`

@@ -16,6 +16,8 @@ pub(super) struct Loops {
     /// Runs of `keys` by the field of the leaf they came from: (index in
     /// [`Leaves::fields`], number of keys).
     pub(super) owners: Vec<(u32, u32)>,
+    /// The leaf of each polygon (index in [`crate::Octree::leaves`]).
+    pub(super) leaf: Vec<u32>,
 }
 
 impl Loops {

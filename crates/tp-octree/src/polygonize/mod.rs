@@ -27,11 +27,13 @@ use tp_field::exec::Exec;
 use rayon::prelude::*;
 use tp_field::{DVec3, Mesh, ScalarField};
 
+use crate::certificate::FeatureCounts;
 use crate::octree::lattice::{Corner, OwnedKey, VertexKey, VertexKind};
 use crate::octree::{Leaf, LeafKind, Octree};
 use crate::OctreeError;
 
 mod faces;
+mod features;
 mod loops;
 mod plain;
 #[cfg(test)]
@@ -58,6 +60,12 @@ struct Scratch {
     side: Vec<Key>,
     stack: Vec<Square>,
     used: Vec<bool>,
+    /// Whether [`Leaves::leaf_chords`] records the chords of squares with
+    /// one chord (and no middle vertex) in `lone`, for the feature pass.
+    record: bool,
+    /// Those chords: from, to, and their square's lattice corner, size
+    /// and normal axis.
+    lone: Vec<(Key, Key, [u32; 3], u32, usize)>,
 }
 
 /// The polygonizer over the leaves of one octree.
@@ -71,14 +79,33 @@ struct Leaves<'a> {
     /// Whether plain leaves take their loops from the table (always, but
     /// in the test that compares both paths).
     use_plain: bool,
+    /// The cosine of the feature angle, `None` without sharp features.
+    cos_feature: Option<f64>,
+}
+
+/// A polygonized octree: the mesh, the cells whose boundary curves could
+/// not be closed, and the sharp features placed.
+#[derive(Debug)]
+pub struct Polygonized {
+    /// The welded, indexed, oriented mesh.
+    pub mesh: Mesh,
+    /// Cells whose boundary curves could not be closed into loops (zero
+    /// when every leaf is certified; non-zero makes the output
+    /// uncertified).
+    pub failures: usize,
+    /// Feature vertices and face points placed (ADR 0015).
+    pub features: FeatureCounts,
 }
 
 /// Polygonizes the leaves of `tree` (built on `field`): every certified
 /// surface leaf, and the uncertified leaves with a sign change. Returns the
-/// welded, indexed, oriented mesh (vertices in increasing key order) and
+/// welded, indexed, oriented mesh (the crossings in increasing key order,
+/// then the face points, then the fans' vertices) and
 /// the number of cells whose boundary curves could not be closed into
 /// loops (zero when every leaf is certified; a non-zero count makes the
-/// output uncertified). The holes such cells leave are closed by fans
+/// output uncertified). With `feature_angle` (degrees), creases sharper
+/// than it get vertices on them inside the cells and on the faces where
+/// the certificate allows (ADR 0015). The holes such cells leave are closed by fans
 /// from their centroids (`Mesh::fill_holes`), so the mesh is closed
 /// wherever its boundary curves form loops. Output does not depend on the thread count; it
 /// runs in `exec`'s pool, stops when its token is cancelled and reports
@@ -90,27 +117,30 @@ struct Leaves<'a> {
 pub fn polygonize(
     tree: &Octree,
     field: &dyn ScalarField,
+    feature_angle: Option<f64>,
     exec: &Exec,
-) -> Result<(Mesh, usize), OctreeError> {
-    polygonize_with(tree, field, exec, true)
+) -> Result<Polygonized, OctreeError> {
+    polygonize_with(tree, field, feature_angle, exec, true)
 }
 
 /// [`polygonize`], with plain leaves polygonized from the table or not.
 fn polygonize_with(
     tree: &Octree,
     field: &dyn ScalarField,
+    feature_angle: Option<f64>,
     exec: &Exec,
     use_plain: bool,
-) -> Result<(Mesh, usize), OctreeError> {
-    let out: Result<(Mesh, usize), OctreeError> = exec.install(|| {
+) -> Result<Polygonized, OctreeError> {
+    let out: Result<Polygonized, OctreeError> = exec.install(|| {
         let leaves = Leaves {
             tree,
             field,
             fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
             use_plain,
+            cos_feature: feature_angle.map(|a| a.to_radians().cos()),
         };
-        let mut mesh = leaves.run(exec)?;
+        let (mut mesh, features) = leaves.run(exec)?;
         let failures = leaves.failures.load(Ordering::Relaxed);
         // The polygons of a cell whose curves do not close are left out;
         // the holes they leave (and any crack beside an uncertified leaf)
@@ -123,7 +153,11 @@ fn polygonize_with(
         {
             mesh.fill_holes();
         }
-        Ok((mesh, failures))
+        Ok(Polygonized {
+            mesh,
+            failures,
+            features,
+        })
     });
     out.map_err(|e| e.explained(exec))
 }
@@ -154,7 +188,7 @@ impl Leaves<'_> {
         })
     }
 
-    fn run(&self, exec: &Exec) -> Result<Mesh, OctreeError> {
+    fn run(&self, exec: &Exec) -> Result<(Mesh, FeatureCounts), OctreeError> {
         const BLOCK: usize = 4096;
         let cells: Vec<usize> = self
             .tree
@@ -186,6 +220,7 @@ impl Leaves<'_> {
                             self.fail();
                         }
                     }
+                    loops.leaf.resize(loops.loops.len(), i as u32);
                     let added = (loops.keys.len() - before) as u32;
                     let owner = self.tree.leaf_owner(i);
                     match loops.owners.last_mut() {
@@ -252,49 +287,73 @@ impl Leaves<'_> {
                 })
             })
             .collect();
-        // Centroid vertices follow the crossings, block after block: each
-        // block's first index comes from the counts of those before it.
-        let mut first = Vec::with_capacity(parts.len());
-        let mut next = positions.len() as u32;
-        for p in &parts {
-            first.push(next);
-            next += p.loops.iter().filter(|l| l.1.is_none()).count() as u32;
-        }
+        let placed = match self.cos_feature {
+            Some(cos) => self.features(&parts, &keys, &positions, cos),
+            None => features::Placed {
+                cell: vec![Vec::new(); parts.len()],
+                ..features::Placed::default()
+            },
+        };
+        let face_base = positions.len() as u32;
+        positions.extend(placed.face.iter().map(|x| x.1));
+        // Each loop's fan vertex, if it has one of its own (its centroid,
+        // or its feature vertex), is numbered within its block (NEW set)
+        // and renumbered after the face points once the blocks' counts are
+        // known.
+        const NEW: u32 = 1 << 31;
         let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
         let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>)> = parts
             .par_iter()
-            .zip(first)
-            .map(|(part, mut c)| {
-                let (mut triangles, mut centroids) = (Vec::new(), Vec::new());
+            .zip(&placed.cell)
+            .map(|(part, cell)| {
+                let (mut triangles, mut fans) = (Vec::new(), Vec::new());
                 let mut ids = Vec::new();
-                for (lp, apex) in part.iter() {
+                let mut cell = cell.iter().peekable();
+                for (li, (lp, apex)) in part.iter().enumerate() {
                     ids.clear();
-                    ids.extend(lp.iter().map(|&k| id(k)));
+                    let mut bent = false;
+                    for (j, &k) in lp.iter().enumerate() {
+                        ids.push(id(k));
+                        if let Some(f) = placed.face_point(k, lp[(j + 1) % lp.len()]) {
+                            ids.push(face_base + f as u32);
+                            bent = true;
+                        }
+                    }
                     let n = ids.len();
-                    match apex {
-                        Some(a) => {
+                    let vertex = cell.next_if(|c| c.0 as usize == li).map(|c| c.1);
+                    match (apex, vertex, bent) {
+                        (Some(a), None, false) => {
                             for d in 1..n - 1 {
                                 triangles.push([ids[a], ids[(a + d) % n], ids[(a + d + 1) % n]]);
                             }
                         }
-                        None => {
-                            let sum: DVec3 = ids.iter().map(|&i| positions[i as usize]).sum();
-                            centroids.push(sum / n as f64);
+                        _ => {
+                            let c = NEW + fans.len() as u32;
+                            fans.push(vertex.unwrap_or_else(|| {
+                                ids.iter().map(|&i| positions[i as usize]).sum::<DVec3>() / n as f64
+                            }));
                             for d in 0..n {
                                 triangles.push([c, ids[d], ids[(d + 1) % n]]);
                             }
-                            c += 1;
                         }
                     }
                 }
-                (triangles, centroids)
+                (triangles, fans)
             })
             .collect();
         let mut triangles = Vec::with_capacity(built.iter().map(|b| b.0.len()).sum());
-        for (t, c) in built {
+        for (mut t, fans) in built {
+            let base = positions.len() as u32;
+            for v in t.iter_mut().flatten() {
+                if *v != u32::MAX && *v >= NEW {
+                    *v = *v - NEW + base;
+                }
+            }
             triangles.extend(t);
-            positions.extend(c);
+            positions.extend(fans);
         }
-        Mesh::new(positions, triangles).map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))
+        let mesh = Mesh::new(positions, triangles)
+            .map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))?;
+        Ok((mesh, placed.counts))
     }
 }

@@ -111,7 +111,8 @@ fn coarse_next_to_fine(case: u8, face: u8, rng: &mut Rng) -> (tp_field::Mesh, us
         kind: LeafKind::Surface,
     }));
     let tree = Octree::from_parts(3, leaves, &samples);
-    polygonize(&tree, &Flat, &tp_field::exec::Exec::new()).unwrap()
+    let out = polygonize(&tree, &Flat, None, &tp_field::exec::Exec::new()).unwrap();
+    (out.mesh, out.failures)
 }
 
 /// Every Marching Cubes case of a coarse cell, with finer neighbours on
@@ -291,12 +292,14 @@ fn plain_leaves_polygonize_as_the_general_path() {
         };
         let tree = Octree::build(&**f, &options).unwrap();
         let exec = tp_field::exec::Exec::new();
-        let fast = polygonize_with(&tree, &**f, &exec, true).unwrap();
-        let slow = polygonize_with(&tree, &**f, &exec, false).unwrap();
+        let angle = Some(crate::DEFAULT_FEATURE_ANGLE);
+        let fast = polygonize_with(&tree, &**f, angle, &exec, true).unwrap();
+        let slow = polygonize_with(&tree, &**f, angle, &exec, false).unwrap();
         // (Compared whole, without printing the meshes.)
-        let same = fast.1 == slow.1
-            && fast.0.triangles() == slow.0.triangles()
-            && fast.0.positions() == slow.0.positions();
+        let same = fast.failures == slow.failures
+            && fast.features == slow.features
+            && fast.mesh.triangles() == slow.mesh.triangles()
+            && fast.mesh.positions() == slow.mesh.positions();
         assert!(
             same,
             "eps {eps}: the table's loops differ from the general path's"

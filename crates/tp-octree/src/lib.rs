@@ -146,12 +146,7 @@ pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction,
             ..options.clone()
         },
     )?;
-    let out = polygonize(
-        &tree,
-        field,
-        options.feature_angle,
-        &options.exec.span(0.8, 1.0),
-    )?;
+    let out = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
     let certificate = Certificate::new(&tree, out.mesh.report(), out.failures, out.features);
     Ok(Extraction {
         mesh: out.mesh,

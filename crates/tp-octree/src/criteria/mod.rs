@@ -12,7 +12,7 @@
 //! - `star`: the star tests of F and C (the LP, [`crate::lp`]);
 //! - `cell`: C's topology of the cell boundary.
 
-use tp_field::{Aabb, ScalarField};
+use tp_field::{Aabb, DVec3, ScalarField};
 
 use crate::octree::lattice::{Corner, GroupSlot};
 use crate::Criterion;
@@ -66,6 +66,36 @@ pub(crate) struct CellInfo {
     /// is the lowest-corner edge of one cell of its size, so each is
     /// computed once, and the extraction places the vertices with it.
     pub at: [Option<EdgeMark>; 3],
+    /// Whether two surface pieces that may meet the cell have normals
+    /// apart by more than the feature angle (set by the build when sharp
+    /// features are on): the polygonizer looks for creases only there.
+    pub may_crease: bool,
+}
+
+/// Whether two of the pieces `preps` whose boxes meet `b` have normals
+/// apart by more than the angle whose cosine is `cos` (or one is not a
+/// triangle): only then can the cell have a crease of that angle.
+pub(crate) fn may_crease(preps: &[&Prep<'_>], b: &Aabb, cos: f64) -> bool {
+    let mut seen: Vec<DVec3> = Vec::new();
+    for p in preps {
+        let Prep::Tri { n, bbox, .. } = p else {
+            return true;
+        };
+        if !bbox.intersects(b) {
+            continue;
+        }
+        let Some(u) = n.try_normalize() else {
+            return true;
+        };
+        // (A margin for the rounding of the normals.)
+        if seen.iter().any(|m| m.dot(u) < cos + 1e-9) {
+            return true;
+        }
+        if !seen.iter().any(|m| m.dot(u) > 1.0 - 1e-12) {
+            seen.push(u);
+        }
+    }
+    false
 }
 
 /// What E found on a lattice edge that places its vertices.

@@ -301,6 +301,7 @@ impl Octree {
 
     fn build_in_pool(field: &dyn ScalarField, o: &Options) -> Result<Octree, OctreeError> {
         let mut tree = Octree::empty(Frame::new(field, o)?);
+        tree.crease_cos = o.feature_angle.map(|a| a.to_radians().cos());
         let cancelled = || o.exec.is_cancelled();
         let mut active = Active {
             cells: vec![[0; 3]],
@@ -358,6 +359,7 @@ impl Octree {
             hints: Hints::default(),
             owners: Vec::new(),
             restrictions: Vec::new(),
+            crease_cos: None,
         }
     }
 
@@ -536,12 +538,13 @@ impl Octree {
             .zip(outcomes)
             .enumerate()
         {
-            let (mut case, mut plain) = (0, NOT_PLAIN);
+            let (mut case, mut plain, mut crease) = (0, NOT_PLAIN, false);
             let kind = match out {
                 Outcome::Leaf(kind) => kind,
                 Outcome::Surface(info) => {
                     self.hints.record(m, s, &info);
                     case = info.case;
+                    crease = info.may_crease;
                     if info.doubles == 0 {
                         plain = info.face_neg;
                     }
@@ -563,7 +566,7 @@ impl Octree {
                 min: m,
                 kind,
             });
-            self.hints.push_leaf(case, plain);
+            self.hints.push_leaf(case, plain, crease);
             self.owners.push(id);
         }
         Ok(next)

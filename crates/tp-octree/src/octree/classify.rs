@@ -486,7 +486,12 @@ impl Octree {
         let shared = shared.map(|sh| (sh, Corner::of_child(m, s)));
         match criteria::check_cell(field, preps, slots, &b, &vals, shared) {
             Ok(info) if !info.surface => Outcome::Leaf(LeafKind::NoSurface),
-            Ok(info) => Outcome::Surface(info),
+            Ok(mut info) => {
+                info.may_crease = self
+                    .crease_cos
+                    .is_some_and(|cos| criteria::may_crease(preps, &b, cos));
+                Outcome::Surface(info)
+            }
             Err(c) => fail(c),
         }
     }

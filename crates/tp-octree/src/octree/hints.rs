@@ -23,6 +23,9 @@ pub(crate) struct Hints {
     /// Away from split cells (`beside_split`), such a leaf's loops depend
     /// on these bits and its case alone.
     pub(crate) plain: Vec<u8>,
+    /// Per leaf, [`CellInfo::may_crease`] for a certified surface leaf,
+    /// else false.
+    pub(crate) may_crease: Vec<bool>,
     /// The cells at or below the eps level that share a face or an edge
     /// with a split cell of their level: the only ones there that can have
     /// sampled points inside their faces and edges.
@@ -44,6 +47,7 @@ impl Hints {
     /// `face_neg`, and nothing else (for hand-made trees).
     pub(super) fn with(cases: Vec<u8>, plain: Vec<u8>, face_neg: FxHashMap<FaceKey, bool>) -> Self {
         Hints {
+            may_crease: vec![false; cases.len()],
             cases,
             plain,
             face_neg,
@@ -55,12 +59,15 @@ impl Hints {
     pub(super) fn reserve(&mut self, n: usize) {
         self.cases.reserve(n);
         self.plain.reserve(n);
+        self.may_crease.reserve(n);
     }
 
-    /// The next leaf's case and star sides ([`Hints::plain`]).
-    pub(super) fn push_leaf(&mut self, case: u8, plain: u8) {
+    /// The next leaf's case, star sides ([`Hints::plain`]) and whether it
+    /// may have a crease ([`Hints::may_crease`]).
+    pub(super) fn push_leaf(&mut self, case: u8, plain: u8, may_crease: bool) {
         self.cases.push(case);
         self.plain.push(plain);
+        self.may_crease.push(may_crease);
     }
 
     /// Adds E's marks of a level's certified cells.

@@ -55,6 +55,9 @@ pub struct Octree {
     /// with the index it holds), which is the whole field on the leaf.
     owners: Vec<u32>,
     restrictions: Vec<(u32, Aabb)>,
+    /// The cosine of [`Options::feature_angle`], `None` without sharp
+    /// features: the polygonizer's crease angle.
+    crease_cos: Option<f64>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -106,6 +109,7 @@ impl Octree {
             leaves,
             owners: vec![0; n],
             restrictions: Vec::new(),
+            crease_cos: None,
         }
     }
 
@@ -171,6 +175,12 @@ impl Octree {
             }
         }
         list
+    }
+
+    /// The cosine of the feature angle the tree was built with, `None`
+    /// without sharp features.
+    pub(crate) fn crease_cos(&self) -> Option<f64> {
+        self.crease_cos
     }
 
     /// The corner signs of leaf `i` (bit `c`: corner `c` negative) if it
@@ -239,6 +249,7 @@ impl Octree {
             hints: Hints::with(vec![case], vec![NOT_PLAIN], face_neg),
             owners: vec![0],
             restrictions: Vec::new(),
+            crease_cos: None,
         }
     }
 

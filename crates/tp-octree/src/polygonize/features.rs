@@ -62,14 +62,30 @@ struct Work {
     crossings: Vec<(Key, DVec3, usize, usize)>,
 }
 
-/// The unit normals of the surface pieces through each vertex: the range
-/// of each key's in `arena`.
+/// The unit normals of the surface pieces through the crossings of the
+/// cells that may have a crease: for the `j`-th of them (by index in the
+/// sorted keys, `of[j]`), the range `ranges[j]` of `arena`.
 struct Normals {
+    of: Vec<u32>,
     ranges: Vec<(u32, u32)>,
     arena: Vec<DVec3>,
 }
 
+impl Normals {
+    /// The range in `arena` of the normals of the key with index `i`.
+    fn range(&self, i: usize) -> Option<(usize, usize)> {
+        let j = self.of.binary_search(&(i as u32)).ok()?;
+        Some((self.ranges[j].0 as usize, self.ranges[j].1 as usize))
+    }
+}
+
 impl Leaves<'_> {
+    /// Whether leaf `leaf`'s pieces turn by more than the feature angle
+    /// (certified surface leaves only).
+    fn may_crease(&self, leaf: u32) -> bool {
+        self.tree.hints().may_crease[leaf as usize]
+    }
+
     /// The feature vertices and face points of the loops in `parts`
     /// (`keys` sorted with their `positions`), for creases sharper than
     /// the angle whose cosine is `cos_angle`.
@@ -86,38 +102,53 @@ impl Leaves<'_> {
                 ..Placed::default()
             };
         };
-        // The normals of every crossing, once, in chunks of keys.
-        let chunks: Vec<Normals> = keys
+        let at = |k: Key| keys.binary_search(&k).ok();
+        // The crossings of the cells whose pieces may turn by the angle.
+        let mut need: Vec<u32> = parts
+            .par_iter()
+            .flat_map_iter(|part| {
+                part.iter()
+                    .zip(&part.leaf)
+                    .filter(|(_, &leaf)| self.may_crease(leaf))
+                    .flat_map(|((lp, _), _)| lp.iter())
+                    .filter(|k| matches!(k.kind(), VertexKind::Crossing(_)))
+                    .filter_map(|&k| at(k).map(|i| i as u32))
+                    .collect::<Vec<u32>>()
+            })
+            .collect();
+        need.par_sort_unstable();
+        need.dedup();
+        // Their normals, once, in chunks.
+        type Chunk = (Vec<(u32, u32)>, Vec<DVec3>);
+        let chunks: Vec<Chunk> = need
             .par_chunks(4096)
-            .zip(positions.par_chunks(4096))
-            .map_init(Vec::new, |pieces, (ks, ps)| {
-                let (mut ranges, mut arena) = (Vec::with_capacity(ks.len()), Vec::new());
-                for (&k, &p) in ks.iter().zip(ps) {
+            .map_init(Vec::new, |pieces, chunk| {
+                let (mut ranges, mut arena) = (Vec::with_capacity(chunk.len()), Vec::new());
+                for &i in chunk {
+                    let (k, p) = (keys[i as usize], positions[i as usize]);
                     let from = arena.len() as u32;
-                    if let VertexKind::Crossing(_) = k.kind() {
-                        let s = self
-                            .tree
-                            .point(k.edge().hi())
-                            .distance(self.tree.point(k.edge().lo()));
-                        normals_at(sf, p, 1e-7 * s, pieces, &mut arena);
-                    }
+                    let s = self
+                        .tree
+                        .point(k.edge().hi())
+                        .distance(self.tree.point(k.edge().lo()));
+                    normals_at(sf, p, 1e-7 * s, pieces, &mut arena);
                     ranges.push((from, arena.len() as u32));
                 }
-                Normals { ranges, arena }
+                (ranges, arena)
             })
             .collect();
         let mut normals = Normals {
-            ranges: Vec::with_capacity(keys.len()),
+            ranges: Vec::with_capacity(need.len()),
+            of: need,
             arena: Vec::new(),
         };
-        for chunk in chunks {
+        for (ranges, arena) in chunks {
             let base = normals.arena.len() as u32;
             normals
                 .ranges
-                .extend(chunk.ranges.iter().map(|r| (r.0 + base, r.1 + base)));
-            normals.arena.extend(chunk.arena);
+                .extend(ranges.iter().map(|r| (r.0 + base, r.1 + base)));
+            normals.arena.extend(arena);
         }
-        let at = |k: Key| keys.binary_search(&k).ok();
         let found: Vec<_> = parts
             .par_iter()
             .map_init(Work::default, |w, part| {
@@ -131,6 +162,10 @@ impl Leaves<'_> {
                     let mut end = first + 1;
                     while end < all.len() && part.leaf[end] == leaf {
                         end += 1;
+                    }
+                    if !self.may_crease(leaf) {
+                        first = end;
+                        continue;
                     }
                     let found = self.cell_features(
                         sf,
@@ -198,9 +233,8 @@ impl Leaves<'_> {
                     continue;
                 }
                 let i = at(k)?;
-                let (from, to) = normals.ranges[i];
-                w.crossings
-                    .push((k, positions[i], from as usize, to as usize));
+                let (from, to) = normals.range(i)?;
+                w.crossings.push((k, positions[i], from, to));
             }
             ends.push(w.crossings.len());
         }
@@ -228,10 +262,30 @@ impl Leaves<'_> {
         // ends have no normal in common, where the two tangent lines meet.
         // (Both ends are crossings of this cell and of the cell across the
         // square, so both find the same point.)
-        w.sc.record = true;
-        self.leaf_chords(l, self.tree.leaf_case(leaf), &mut w.sc);
-        w.sc.record = false;
+        let apart = |a: Key, b: Key| {
+            let (Some(ca), Some(cb)) = (
+                w.crossings.iter().find(|c| c.0 == a),
+                w.crossings.iter().find(|c| c.0 == b),
+            ) else {
+                return false;
+            };
+            !arena[ca.2..ca.3]
+                .iter()
+                .any(|x| arena[cb.2..cb.3].iter().any(|y| x.dot(*y) >= cos_angle))
+        };
+        // (The squares are found again only if two neighbours on a loop
+        // have no normal in common.)
+        let bent = loops
+            .iter()
+            .any(|(lp, _)| (0..lp.len()).any(|j| apart(lp[j], lp[(j + 1) % lp.len()])));
+        w.sc.lone.clear();
+        if bent {
+            w.sc.record = true;
+            self.leaf_chords(l, self.tree.leaf_case(leaf), &mut w.sc);
+            w.sc.record = false;
+        }
         let crossing = |k: Key| w.crossings.iter().position(|c| c.0 == k);
+        let own_face = face.len();
         // (face point, its chord's ends in `w.crossings`).
         let mut bends: Vec<(DVec3, usize, usize)> = Vec::new();
         for &(a, b, o, so, axis) in &w.sc.lone {
@@ -254,8 +308,9 @@ impl Leaves<'_> {
             );
             // Kept only where it is nearer the surface than the chord's
             // midpoint (two creases may cross the square).
-            let mid = self.field.value(0.5 * (ca.1 + cb.1)).abs();
-            let near = |f: &DVec3| self.field.value(*f).abs() <= 0.5 * mid;
+            let near = |f: &DVec3| {
+                self.field.value(*f).abs() <= 0.5 * self.field.value(0.5 * (ca.1 + cb.1)).abs()
+            };
             if let Some(f) = face_point(ca.1, na[0], cb.1, nb[0], axis, lo, hi).filter(near) {
                 let pair = if a < b { (a, b) } else { (b, a) };
                 face.push((pair, f));
@@ -296,7 +351,7 @@ impl Leaves<'_> {
         }
         if loops.len() > 1
             && out.iter().any(|x| x.1.is_some())
-            && !fans_apart(loops, &out, at, positions, face)
+            && !fans_apart(loops, &out, at, positions, &face[own_face..])
         {
             for x in &mut out {
                 x.1 = None;
@@ -306,9 +361,10 @@ impl Leaves<'_> {
     }
 
     /// Rows for the planes of the triangles through `cell` that no
-    /// crossing sees (a corner's faces that cross no edge of it), each by
-    /// its point nearest the cell's centre when that point is in the cell
-    /// and on the surface.
+    /// crossing sees (a corner's faces that cross no edge of it, the
+    /// facets of a curved part between the crossings), each by its point
+    /// nearest the cell's centre when that point is in the cell and on
+    /// the surface.
     fn unseen_planes(
         &self,
         sf: &dyn Surface,
@@ -398,12 +454,19 @@ fn fans_apart(
             }
         })
         .collect();
-    fans.iter().enumerate().all(|(i, a)| {
-        fans[i + 1..].iter().all(|b| {
-            a.iter().all(|t| {
-                b.iter()
-                    .all(|u| !tp_field::selfx::triangles_intersect(t, u))
-            })
+    let boxes: Vec<Vec<Aabb>> = fans
+        .iter()
+        .map(|f| f.iter().map(|t| Aabb::from_points(t.iter())).collect())
+        .collect();
+    let meet = |(t, tb): (&[DVec3; 3], &Aabb), (u, ub): (&[DVec3; 3], &Aabb)| {
+        tb.intersects(ub) && tp_field::selfx::triangles_intersect(t, u)
+    };
+    (0..fans.len()).all(|i| {
+        (i + 1..fans.len()).all(|j| {
+            fans[i]
+                .iter()
+                .zip(&boxes[i])
+                .all(|a| fans[j].iter().zip(&boxes[j]).all(|b| !meet(a, b)))
         })
     })
 }

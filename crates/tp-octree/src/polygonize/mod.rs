@@ -103,9 +103,10 @@ pub struct Polygonized {
 /// then the face points, then the fans' vertices) and
 /// the number of cells whose boundary curves could not be closed into
 /// loops (zero when every leaf is certified; a non-zero count makes the
-/// output uncertified). With `feature_angle` (degrees), creases sharper
-/// than it get vertices on them inside the cells and on the faces where
-/// the certificate allows (ADR 0015). The holes such cells leave are closed by fans
+/// output uncertified). A tree built with a feature angle
+/// ([`crate::Options::feature_angle`]) gets vertices on its creases
+/// sharper than it, inside the cells and on their faces, where the
+/// certificate allows (ADR 0015). The holes such cells leave are closed by fans
 /// from their centroids (`Mesh::fill_holes`), so the mesh is closed
 /// wherever its boundary curves form loops. Output does not depend on the thread count; it
 /// runs in `exec`'s pool, stops when its token is cancelled and reports
@@ -117,17 +118,15 @@ pub struct Polygonized {
 pub fn polygonize(
     tree: &Octree,
     field: &dyn ScalarField,
-    feature_angle: Option<f64>,
     exec: &Exec,
 ) -> Result<Polygonized, OctreeError> {
-    polygonize_with(tree, field, feature_angle, exec, true)
+    polygonize_with(tree, field, exec, true)
 }
 
 /// [`polygonize`], with plain leaves polygonized from the table or not.
 fn polygonize_with(
     tree: &Octree,
     field: &dyn ScalarField,
-    feature_angle: Option<f64>,
     exec: &Exec,
     use_plain: bool,
 ) -> Result<Polygonized, OctreeError> {
@@ -138,7 +137,7 @@ fn polygonize_with(
             fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
             use_plain,
-            cos_feature: feature_angle.map(|a| a.to_radians().cos()),
+            cos_feature: tree.crease_cos(),
         };
         let (mut mesh, features) = leaves.run(exec)?;
         let failures = leaves.failures.load(Ordering::Relaxed);

@@ -111,7 +111,7 @@ fn coarse_next_to_fine(case: u8, face: u8, rng: &mut Rng) -> (tp_field::Mesh, us
         kind: LeafKind::Surface,
     }));
     let tree = Octree::from_parts(3, leaves, &samples);
-    let out = polygonize(&tree, &Flat, None, &tp_field::exec::Exec::new()).unwrap();
+    let out = polygonize(&tree, &Flat, &tp_field::exec::Exec::new()).unwrap();
     (out.mesh, out.failures)
 }
 
@@ -292,9 +292,8 @@ fn plain_leaves_polygonize_as_the_general_path() {
         };
         let tree = Octree::build(&**f, &options).unwrap();
         let exec = tp_field::exec::Exec::new();
-        let angle = Some(crate::DEFAULT_FEATURE_ANGLE);
-        let fast = polygonize_with(&tree, &**f, angle, &exec, true).unwrap();
-        let slow = polygonize_with(&tree, &**f, angle, &exec, false).unwrap();
+        let fast = polygonize_with(&tree, &**f, &exec, true).unwrap();
+        let slow = polygonize_with(&tree, &**f, &exec, false).unwrap();
         // (Compared whole, without printing the meshes.)
         let same = fast.failures == slow.failures
             && fast.features == slow.features

@@ -2,8 +2,9 @@
 """Sharp features (issue 21): tp's certified extraction with and without
 feature vertices, against the exact surface, in one run.
 
-For each shape and eps-rel: `tp extract --json` with features (the
-default) and with `--no-features`; the triangles, the certified bound,
+For each shape and eps-rel: `tp extract --json` with features and flat
+cells (the default, "sharp"), with features and every surface cell of
+eps (`--no-flat-cells`, "eps"), and with neither ("plain"); the triangles, the certified bound,
 and the two-sided Hausdorff distance to the exact surface, measured both
 ways (sampling.py's exact point-to-mesh distances): output -> exact from
 every output vertex and random points on the output; exact -> output
@@ -144,7 +145,8 @@ def main():
             if wanted and name not in wanted:
                 continue
             for eps in EPS:
-                for mode, extra in (("plain", ["--no-features"]), ("sharp", [])):
+                for mode, extra in (("plain", ["--no-features", "--no-flat-cells"]),
+                                    ("eps", ["--no-flat-cells"]), ("sharp", [])):
                     out = os.path.join(tmp, "out.obj")
                     rep, secs = run_tp(path, eps, out, extra)
                     t = trimesh.load(out, process=False, force="mesh")

@@ -59,6 +59,10 @@ pub struct CertifyArgs {
     /// corners (sharp edges come out chamfered).
     #[arg(long)]
     pub no_features: bool,
+    /// Size every surface cell by eps: no larger cells where the surface
+    /// lies in one plane (more triangles on flat faces, the same bound).
+    #[arg(long)]
+    pub no_flat_cells: bool,
     /// Write the output even when it is one of the inputs (the same file,
     /// also through links), which is refused otherwise.
     #[arg(long)]
@@ -368,6 +372,7 @@ pub fn options_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Can
         max_cells: a.max_cells,
         exec,
         feature_angle: feature_angle_of(a)?,
+        flat_cells: !a.no_flat_cells,
     };
     Ok((config, bar, cancel))
 }

@@ -190,6 +190,7 @@ struct LeavesJson {
     empty: usize,
     no_surface: usize,
     surface: usize,
+    flat: usize,
     uncertified: usize,
 }
 
@@ -207,6 +208,7 @@ impl<'a> CertificateJson<'a> {
             empty,
             no_surface,
             surface,
+            flat,
             uncertified,
         } = &c.leaves;
         CertificateJson {
@@ -224,6 +226,7 @@ impl<'a> CertificateJson<'a> {
                 empty,
                 no_surface,
                 surface,
+                flat,
                 uncertified,
             },
             depth_histogram: &c.depth_histogram,

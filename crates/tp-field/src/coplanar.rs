@@ -72,6 +72,25 @@ pub fn coincidence(a: &Piece, b: &Piece) -> Option<Coincidence> {
     })
 }
 
+/// Whether every piece of `pieces` (at least one) lies exactly in one
+/// plane, all with the same inside side: a single triangle or linear
+/// polynomial, or pieces [`coincidence`] proves coincident with the first,
+/// [`Coincidence::Same`].
+#[must_use]
+pub fn one_plane(pieces: &[Piece]) -> bool {
+    let Some(first) = pieces.first() else {
+        return false;
+    };
+    if let PieceSurface::Algebraic(p) = &first.surface {
+        if p.degree() != 1 {
+            return false;
+        }
+    }
+    pieces[1..]
+        .iter()
+        .all(|p| coincidence(first, p) == Some(Coincidence::Same))
+}
+
 /// Whether the line through `a` and `b` passes through the interior of
 /// the triangle `t` (not through one of its edges or vertices), exactly.
 /// Where two solids share a face, a segment crossing both triangles inside

@@ -14,6 +14,9 @@ pub struct LeafCounts {
     pub no_surface: usize,
     /// Certified surface cells.
     pub surface: usize,
+    /// Of those, the cells larger than eps whose surface lies in one plane
+    /// ([`crate::Options::flat_cells`]).
+    pub flat: usize,
     /// Still failing a criterion at the maximum depth.
     pub uncertified: usize,
 }
@@ -109,13 +112,16 @@ impl Certificate {
         topology: TopologyReport,
         patch_failures: usize,
         features: FeatureCounts,
+        flat_bound: f64,
     ) -> Self {
         let mut leaves = LeafCounts::default();
         let mut depth_histogram = vec![0; tree.depth() as usize + 1];
         let mut uncertified = Vec::new();
-        let mut hausdorff_bound = 0.0f64;
+        // A flat leaf's bound is measured on its polygon (`flat_bound`);
+        // any other surface leaf's is its diagonal.
+        let mut hausdorff_bound = flat_bound;
         let mut max_depth_reached = 0;
-        for l in tree.leaves() {
+        for (i, l) in tree.leaves().iter().enumerate() {
             depth_histogram[l.level as usize] += 1;
             max_depth_reached = max_depth_reached.max(l.level);
             match l.kind {
@@ -123,7 +129,11 @@ impl Certificate {
                 LeafKind::NoSurface => leaves.no_surface += 1,
                 LeafKind::Surface => {
                     leaves.surface += 1;
-                    hausdorff_bound = hausdorff_bound.max(tree.leaf_box(l).diagonal());
+                    if tree.flat_plane(i).is_some() {
+                        leaves.flat += 1;
+                    } else {
+                        hausdorff_bound = hausdorff_bound.max(tree.leaf_box(l).diagonal());
+                    }
                 }
                 LeafKind::Uncertified(criterion) => {
                     leaves.uncertified += 1;
@@ -226,9 +236,14 @@ impl std::fmt::Display for Certificate {
         let l = &self.leaves;
         write!(
             f,
-            "{} leaves ({} surface, {} empty, {} without surface, {} uncertified), depth {} of {}",
+            "{} leaves ({} surface{}, {} empty, {} without surface, {} uncertified), depth {} of {}",
             l.total(),
             l.surface,
+            if l.flat > 0 {
+                format!(" ({} flat, larger than eps)", l.flat)
+            } else {
+                String::new()
+            },
             l.empty,
             l.no_surface,
             l.uncertified,

@@ -87,7 +87,7 @@ pub use certificate::{Certificate, FeatureCounts, LeafCounts, UncertifiedCell};
 pub use error::OctreeError;
 pub use octree::{
     Criterion, Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, DEFAULT_FEATURE_ANGLE,
-    MAX_DEPTH,
+    FLAT_LEVELS, MAX_DEPTH,
 };
 pub use polygonize::{polygonize, Polygonized};
 
@@ -147,7 +147,13 @@ pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction,
         },
     )?;
     let out = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
-    let certificate = Certificate::new(&tree, out.mesh.report(), out.failures, out.features);
+    let certificate = Certificate::new(
+        &tree,
+        out.mesh.report(),
+        out.failures,
+        out.features,
+        out.flat_bound,
+    );
     Ok(Extraction {
         mesh: out.mesh,
         certificate,

@@ -19,11 +19,16 @@ fn turn() -> DQuat {
 }
 
 fn run(field: &dyn tp_field::ScalarField, eps: f64, features: bool) -> Extraction {
+    run_with(field, eps, features, true)
+}
+
+fn run_with(field: &dyn tp_field::ScalarField, eps: f64, features: bool, flat: bool) -> Extraction {
     let out = extract(
         field,
         &Options {
             eps: Eps::Relative(eps),
             feature_angle: features.then_some(tp_octree::DEFAULT_FEATURE_ANGLE),
+            flat_cells: flat,
             ..Options::default()
         },
     )
@@ -320,4 +325,74 @@ fn an_octahedron_mesh_keeps_its_corners() {
         assert!(mesh_distance(&octa, *v) <= bound);
     }
     assert_eq!(self_intersections(&sharp.mesh), 0);
+}
+
+/// Points of every triangle of `m`, on a barycentric grid of `n` steps.
+fn triangle_points(m: &Mesh, n: usize) -> Vec<DVec3> {
+    let mut out = Vec::new();
+    for [a, b, c] in m.triangle_positions() {
+        for i in 0..=n {
+            for j in 0..=n - i {
+                let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                out.push(a + u * (b - a) + v * (c - a));
+            }
+        }
+    }
+    out
+}
+
+/// Cells sized by error (issue 21): the flat faces of a turned box and of
+/// a box minus a turned cylinder get cells larger than eps, with far fewer
+/// triangles, the same bound, and an output still on the exact surface:
+/// the box's output triangles sampled densely against its closed-form
+/// distance, the exact surfaces sampled against the outputs, an all-pairs
+/// exact self-intersection test.
+#[test]
+fn flat_faces_get_cells_larger_than_eps() {
+    let turned = rotated_box(DVec3::ZERO, SIZE, turn());
+    let (cut, q) = box_minus_cylinder();
+    let eps = 1.0 / 64.0;
+    // The box is all flat faces; the cut has a curved hole.
+    for (field, exact, on_box, gain) in [
+        (&*turned, box_points(SIZE, turn(), 0.02), true, 2.0),
+        (&*cut, cut_points(q, 0.02), false, 1.5),
+    ] {
+        let flat = run_with(field, eps, true, true);
+        let fine = run_with(field, eps, true, false);
+        let (c, f) = (&flat.certificate, &fine.certificate);
+        assert!(c.leaves.flat > 0 && f.leaves.flat == 0, "{:?}", c.leaves);
+        let genera = |e: &Extraction| -> Vec<Option<u32>> {
+            e.certificate
+                .topology
+                .components
+                .iter()
+                .map(|k| k.genus)
+                .collect()
+        };
+        assert_eq!(genera(&flat), genera(&fine));
+        assert!(c.hausdorff_bound <= f.hausdorff_bound * (1.0 + 1e-12));
+        let (nf, ne) = (flat.mesh.triangles().len(), fine.mesh.triangles().len());
+        assert!(
+            gain * (nf as f64) < (ne as f64),
+            "{nf} triangles with flat cells, {ne} without"
+        );
+        if on_box {
+            // Output -> exact, densely: no worse than with every cell of eps.
+            let off = |m: &Mesh| {
+                triangle_points(m, 6)
+                    .into_iter()
+                    .map(box_distance)
+                    .fold(0.0, f64::max)
+            };
+            let (df, de) = (off(&flat.mesh), off(&fine.mesh));
+            assert!(
+                df <= de + 1e-9,
+                "output -> exact {df}, {de} without flat cells"
+            );
+        }
+        // Exact -> output.
+        let (sf, bound) = (farthest(&exact, &flat.mesh), c.hausdorff_bound);
+        assert!(sf <= 0.15 * bound, "exact -> output {sf} > 0.15 of {bound}");
+        assert_eq!(self_intersections(&flat.mesh), 0);
+    }
 }

@@ -126,6 +126,23 @@ impl Surface for MeshSdf {
         masks.extend(m);
         [true; 8]
     }
+    fn pieces_in_one_plane(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+        // The triangles of `slots_in`, in its order, stopping at the first
+        // one off the first one's plane.
+        let bb = b.padded(self.margin);
+        let mut flat = true;
+        self.visit_leaves(&bb, |s| {
+            if self.slot_meets(s, &bb) {
+                out.push(self.piece(s));
+                let n = out.len();
+                flat = n == 1
+                    || crate::coplanar::coincidence(&out[0], &out[n - 1])
+                        == Some(crate::coplanar::Coincidence::Same);
+            }
+            flat
+        });
+        flat && !out.is_empty()
+    }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
         // The test of `slots_in`, stopping at the first triangle.
         let bb = b.padded(self.margin);

@@ -398,7 +398,7 @@ impl Prep<'_> {
     /// A linearization of an algebraic piece at `c` (the LP's guidance; the
     /// certificate is [`Prep::radial_ok`]): `n . x <= d`, or `None` where
     /// the gradient vanishes.
-    pub(super) fn tangent(&self, c: DVec3) -> Option<(DVec3, f64)> {
+    pub(crate) fn tangent(&self, c: DVec3) -> Option<(DVec3, f64)> {
         match self {
             Prep::Tri { n, d, .. } => Some((*n, *d)),
             Prep::Alg { piece, poly } => {

@@ -11,7 +11,9 @@ use super::classify::{Level, Outcome};
 use super::hints::Hints;
 use super::lattice::{Corner, EdgeKey};
 use super::samples::Samples;
-use super::{Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, MAX_DEPTH, NOT_PLAIN};
+use super::{
+    Eps, Leaf, LeafKind, Octree, Options, DEFAULT_EXTRA_DEPTH, FLAT_LEVELS, MAX_DEPTH, NOT_PLAIN,
+};
 use crate::error::OctreeError;
 use rustc_hash::FxHashMap;
 
@@ -139,6 +141,13 @@ impl<'f> Fields<'f> {
 pub(super) struct Active {
     pub(super) cells: Vec<[u32; 3]>,
     pub(super) owner: Vec<u32>,
+    /// Above the eps level, per cell (empty when none is): whether it lies
+    /// in a cell that shared a face, an edge or a corner with a flat leaf
+    /// of its level. Such cells have their corners sampled when the
+    /// surface meets them, so that the flat leaf's faces and edges are
+    /// partitioned by sampled points wherever its neighbours are finer, as
+    /// the polygonizer's descent reads them.
+    pub(super) near_flat: Vec<bool>,
 }
 
 /// The cap on refinement for failing criteria: a tangential contact fails
@@ -306,6 +315,7 @@ impl Octree {
         let mut active = Active {
             cells: vec![[0; 3]],
             owner: vec![0],
+            near_flat: Vec::new(),
         };
         let mut fields = Fields::new(field);
         let mut cap = RefineCap::default();
@@ -323,7 +333,13 @@ impl Octree {
                 };
                 tree.classify_small_level(&lv, &active)?
             } else {
-                tree.classify_large_level(&mut fields, &mut active, level, &cancelled)?
+                tree.classify_large_level(
+                    &mut fields,
+                    &mut active,
+                    level,
+                    o.flat_cells,
+                    &cancelled,
+                )?
             };
             let stopped = cap.stop(
                 &outcomes,
@@ -360,6 +376,7 @@ impl Octree {
             owners: Vec::new(),
             restrictions: Vec::new(),
             crease_cos: None,
+            flat: Vec::new(),
         }
     }
 
@@ -399,18 +416,25 @@ impl Octree {
         fields: &mut Fields<'f>,
         active: &mut Active,
         level: u32,
+        flat: bool,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<Vec<Outcome>, OctreeError> {
         let s = self.lattice_size(level);
         let tree = &*self;
-        type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>)>;
+        // Whether a cell the surface meets may be a flat leaf (its pieces
+        // in one plane, `flat.rs`) rather than split. Not a cell of twice
+        // eps meeting one triangle: it saves a few triangles at most, and
+        // fine organic meshes have many (their sampling costs more).
+        let one_triangle = |p: &[tp_field::Piece]| matches!(p, [x] if matches!(x.surface, tp_field::PieceSurface::Triangle(_)));
+        let flat = flat && level + FLAT_LEVELS >= self.eps_level;
+        type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>, bool)>;
         let decided: Option<Vec<Decided<'f>>> = (level < self.depth)
             .then(|| {
                 active
                     .cells
                     .par_iter()
                     .zip(&active.owner)
-                    .map(|(&m, &id)| {
+                    .map_init(Vec::new, |pieces, (&m, &id)| {
                         if cancelled() {
                             return Some(None);
                         }
@@ -420,9 +444,17 @@ impl Octree {
                             .surface()
                             .map_or((None, None), |sf| sf.meets_surface_restricted(&b))
                         {
-                            (Some(true), sub) => Some(Some((Outcome::Split, sub))),
+                            (Some(true), sub) => {
+                                let g = sub.unwrap_or(f);
+                                pieces.clear();
+                                let candidate = flat
+                                    && g.surface()
+                                        .is_some_and(|sf| sf.pieces_in_one_plane(&b, pieces))
+                                    && !(level + 1 == tree.eps_level && one_triangle(pieces));
+                                Some(Some((Outcome::Split, sub, candidate)))
+                            }
                             (Some(false), _) => {
-                                Some(Some((Outcome::Leaf(LeafKind::NoSurface), None)))
+                                Some(Some((Outcome::Leaf(LeafKind::NoSurface), None, false)))
                             }
                             (None, _) => None,
                         }
@@ -435,16 +467,57 @@ impl Octree {
                 .into_iter()
                 .collect::<Option<_>>()
                 .ok_or(OctreeError::Cancelled)?;
-            return Ok(part
+            let (mut candidates, mut near) = (Vec::new(), Vec::new());
+            let mut outcomes: Vec<Outcome> = part
                 .into_iter()
                 .zip(active.cells.iter().zip(&mut active.owner))
-                .map(|((out, sub), (&m, id))| {
+                .enumerate()
+                .map(|(i, ((out, sub, candidate), (&m, id)))| {
                     if let Some(f) = sub {
                         *id = fields.id(f, *id, self.cell_box(m, s));
                     }
+                    if candidate {
+                        candidates.push(i);
+                    } else if matches!(out, Outcome::Split)
+                        && active.near_flat.get(i).copied().unwrap_or(false)
+                    {
+                        near.push(i);
+                    }
                     out
                 })
-                .collect());
+                .collect();
+            if !near.is_empty() {
+                let cells: Vec<[u32; 3]> = near.iter().map(|&i| active.cells[i]).collect();
+                let owners: Vec<u32> = near.iter().map(|&i| active.owner[i]).collect();
+                self.sample_corners(&fields.list, &cells, &owners, s);
+            }
+            if !candidates.is_empty() {
+                let cells: Vec<[u32; 3]> = candidates.iter().map(|&i| active.cells[i]).collect();
+                let owners: Vec<u32> = candidates.iter().map(|&i| active.owner[i]).collect();
+                self.sample_corners(&fields.list, &cells, &owners, s);
+                let tree = &*self;
+                let flat: Option<Vec<Outcome>> = cells
+                    .par_iter()
+                    .zip(&owners)
+                    .map_init(Vec::new, |pieces, (&m, &id)| {
+                        (!cancelled()).then(|| {
+                            let f = fields.list[id as usize];
+                            pieces.clear();
+                            let b = tree.cell_box(m, s);
+                            if f.surface().is_some_and(|sf| sf.pieces(&b, pieces)) {
+                                tree.classify_flat(f, m, level, pieces)
+                            } else {
+                                Outcome::Split
+                            }
+                        })
+                    })
+                    .collect();
+                let flat = flat.ok_or(OctreeError::Cancelled)?;
+                for (i, out) in candidates.into_iter().zip(flat) {
+                    outcomes[i] = out;
+                }
+            }
+            return Ok(outcomes);
         }
         self.sample_corners(&fields.list, &active.cells, &active.owner, s);
         let tree = &*self;
@@ -476,6 +549,7 @@ impl Octree {
                     .flat_map_iter(|(&m, out)| {
                         let at = match out {
                             Outcome::Surface(info) => info.at,
+                            Outcome::Flat(flat) => flat.info.at,
                             _ => [None; 3],
                         };
                         (0..3).filter_map(move |axis| {
@@ -529,6 +603,29 @@ impl Octree {
         let mut next = Active {
             cells: Vec::with_capacity(8 * splits),
             owner: Vec::with_capacity(8 * splits),
+            near_flat: Vec::new(),
+        };
+        // The flat leaves of this level, whose neighbours' descendants are
+        // sampled down to the eps level.
+        let flat_here: rustc_hash::FxHashSet<[u32; 3]> = if level + 1 < self.eps_level {
+            active
+                .cells
+                .iter()
+                .zip(&outcomes)
+                .filter(|(_, o)| matches!(o, Outcome::Flat(_)))
+                .map(|(&m, _)| m)
+                .collect()
+        } else {
+            Default::default()
+        };
+        let track =
+            level + 1 < self.eps_level && (!flat_here.is_empty() || !active.near_flat.is_empty());
+        let touches_flat = |m: [u32; 3]| {
+            !flat_here.is_empty()
+                && NEIGHBOURS.iter().any(|d| {
+                    let n = [0, 1, 2].map(|a| m[a].wrapping_add_signed(d[a] * s as i32));
+                    flat_here.contains(&n)
+                })
         };
         let extent = 1u32 << self.depth;
         for (i, ((&m, &id), out)) in active
@@ -541,6 +638,15 @@ impl Octree {
             let (mut case, mut plain, mut crease) = (0, NOT_PLAIN, false);
             let kind = match out {
                 Outcome::Leaf(kind) => kind,
+                Outcome::Flat(flat) => {
+                    self.hints.record(m, s, &flat.info);
+                    case = flat.info.case;
+                    if flat.info.doubles == 0 {
+                        plain = flat.info.face_neg;
+                    }
+                    self.flat.push((self.leaves.len() as u32, flat.n, flat.d));
+                    LeafKind::Surface
+                }
                 Outcome::Surface(info) => {
                     self.hints.record(m, s, &info);
                     case = info.case;
@@ -558,6 +664,11 @@ impl Octree {
                     let h = s / 2;
                     next.cells.extend(Corner::ALL.map(|c| c.of(m, h)));
                     next.owner.extend([id; 8]);
+                    if track {
+                        let near =
+                            active.near_flat.get(i).copied().unwrap_or(false) || touches_flat(m);
+                        next.near_flat.extend([near; 8]);
+                    }
                     continue;
                 }
             };

@@ -23,11 +23,15 @@ pub(super) struct Level<'a> {
 }
 
 /// A cell's verdict.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub(super) enum Outcome {
     Leaf(LeafKind),
     /// A certified surface cell.
     Surface(criteria::CellInfo),
+    /// A certified surface cell above the eps level whose surface lies in
+    /// one plane (boxed: rare, and the plane would double the size of
+    /// every outcome).
+    Flat(Box<super::flat::FlatCell>),
     /// Larger than `eps`.
     Split,
     /// Failing a criterion below `max_depth`.
@@ -237,7 +241,7 @@ impl Octree {
             outcomes.par_extend(
                 results
                     .par_iter()
-                    .flat_map_iter(|r| r.cells().iter().flatten().copied()),
+                    .flat_map_iter(|r| r.cells().iter().flatten().cloned()),
             );
         }
         Ok(true)

@@ -9,13 +9,15 @@
 //! - `classify`: one level's cells, at and below the eps level in groups
 //!   of eight siblings;
 //! - `parity`: signs from crossing parity (ADR 0009);
-//! - `hints`: what the build records for the polygonizer.
+//! - `hints`: what the build records for the polygonizer;
+//! - `flat`: cells larger than eps whose surface lies in one plane.
 
 use rustc_hash::FxHashMap;
 use tp_field::{Aabb, DVec3, ScalarField};
 
 mod build;
 mod classify;
+mod flat;
 mod hints;
 pub(crate) mod lattice;
 mod options;
@@ -26,7 +28,8 @@ pub(crate) use hints::Hints;
 use lattice::{CellKey, PointKey};
 use lattice::{Corner, FaceKey};
 pub use options::{
-    Criterion, Eps, Leaf, LeafKind, Options, DEFAULT_EXTRA_DEPTH, DEFAULT_FEATURE_ANGLE, MAX_DEPTH,
+    Criterion, Eps, Leaf, LeafKind, Options, DEFAULT_EXTRA_DEPTH, DEFAULT_FEATURE_ANGLE,
+    FLAT_LEVELS, MAX_DEPTH,
 };
 use samples::Samples;
 
@@ -58,6 +61,10 @@ pub struct Octree {
     /// The cosine of [`Options::feature_angle`], `None` without sharp
     /// features: the polygonizer's crease angle.
     crease_cos: Option<f64>,
+    /// The certified leaves larger than eps ([`Options::flat_cells`]), by
+    /// leaf index, with the plane `n . x = d` (unit `n`) the surface lies
+    /// in there.
+    flat: Vec<(u32, DVec3, f64)>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -110,6 +117,7 @@ impl Octree {
             owners: vec![0; n],
             restrictions: Vec::new(),
             crease_cos: None,
+            flat: Vec::new(),
         }
     }
 
@@ -183,6 +191,16 @@ impl Octree {
         self.crease_cos
     }
 
+    /// The plane `n . x = d` (unit `n`) of leaf `i` if it is a certified
+    /// leaf larger than eps ([`Options::flat_cells`]): the surface in it is
+    /// that plane's section of it.
+    pub(crate) fn flat_plane(&self, i: usize) -> Option<(DVec3, f64)> {
+        self.flat
+            .binary_search_by_key(&(i as u32), |f| f.0)
+            .ok()
+            .map(|k| (self.flat[k].1, self.flat[k].2))
+    }
+
     /// The corner signs of leaf `i` (bit `c`: corner `c` negative) if it
     /// is a certified surface leaf.
     pub(crate) fn leaf_case(&self, i: usize) -> Option<u8> {
@@ -250,6 +268,7 @@ impl Octree {
             owners: vec![0],
             restrictions: Vec::new(),
             crease_cos: None,
+            flat: Vec::new(),
         }
     }
 

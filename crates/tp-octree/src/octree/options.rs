@@ -65,7 +65,19 @@ pub struct Options {
     /// (the cells' topology argument is unchanged); `None` keeps every
     /// cell's plain polygon. Default: [`DEFAULT_FEATURE_ANGLE`].
     pub feature_angle: Option<f64>,
+    /// Cells sized by error (issue 21): a cell up to
+    /// [`FLAT_LEVELS`] levels above the `eps` level is a leaf, not split,
+    /// when every surface piece that may meet it lies exactly in one plane
+    /// and the criteria certify it; its polygon is then the plane's section
+    /// of the cell up to the placement of its vertices, and its share of
+    /// the Hausdorff bound is measured from them. `false` sizes every
+    /// surface cell by `eps`. Default: `true`.
+    pub flat_cells: bool,
 }
+
+/// How many levels above the `eps` level a flat cell may be a leaf
+/// ([`Options::flat_cells`]): cells up to 64 times `eps` on a side.
+pub const FLAT_LEVELS: u32 = 6;
 
 /// The default [`Options::feature_angle`], in degrees.
 pub const DEFAULT_FEATURE_ANGLE: f64 = 30.0;
@@ -80,6 +92,7 @@ impl Default for Options {
             max_cells: 40_000_000,
             exec: Exec::default(),
             feature_angle: Some(DEFAULT_FEATURE_ANGLE),
+            flat_cells: true,
         }
     }
 }

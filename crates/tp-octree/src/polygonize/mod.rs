@@ -34,6 +34,7 @@ use crate::OctreeError;
 
 mod faces;
 mod features;
+mod flat;
 mod loops;
 mod plain;
 #[cfg(test)]
@@ -95,6 +96,9 @@ pub struct Polygonized {
     pub failures: usize,
     /// Feature vertices and face points placed (ADR 0015).
     pub features: FeatureCounts,
+    /// The largest Hausdorff bound measured on a flat leaf (a cell larger
+    /// than eps, [`crate::Options::flat_cells`]); 0 without them.
+    pub flat_bound: f64,
 }
 
 /// Polygonizes the leaves of `tree` (built on `field`): every certified
@@ -139,7 +143,7 @@ fn polygonize_with(
             use_plain,
             cos_feature: tree.crease_cos(),
         };
-        let (mut mesh, features) = leaves.run(exec)?;
+        let (mut mesh, features, flat_bound) = leaves.run(exec)?;
         let failures = leaves.failures.load(Ordering::Relaxed);
         // The polygons of a cell whose curves do not close are left out;
         // the holes they leave (and any crack beside an uncertified leaf)
@@ -156,6 +160,7 @@ fn polygonize_with(
             mesh,
             failures,
             features,
+            flat_bound,
         })
     });
     out.map_err(|e| e.explained(exec))
@@ -187,7 +192,7 @@ impl Leaves<'_> {
         })
     }
 
-    fn run(&self, exec: &Exec) -> Result<(Mesh, FeatureCounts), OctreeError> {
+    fn run(&self, exec: &Exec) -> Result<(Mesh, FeatureCounts, f64), OctreeError> {
         const BLOCK: usize = 4096;
         let cells: Vec<usize> = self
             .tree
@@ -301,11 +306,11 @@ impl Leaves<'_> {
         // known.
         const NEW: u32 = 1 << 31;
         let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
-        let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>)> = parts
+        let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>, f64)> = parts
             .par_iter()
             .zip(&placed.cell)
             .map(|(part, cell)| {
-                let (mut triangles, mut fans) = (Vec::new(), Vec::new());
+                let (mut triangles, mut fans, mut flat) = (Vec::new(), Vec::new(), 0.0f64);
                 let mut ids = Vec::new();
                 let mut cell = cell.iter().peekable();
                 for (li, (lp, apex)) in part.iter().enumerate() {
@@ -320,6 +325,12 @@ impl Leaves<'_> {
                     }
                     let n = ids.len();
                     let vertex = cell.next_if(|c| c.0 as usize == li).map(|c| c.1);
+                    let leaf = part.leaf[li] as usize;
+                    if let Some(plane) = self.tree.flat_plane(leaf) {
+                        let at = |k: Key| positions[id(k) as usize];
+                        let extra = bent || vertex.is_some();
+                        flat = flat.max(self.flat_error(leaf, plane, lp, at, extra));
+                    }
                     match (apex, vertex, bent) {
                         (Some(a), None, false) => {
                             for d in 1..n - 1 {
@@ -337,11 +348,12 @@ impl Leaves<'_> {
                         }
                     }
                 }
-                (triangles, fans)
+                (triangles, fans, flat)
             })
             .collect();
         let mut triangles = Vec::with_capacity(built.iter().map(|b| b.0.len()).sum());
-        for (mut t, fans) in built {
+        let flat_bound = built.iter().fold(0.0f64, |m, b| m.max(b.2));
+        for (mut t, fans, _) in built {
             let base = positions.len() as u32;
             for v in t.iter_mut().flatten() {
                 if *v != u32::MAX && *v >= NEW {
@@ -353,6 +365,6 @@ impl Leaves<'_> {
         }
         let mesh = Mesh::new(positions, triangles)
             .map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))?;
-        Ok((mesh, placed.counts))
+        Ok((mesh, placed.counts, flat_bound))
     }
 }

@@ -1,0 +1,72 @@
+//! Cells sized by error (issue 21, ADR 0016): a cell above the eps level
+//! is a leaf, not split, when every surface piece that may meet it lies
+//! exactly in one plane `P` and its corners lie strictly on the sides of
+//! `P` their signs say. The field then has one sign on each open half of
+//! the cell (no surface off `P`), so the surface in the cell is exactly
+//! `P`'s section of it, a convex polygon whose vertices are the plane's
+//! crossings of the cell's edges; the criteria still run, for the hints the
+//! polygonizer reads. The polygon placed there differs from the section
+//! only by where its vertices were placed, which the polygonizer measures
+//! (`crate::polygonize`), so the cell's share of the Hausdorff bound is
+//! that measure rather than its diagonal.
+
+use tp_field::{DVec3, Piece, ScalarField};
+
+use super::classify::Outcome;
+use super::lattice::{Corner, PointKey};
+use super::Octree;
+use crate::criteria;
+
+/// A certified flat cell: the criteria's findings and the plane
+/// `n . x = d` (unit `n`, inside where `n . x < d`).
+#[derive(Clone, Copy)]
+pub(super) struct FlatCell {
+    pub(super) info: criteria::CellInfo,
+    pub(super) n: DVec3,
+    pub(super) d: f64,
+}
+
+impl Octree {
+    /// The verdict on the cell at `m` of `level` (above the eps level, its
+    /// corners sampled) whose `pieces` lie in one plane
+    /// ([`tp_field::coplanar::one_plane`]): a
+    /// certified flat leaf, a leaf free of surface when the plane misses
+    /// it, or split.
+    pub(super) fn classify_flat(
+        &self,
+        field: &dyn ScalarField,
+        m: [u32; 3],
+        level: u32,
+        pieces: &[Piece],
+    ) -> Outcome {
+        let s = self.lattice_size(level);
+        let b = self.cell_box(m, s);
+        let vals: [f64; 8] = std::array::from_fn(|c| {
+            self.corners
+                .get(PointKey::new(Corner::new(c).of(m, s)))
+                .expect("sampled corner")
+        });
+        let owned = criteria::prepare(pieces, Some(&b));
+        let preps: Vec<&criteria::Prep<'_>> = owned.iter().collect();
+        let Some((n, d)) = preps.first().and_then(|p| p.tangent(b.center())) else {
+            return Outcome::Split;
+        };
+        let len = n.length();
+        let (n, d) = (n / len, d / len);
+        // Each corner strictly on its sign's side, by a margin far above
+        // the rounding of the plane's equation.
+        let scale = b.min.abs().max(b.max.abs()).max_element();
+        let margin = 1e-9 * b.diagonal() + 1e-12 * scale;
+        let sides = (0..8).all(|c| {
+            let h = n.dot(Corner::new(c).of_box(&b)) - d;
+            h.abs() > margin && (h < 0.0) == (vals[c] < 0.0)
+        });
+        if !sides {
+            return Outcome::Split;
+        }
+        match criteria::check_cell(field, &preps, &criteria::CELL_SLOTS, &b, &vals, None) {
+            Ok(info) if info.surface => Outcome::Flat(Box::new(FlatCell { info, n, d })),
+            _ => Outcome::Split,
+        }
+    }
+}

@@ -198,6 +198,19 @@ mod tests {
         }
     }
 
+    /// The unit sphere: a curved piece.
+    fn ball() -> Piece {
+        Piece {
+            surface: PieceSurface::Algebraic(Poly3::quadric(
+                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                DVec3::ZERO,
+                -1.0,
+            )),
+            to_local: DAffine3::IDENTITY,
+            flipped: false,
+        }
+    }
+
     fn tri(t: [DVec3; 3], flipped: bool) -> Piece {
         Piece {
             surface: PieceSurface::Triangle(t),
@@ -221,16 +234,28 @@ mod tests {
         let near = DAffine3::from_translation(DVec3::new(-1.0 - 1e-12, 0.0, 0.0));
         assert_eq!(coincidence(&a, &plane(-DVec3::X, -0.5, near, false)), None);
         // A curved piece never is.
-        let ball = Piece {
-            surface: PieceSurface::Algebraic(Poly3::quadric(
-                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                DVec3::ZERO,
-                -1.0,
-            )),
-            to_local: DAffine3::IDENTITY,
-            flipped: false,
-        };
-        assert_eq!(coincidence(&a, &ball), None);
+        assert_eq!(coincidence(&a, &ball()), None);
+    }
+
+    #[test]
+    fn one_plane_needs_every_piece_in_it_facing_one_way() {
+        let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let t = [p(0.1, 0.2, 0.3), p(1.7, 0.2, 0.3), p(0.1, 2.9, 0.3)];
+        // The face's other triangle, wound the same way.
+        let s = [p(1.7, 0.2, 0.3), p(1.7, 2.9, 0.3), p(0.1, 2.9, 0.3)];
+        assert!(one_plane(&[tri(t, false)]));
+        assert!(one_plane(&[tri(t, false), tri(s, false)]));
+        assert!(!one_plane(&[]));
+        // Wound the other way: the inside is on the other side.
+        let back = [s[1], s[0], s[2]];
+        assert!(!one_plane(&[tri(t, false), tri(back, false)]));
+        // A third triangle one ulp off the plane.
+        let mut off = s;
+        off[1].z = f64::from_bits(0.3f64.to_bits() + 1);
+        assert!(!one_plane(&[tri(t, false), tri(s, false), tri(off, false)]));
+        // A linear polynomial alone is a plane; a quadric is not.
+        assert!(one_plane(&[plane(DVec3::X, -0.5, DAffine3::IDENTITY, false)]));
+        assert!(!one_plane(&[ball()]));
     }
 
     #[test]

@@ -127,12 +127,16 @@ impl Surface for MeshSdf {
         [true; 8]
     }
     fn pieces_in_one_plane(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        // The triangles of `slots_in`, in its order, stopping at the first
-        // one off the first one's plane.
+        // Every triangle whose box meets `b`'s (a superset of the pieces,
+        // which is allowed, without the exact overlap test: on curved parts
+        // that test made this cost three times the plain traversal) must
+        // lie in the first one's plane; the traversal stops at the first
+        // that does not, which on a curved part is the second.
         let bb = b.padded(self.margin);
         let mut flat = true;
         self.visit_leaves(&bb, |s| {
-            if self.slot_meets(s, &bb) {
+            let [lo, hi] = self.tri_boxes[s];
+            if lo.cmple(bb.max).all() && hi.cmpge(bb.min).all() {
                 out.push(self.piece(s));
                 let n = out.len();
                 flat = n == 1

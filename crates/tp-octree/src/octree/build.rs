@@ -143,10 +143,10 @@ pub(super) struct Active {
     pub(super) owner: Vec<u32>,
     /// Above the eps level, per cell (empty when none is): whether it lies
     /// in a cell that shared a face, an edge or a corner with a flat leaf
-    /// of its level. Such cells have their corners sampled when the
-    /// surface meets them, so that the flat leaf's faces and edges are
-    /// partitioned by sampled points wherever its neighbours are finer, as
-    /// the polygonizer's descent reads them.
+    /// of its level. Such cells have their corners on a flat leaf's box
+    /// sampled when the surface meets them, so that the flat leaf's faces
+    /// and edges are partitioned by sampled points wherever its neighbours
+    /// are finer, as the polygonizer's descent reads them.
     pub(super) near_flat: Vec<bool>,
 }
 
@@ -489,7 +489,8 @@ impl Octree {
             if !near.is_empty() {
                 let cells: Vec<[u32; 3]> = near.iter().map(|&i| active.cells[i]).collect();
                 let owners: Vec<u32> = near.iter().map(|&i| active.owner[i]).collect();
-                self.sample_corners(&fields.list, &cells, &owners, s);
+                let keys = self.flat_boundary_corners(&cells, &owners, s);
+                self.sample_keys(&fields.list, keys, s);
             }
             if !candidates.is_empty() {
                 let cells: Vec<[u32; 3]> = candidates.iter().map(|&i| active.cells[i]).collect();

@@ -13,7 +13,7 @@
 use tp_field::{DVec3, Piece, ScalarField};
 
 use super::classify::Outcome;
-use super::lattice::{Corner, PointKey};
+use super::lattice::{morton, Corner, PointKey};
 use super::Octree;
 use crate::criteria;
 
@@ -68,5 +68,55 @@ impl Octree {
             Ok(info) if info.surface => Outcome::Flat(Box::new(FlatCell { info, n, d })),
             _ => Outcome::Split,
         }
+    }
+
+    /// The corners of `cells` (of lattice size `s`, evaluated with the
+    /// fields `owners`) that lie on the closed box of a flat leaf, as
+    /// [`Octree::sample_keys`] takes them: the points that partition the
+    /// flat leaves' faces and edges where their neighbours are finer.
+    pub(super) fn flat_boundary_corners(
+        &self,
+        cells: &[[u32; 3]],
+        owners: &[u32],
+        s: u32,
+    ) -> Vec<(u64, PointKey, u32)> {
+        let mut by_size: Vec<(u32, rustc_hash::FxHashSet<[u32; 3]>)> = Vec::new();
+        for &(i, ..) in &self.flat {
+            let leaf = &self.leaves[i as usize];
+            let size = self.lattice_size(leaf.level);
+            match by_size.iter_mut().find(|x| x.0 == size) {
+                Some((_, set)) => {
+                    set.insert(leaf.min);
+                }
+                None => by_size.push((size, [leaf.min].into_iter().collect())),
+            }
+        }
+        // Whether a cell of `size` in `set` holds `p` in its closed box.
+        let on = |p: [u32; 3]| {
+            by_size.iter().any(|(size, set)| {
+                let lo = p.map(|c| c / size * size);
+                (0..8u32).any(|k| {
+                    let m: Option<Vec<u32>> = (0..3)
+                        .map(|a| match k >> a & 1 {
+                            0 => Some(lo[a]),
+                            _ if p[a] == lo[a] => lo[a].checked_sub(*size),
+                            _ => None,
+                        })
+                        .collect();
+                    m.is_some_and(|m| set.contains(&[m[0], m[1], m[2]]))
+                })
+            })
+        };
+        cells
+            .iter()
+            .zip(owners)
+            .flat_map(|(&m, &id)| {
+                Corner::ALL
+                    .map(|c| c.of(m, s))
+                    .into_iter()
+                    .filter(|&p| on(p))
+                    .map(move |p| (morton(p), PointKey::new(p), id))
+            })
+            .collect()
     }
 }

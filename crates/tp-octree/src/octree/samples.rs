@@ -125,7 +125,7 @@ impl Octree {
         // runs of consecutive points are compact blocks, which fields with
         // coherent batches (mesh distances in packets of eight) exploit.
         let high = !(2 * s - 1);
-        let mut keys: Vec<(u64, PointKey, u32)> = cells
+        let keys: Vec<(u64, PointKey, u32)> = cells
             .par_chunks(1024)
             .zip(owners.par_chunks(1024))
             .flat_map_iter(|(run, ids)| {
@@ -154,6 +154,20 @@ impl Octree {
                 out
             })
             .collect();
+        self.sample_keys(fields, keys, s);
+    }
+
+    /// Evaluates the field at the lattice points `keys` (Morton code, key,
+    /// index in `fields` of the field to use) not sampled yet, in
+    /// parallel, in Morton order; a point listed with several fields is
+    /// evaluated with the last in `fields`. `s` is the lattice size of the
+    /// cells they are corners of.
+    pub(super) fn sample_keys(
+        &mut self,
+        fields: &[&dyn ScalarField],
+        mut keys: Vec<(u64, PointKey, u32)>,
+        s: u32,
+    ) {
         keys.par_sort_unstable_by_key(|k| (k.0, u32::MAX - k.2));
         keys.dedup_by_key(|k| k.0);
         let keys: Vec<(u64, PointKey, u32)> = keys

@@ -334,7 +334,7 @@ fn extract_certified_reports_and_exit_codes() {
 }
 
 #[test]
-fn extract_places_feature_vertices_unless_turned_off() {
+fn extract_places_feature_vertices_and_flat_cells_unless_turned_off() {
     let scene = temp("turned-box.json");
     std::fs::write(
         &scene,
@@ -358,17 +358,29 @@ fn extract_places_feature_vertices_unless_turned_off() {
             "{}",
             String::from_utf8_lossy(&run.stderr)
         );
-        serde_json::from_slice::<Value>(&run.stdout).unwrap()["features"].clone()
+        serde_json::from_slice::<Value>(&run.stdout).unwrap()
     };
-    let sharp = run(&[]);
+    let all = run(&[]);
+    let sharp = &all["features"];
     assert!(sharp["vertices"].as_u64().unwrap() > 0, "{sharp}");
     assert!(sharp["face_points"].as_u64().unwrap() > 0, "{sharp}");
-    let plain = run(&["--no-features"]);
+    let plain = &run(&["--no-features"])["features"];
     for key in ["vertices", "face_points", "fallbacks"] {
         assert_eq!(plain[key], 0, "{plain}");
     }
     // A sharper angle than the box's right angles finds no crease.
-    assert_eq!(run(&["--feature-angle", "100"])["vertices"], 0);
+    assert_eq!(
+        run(&["--feature-angle", "100"])["features"]["vertices"],
+        0
+    );
+    // Flat faces get cells larger than eps unless turned off: fewer
+    // triangles, the same bound.
+    let fine = run(&["--no-flat-cells"]);
+    assert!(all["leaves"]["flat"].as_u64().unwrap() > 0, "{}", all["leaves"]);
+    assert_eq!(fine["leaves"]["flat"], 0);
+    let triangles = |v: &Value| v["mesh"]["triangles"].as_u64().unwrap();
+    assert!(triangles(&all) < triangles(&fine));
+    assert_eq!(all["hausdorff_bound"], fine["hausdorff_bound"]);
     let bad = tp(&[
         "extract",
         scene.to_str().unwrap(),

@@ -254,7 +254,12 @@ mod tests {
         off[1].z = f64::from_bits(0.3f64.to_bits() + 1);
         assert!(!one_plane(&[tri(t, false), tri(s, false), tri(off, false)]));
         // A linear polynomial alone is a plane; a quadric is not.
-        assert!(one_plane(&[plane(DVec3::X, -0.5, DAffine3::IDENTITY, false)]));
+        assert!(one_plane(&[plane(
+            DVec3::X,
+            -0.5,
+            DAffine3::IDENTITY,
+            false
+        )]));
         assert!(!one_plane(&[ball()]));
     }
 

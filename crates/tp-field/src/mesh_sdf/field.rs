@@ -6,6 +6,10 @@ use super::MeshSdf;
 use crate::field::Piece;
 use crate::{Aabb, Interval, ScalarField, Surface};
 
+/// How many triangles near a box off the plane of its first
+/// [`Surface::pieces_in_one_plane`] tests exactly for missing it.
+const EXACT_TESTS: u32 = 2;
+
 thread_local! {
     /// The field (by address) and triangle slot of this thread's last point
     /// query: a seed for the next one.
@@ -127,23 +131,45 @@ impl Surface for MeshSdf {
         [true; 8]
     }
     fn pieces_in_one_plane(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        // Every triangle whose box meets `b`'s (a superset of the pieces,
-        // which is allowed, without the exact overlap test: on curved parts
-        // that test made this cost three times the plain traversal) must
-        // lie in the first one's plane; the traversal stops at the first
-        // that does not, which on a curved part is the second.
+        // The triangles whose boxes and planes meet `b` are kept when they
+        // lie in the first one's plane (a superset of the pieces is
+        // allowed); one off it ends the traversal unless the exact overlap
+        // test finds it missing `b` (at most `EXACT_TESTS` times: the test
+        // is dear, and on curved parts nearly every such triangle meets
+        // the box anyway).
         let bb = b.padded(self.margin);
-        let mut flat = true;
+        let (c, h) = (bb.center(), 0.5 * (bb.max - bb.min));
+        let (mut flat, mut tests) = (true, 0);
         self.visit_leaves(&bb, |s| {
             let [lo, hi] = self.tri_boxes[s];
-            if lo.cmple(bb.max).all() && hi.cmpge(bb.min).all() {
-                out.push(self.piece(s));
-                let n = out.len();
-                flat = n == 1
-                    || crate::coplanar::coincidence(&out[0], &out[n - 1])
-                        == Some(crate::coplanar::Coincidence::Same);
+            if !(lo.cmple(bb.max).all() && hi.cmpge(bb.min).all()) {
+                return true;
             }
-            flat
+            let t = &self.tris[s];
+            let n = (t[1] - t[0]).cross(t[2] - t[0]);
+            // The plane's distance from the centre against the box's reach
+            // along its normal, with room for rounding: beyond, the
+            // triangle misses the box.
+            let (d, r) = (n.dot(c - t[0]).abs(), n.abs().dot(h));
+            let scale = c.abs().max(t[0].abs()).max_element();
+            if d > r * (1.0 + 1e-9) + 1e-9 * n.length() * scale {
+                return true;
+            }
+            let piece = self.piece(s);
+            let on_plane = out.first().is_none_or(|first| {
+                crate::coplanar::coincidence(first, &piece)
+                    == Some(crate::coplanar::Coincidence::Same)
+            });
+            if on_plane {
+                out.push(piece);
+                return true;
+            }
+            if tests < EXACT_TESTS && !self.slot_meets_exactly(s, &bb) {
+                tests += 1;
+                return true;
+            }
+            flat = false;
+            false
         });
         flat && !out.is_empty()
     }

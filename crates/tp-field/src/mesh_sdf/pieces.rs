@@ -111,7 +111,7 @@ impl MeshSdf {
     }
 
     /// [`MeshSdf::slot_meets`] after its box test.
-    fn slot_meets_exactly(&self, s: usize, bb: &Aabb) -> bool {
+    pub(super) fn slot_meets_exactly(&self, s: usize, bb: &Aabb) -> bool {
         // A vertex in the box settles it (the exact test, which never
         // misses an overlap, would say so too, at a higher cost).
         let t = &self.tris[s];

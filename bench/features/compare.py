@@ -4,8 +4,8 @@ feature vertices, against the exact surface, in one run.
 
 For each shape and eps-rel: `tp extract --json` with features and flat
 cells (the default, "sharp"), with features and every surface cell of
-eps (`--no-flat-cells`, "eps"), and with neither ("plain"); the triangles, the certified bound,
-and the two-sided Hausdorff distance to the exact surface, measured both
+eps (`--no-flat-cells`, "eps"), and with neither ("plain"); the
+triangles, the certified bound, and the two-sided Hausdorff distance to the exact surface, measured both
 ways (sampling.py's exact point-to-mesh distances): output -> exact from
 every output vertex and random points on the output; exact -> output
 from every exact vertex, random points on the exact surface and points

@@ -369,14 +369,15 @@ fn extract_places_feature_vertices_and_flat_cells_unless_turned_off() {
         assert_eq!(plain[key], 0, "{plain}");
     }
     // A sharper angle than the box's right angles finds no crease.
-    assert_eq!(
-        run(&["--feature-angle", "100"])["features"]["vertices"],
-        0
-    );
+    assert_eq!(run(&["--feature-angle", "100"])["features"]["vertices"], 0);
     // Flat faces get cells larger than eps unless turned off: fewer
     // triangles, the same bound.
     let fine = run(&["--no-flat-cells"]);
-    assert!(all["leaves"]["flat"].as_u64().unwrap() > 0, "{}", all["leaves"]);
+    assert!(
+        all["leaves"]["flat"].as_u64().unwrap() > 0,
+        "{}",
+        all["leaves"]
+    );
     assert_eq!(fine["leaves"]["flat"], 0);
     let triangles = |v: &Value| v["mesh"]["triangles"].as_u64().unwrap();
     assert!(triangles(&all) < triangles(&fine));

@@ -422,10 +422,7 @@ impl Octree {
         let s = self.lattice_size(level);
         let tree = &*self;
         // Whether a cell the surface meets may be a flat leaf (its pieces
-        // in one plane, `flat.rs`) rather than split. Not a cell of twice
-        // eps meeting one triangle: it saves a few triangles at most, and
-        // fine organic meshes have many (their sampling costs more).
-        let one_triangle = |p: &[tp_field::Piece]| matches!(p, [x] if matches!(x.surface, tp_field::PieceSurface::Triangle(_)));
+        // in one plane, `flat.rs`) rather than split.
         let flat = flat && level + FLAT_LEVELS >= self.eps_level;
         type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>, bool)>;
         let decided: Option<Vec<Decided<'f>>> = (level < self.depth)
@@ -450,7 +447,7 @@ impl Octree {
                                 let candidate = flat
                                     && g.surface()
                                         .is_some_and(|sf| sf.pieces_in_one_plane(&b, pieces))
-                                    && !(level + 1 == tree.eps_level && one_triangle(pieces));
+                                    && super::flat::worth_a_leaf(pieces, level, tree.eps_level);
                                 Some(Some((Outcome::Split, sub, candidate)))
                             }
                             (Some(false), _) => {
@@ -486,38 +483,15 @@ impl Octree {
                     out
                 })
                 .collect();
-            if !near.is_empty() {
-                let cells: Vec<[u32; 3]> = near.iter().map(|&i| active.cells[i]).collect();
-                let owners: Vec<u32> = near.iter().map(|&i| active.owner[i]).collect();
-                let keys = self.flat_boundary_corners(&cells, &owners, s);
-                self.sample_keys(&fields.list, keys, s);
-            }
-            if !candidates.is_empty() {
-                let cells: Vec<[u32; 3]> = candidates.iter().map(|&i| active.cells[i]).collect();
-                let owners: Vec<u32> = candidates.iter().map(|&i| active.owner[i]).collect();
-                self.sample_corners(&fields.list, &cells, &owners, s);
-                let tree = &*self;
-                let flat: Option<Vec<Outcome>> = cells
-                    .par_iter()
-                    .zip(&owners)
-                    .map_init(Vec::new, |pieces, (&m, &id)| {
-                        (!cancelled()).then(|| {
-                            let f = fields.list[id as usize];
-                            pieces.clear();
-                            let b = tree.cell_box(m, s);
-                            if f.surface().is_some_and(|sf| sf.pieces(&b, pieces)) {
-                                tree.classify_flat(f, m, level, pieces)
-                            } else {
-                                Outcome::Split
-                            }
-                        })
-                    })
-                    .collect();
-                let flat = flat.ok_or(OctreeError::Cancelled)?;
-                for (i, out) in candidates.into_iter().zip(flat) {
-                    outcomes[i] = out;
-                }
-            }
+            self.settle_flat(
+                &fields.list,
+                active,
+                &near,
+                &candidates,
+                level,
+                &mut outcomes,
+                cancelled,
+            )?;
             return Ok(outcomes);
         }
         self.sample_corners(&fields.list, &active.cells, &active.owner, s);
@@ -637,26 +611,26 @@ impl Octree {
             .enumerate()
         {
             let (mut case, mut plain, mut crease) = (0, NOT_PLAIN, false);
+            // A flat leaf is a surface leaf with its plane kept.
+            let info = match &out {
+                Outcome::Surface(info) => Some(*info),
+                Outcome::Flat(flat) => {
+                    self.flat.push((self.leaves.len() as u32, flat.n, flat.d));
+                    Some(flat.info)
+                }
+                _ => None,
+            };
+            if let Some(info) = info {
+                self.hints.record(m, s, &info);
+                case = info.case;
+                crease = info.may_crease;
+                if info.doubles == 0 {
+                    plain = info.face_neg;
+                }
+            }
             let kind = match out {
                 Outcome::Leaf(kind) => kind,
-                Outcome::Flat(flat) => {
-                    self.hints.record(m, s, &flat.info);
-                    case = flat.info.case;
-                    if flat.info.doubles == 0 {
-                        plain = flat.info.face_neg;
-                    }
-                    self.flat.push((self.leaves.len() as u32, flat.n, flat.d));
-                    LeafKind::Surface
-                }
-                Outcome::Surface(info) => {
-                    self.hints.record(m, s, &info);
-                    case = info.case;
-                    crease = info.may_crease;
-                    if info.doubles == 0 {
-                        plain = info.face_neg;
-                    }
-                    LeafKind::Surface
-                }
+                Outcome::Surface(_) | Outcome::Flat(_) => LeafKind::Surface,
                 Outcome::Refine(c) if stopped.get(i) => LeafKind::Uncertified(c),
                 Outcome::Split | Outcome::Refine(_) => {
                     if small {

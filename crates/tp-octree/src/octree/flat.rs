@@ -10,12 +10,15 @@
 //! (`crate::polygonize`), so the cell's share of the Hausdorff bound is
 //! that measure rather than its diagonal.
 
-use tp_field::{DVec3, Piece, ScalarField};
+use rayon::prelude::*;
+use tp_field::{DVec3, Piece, PieceSurface, ScalarField};
 
+use super::build::Active;
 use super::classify::Outcome;
 use super::lattice::{morton, Corner, PointKey};
 use super::Octree;
 use crate::criteria;
+use crate::error::OctreeError;
 
 /// A certified flat cell: the criteria's findings and the plane
 /// `n . x = d` (unit `n`, inside where `n . x < d`).
@@ -26,7 +29,73 @@ pub(super) struct FlatCell {
     pub(super) d: f64,
 }
 
+/// Whether a cell of `level` whose `pieces` lie in one plane is worth
+/// trying as a flat leaf: not a cell of twice eps meeting one triangle,
+/// which saves a few triangles at most while fine organic meshes have many
+/// (their corners' samples cost more).
+pub(super) fn worth_a_leaf(pieces: &[Piece], level: u32, eps_level: u32) -> bool {
+    let one_triangle = matches!(pieces, [p] if matches!(p.surface, PieceSurface::Triangle(_)));
+    !(level + 1 == eps_level && one_triangle)
+}
+
 impl Octree {
+    /// The flat candidates of a level above eps (`candidates`, indices into
+    /// `active`, which lists them with the fields of `fields`): their
+    /// corners sampled and each classified ([`Octree::classify_flat`]),
+    /// its outcome replacing the split in `outcomes`. The cells `near`
+    /// flat leaves of coarser levels ([`Active::near_flat`]) first have
+    /// their corners on those leaves' boxes sampled.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn settle_flat(
+        &mut self,
+        fields: &[&dyn ScalarField],
+        active: &Active,
+        near: &[usize],
+        candidates: &[usize],
+        level: u32,
+        outcomes: &mut [Outcome],
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<(), OctreeError> {
+        let s = self.lattice_size(level);
+        let pick = |of: &[usize]| -> (Vec<[u32; 3]>, Vec<u32>) {
+            of.iter()
+                .map(|&i| (active.cells[i], active.owner[i]))
+                .unzip()
+        };
+        if !near.is_empty() {
+            let (cells, owners) = pick(near);
+            let keys = self.flat_boundary_corners(&cells, &owners, s);
+            self.sample_keys(fields, keys, s);
+        }
+        if candidates.is_empty() {
+            return Ok(());
+        }
+        let (cells, owners) = pick(candidates);
+        self.sample_corners(fields, &cells, &owners, s);
+        let tree = &*self;
+        let settled: Option<Vec<Outcome>> = cells
+            .par_iter()
+            .zip(&owners)
+            .map_init(Vec::new, |pieces, (&m, &id)| {
+                (!cancelled()).then(|| {
+                    let f = fields[id as usize];
+                    pieces.clear();
+                    let b = tree.cell_box(m, s);
+                    if f.surface().is_some_and(|sf| sf.pieces(&b, pieces)) {
+                        tree.classify_flat(f, m, level, pieces)
+                    } else {
+                        Outcome::Split
+                    }
+                })
+            })
+            .collect();
+        let settled = settled.ok_or(OctreeError::Cancelled)?;
+        for (&i, out) in candidates.iter().zip(settled) {
+            outcomes[i] = out;
+        }
+        Ok(())
+    }
+
     /// The verdict on the cell at `m` of `level` (above the eps level, its
     /// corners sampled) whose `pieces` lie in one plane
     /// ([`tp_field::coplanar::one_plane`]): a

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{cylinder, rotated_box};
+use common::{cylinder, octahedron, rotated_box};
 use tp_field::testing::mesh_distance;
 use tp_field::tp_mesh::selfx::triangles_intersect;
 use tp_field::{Aabb, DQuat, DVec3, Difference, Field, Mesh, MeshSdf, SdfOptions};
@@ -265,29 +265,8 @@ fn a_box_minus_a_turned_cylinder_keeps_its_creases() {
 #[test]
 fn an_octahedron_mesh_keeps_its_corners() {
     let turn = DQuat::from_axis_angle(DVec3::new(1.0, 0.4, 0.2).normalize(), 23f64.to_radians());
-    let corners: Vec<DVec3> = [
-        DVec3::X,
-        -DVec3::X,
-        DVec3::Y,
-        -DVec3::Y,
-        DVec3::Z,
-        -DVec3::Z,
-    ]
-    .map(|c| turn * c)
-    .to_vec();
-    let mut faces = Vec::new();
-    for (sx, x) in [(1.0, 0u32), (-1.0, 1)] {
-        for (sy, y) in [(1.0, 2u32), (-1.0, 3)] {
-            for (sz, z) in [(1.0, 4u32), (-1.0, 5)] {
-                faces.push(if sx * sy * sz > 0.0 {
-                    [x, y, z]
-                } else {
-                    [x, z, y]
-                });
-            }
-        }
-    }
-    let octa = Mesh::new(corners.clone(), faces).unwrap();
+    let octa = octahedron(DVec3::ZERO, 1.0, turn);
+    let corners = octa.positions().to_vec();
     let f = MeshSdf::with_options(&octa, &SdfOptions::default()).unwrap();
     let sharp = run(&f, 1.0 / 32.0, true);
     let plain = run(&f, 1.0 / 32.0, false);

@@ -11,7 +11,7 @@ mod common;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use common::{ball, outer_shells, rotated_box};
+use common::{ball, octahedron, outer_shells, rotated_box};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use tp_field::{DQuat, DVec3, Field, Union};
@@ -68,31 +68,7 @@ impl Convex {
             Convex::Ball { c, r } => ball(c, r),
             Convex::Box { c, h, rot } => rotated_box(c, 2.0 * h, rot),
             Convex::Octahedron { c, r, rot } => {
-                let v = [
-                    DVec3::X,
-                    -DVec3::X,
-                    DVec3::Y,
-                    -DVec3::Y,
-                    DVec3::Z,
-                    -DVec3::Z,
-                ]
-                .map(|d| c + rot * (r * d));
-                // Counter-clockwise from outside: (+x, +y, +z) and its
-                // mirror images, flipped where an odd number of axes flip.
-                let mut tris = Vec::new();
-                for (sx, x) in [(1.0, 0u32), (-1.0, 1)] {
-                    for (sy, y) in [(1.0, 2u32), (-1.0, 3)] {
-                        for (sz, z) in [(1.0, 4u32), (-1.0, 5)] {
-                            if sx * sy * sz > 0.0 {
-                                tris.push([x, y, z]);
-                            } else {
-                                tris.push([x, z, y]);
-                            }
-                        }
-                    }
-                }
-                let mesh = tp_field::Mesh::new(v.to_vec(), tris).unwrap();
-                std::sync::Arc::new(tp_field::MeshSdf::new(&mesh).unwrap())
+                std::sync::Arc::new(tp_field::MeshSdf::new(&octahedron(c, r, rot)).unwrap())
             }
         }
     }

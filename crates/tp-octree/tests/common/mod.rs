@@ -25,6 +25,36 @@ pub fn rotated_box(c: DVec3, size: DVec3, rotation: DQuat) -> Field {
     Arc::new(Transformed::new(Cuboid { size }, s).unwrap())
 }
 
+/// The regular octahedron with vertices at distance `r` from `c` along
+/// the axes turned by `rot` (+x, -x, +y, -y, +z, -z, in that order), its
+/// triangles counter-clockwise from outside.
+pub fn octahedron(c: DVec3, r: f64, rot: DQuat) -> Mesh {
+    let v = [
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+    ]
+    .map(|d| c + rot * (r * d));
+    // (+x, +y, +z) and its mirror images, flipped where an odd number of
+    // axes flip.
+    let mut tris = Vec::new();
+    for (sx, x) in [(1.0, 0u32), (-1.0, 1)] {
+        for (sy, y) in [(1.0, 2u32), (-1.0, 3)] {
+            for (sz, z) in [(1.0, 4u32), (-1.0, 5)] {
+                tris.push(if sx * sy * sz > 0.0 {
+                    [x, y, z]
+                } else {
+                    [x, z, y]
+                });
+            }
+        }
+    }
+    Mesh::new(v.to_vec(), tris).unwrap()
+}
+
 pub fn cylinder(c: DVec3, radius: f64, height: f64, rotation: DQuat) -> Field {
     let s = Similarity {
         rotation,

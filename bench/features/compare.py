@@ -5,12 +5,16 @@ feature vertices, against the exact surface, in one run.
 For each shape and eps-rel: `tp extract --json` with features and flat
 cells (the default, "sharp"), with features and every surface cell of
 eps (`--no-flat-cells`, "eps"), and with neither ("plain"); the
-triangles, the certified bound, and the two-sided Hausdorff distance to the exact surface, measured both
-ways (sampling.py's exact point-to-mesh distances): output -> exact from
-every output vertex and random points on the output; exact -> output
-from every exact vertex, random points on the exact surface and points
-every 1/50 of the bound along its sharp edges (dihedral angle above 30
-degrees), where chamfers are largest. The exact surfaces: the turned box
+triangles, the certified bound, and the two-sided Hausdorff distance to
+the exact surface, measured both ways (sampling.py's exact
+point-to-mesh distances): output -> exact from every output vertex and
+random points on the output; exact -> output from every exact vertex,
+random points on the exact surface and points every 1/50 of the plain
+run's bound along its sharp edges (dihedral angle above 30 degrees),
+where chamfers are largest. Distances are given as fractions of the
+plain run's bound (an eps cell's diagonal, what the user asked for),
+since a flat cell's measured bound can be far smaller; "within bound"
+says both lie within the run's own certified bound. The exact surfaces: the turned box
 and the octahedron in closed form, the box minus a turned cylinder as
 manifold3d's exact Boolean of a 1,024-sided cylinder (0.2 * (1 - cos(pi /
 1024)) = 1e-6 from the round one), the corpus meshes themselves (their own
@@ -152,26 +156,36 @@ def main():
                     t = trimesh.load(out, process=False, force="mesh")
                     OV, OF = np.asarray(t.vertices, float), np.asarray(t.faces)
                     bound = rep["hausdorff_bound"]
+                    # The plain run's bound (an eps cell's diagonal) is the
+                    # scale the distances are given in: a flat cell's bound
+                    # can be far smaller.
+                    if mode == "plain":
+                        ref = bound
                     a = np.vstack([OV, sampling.surface_points(OV, OF, SAMPLES, rng)])
-                    b = np.vstack([sharp_edge_points(V, F, bound / 50),
+                    b = np.vstack([sharp_edge_points(V, F, ref / 50),
                                    sampling.surface_points(V, F, SAMPLES, rng)])
                     out_exact = sampling.one_sided(a, V, F)
                     exact_out = sampling.one_sided(b, OV, OF)
                     feats = rep.get("features", {})
-                    rows.append((name, eps, mode, len(F), len(OF), exact_tris, bound, out_exact,
-                                 exact_out, rep["certified"], feats.get("vertices", 0), secs))
+                    # Within the certificate's bound, up to the rounding of
+                    # the sampled distances.
+                    within = max(out_exact, exact_out) <= bound + 1e-9 * ref
+                    rows.append((name, eps, mode, len(F), len(OF), exact_tris, bound, ref,
+                                 out_exact, exact_out, within, rep["certified"], secs))
                     print(f"{name:14} 1/{eps:<4} {mode:5} input {len(F):>7,} out {len(OF):>8,} "
-                          f"bound {bound:.4g}  out->exact {out_exact / bound:.3f}  "
-                          f"exact->out {exact_out / bound:.3f} (of the bound)  "
+                          f"bound {bound:.4g} (eps {ref:.4g})  out->exact {out_exact / ref:.3f}  "
+                          f"exact->out {exact_out / ref:.3f} (of eps's bound)  within {within}  "
                           f"certified {rep['certified']}  feature vertices {feats.get('vertices', 0)} "
                           f"face points {feats.get('face_points', 0)} fallbacks {feats.get('fallbacks', 0)}  "
                           f"{secs:.2f} s", flush=True)
     print("\n| shape | eps-rel | mode | input triangles | output triangles | manifold3d | "
-          "bound | output -> exact / bound | exact -> output / bound | certified | seconds |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for (name, eps, mode, n_in, n_out, m3, bound, oe, eo, cert, _, secs) in rows:
+          "bound (eps's) | output -> exact / eps's | exact -> output / eps's | within bound | "
+          "certified | seconds |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for (name, eps, mode, n_in, n_out, m3, bound, ref, oe, eo, within, cert, secs) in rows:
         print(f"| {name} | 1/{eps} | {mode} | {n_in:,} | {n_out:,} | {m3 if m3 else '-'} | "
-              f"{bound:.4g} | {oe / bound:.3f} | {eo / bound:.3f} | {cert} | {secs:.2f} |")
+              f"{bound:.3g} ({ref:.3g}) | {oe / ref:.3f} | {eo / ref:.3f} | {within} | {cert} | "
+              f"{secs:.2f} |")
 
 
 if __name__ == "__main__":

@@ -370,8 +370,9 @@ fn extract_places_feature_vertices_and_flat_cells_unless_turned_off() {
     }
     // A sharper angle than the box's right angles finds no crease.
     assert_eq!(run(&["--feature-angle", "100"])["features"]["vertices"], 0);
-    // Flat faces get cells larger than eps unless turned off: fewer
-    // triangles, the same bound.
+    // Flat faces, creases and corners get cells larger than eps unless
+    // turned off: fewer triangles, a bound no larger (here the box's
+    // cells hold it exactly, up to rounding).
     let fine = run(&["--no-flat-cells"]);
     assert!(
         all["leaves"]["flat"].as_u64().unwrap() > 0,
@@ -381,7 +382,13 @@ fn extract_places_feature_vertices_and_flat_cells_unless_turned_off() {
     assert_eq!(fine["leaves"]["flat"], 0);
     let triangles = |v: &Value| v["mesh"]["triangles"].as_u64().unwrap();
     assert!(triangles(&all) < triangles(&fine));
-    assert_eq!(all["hausdorff_bound"], fine["hausdorff_bound"]);
+    let bound = |v: &Value| v["hausdorff_bound"].as_f64().unwrap();
+    assert!(
+        bound(&all) <= bound(&fine),
+        "{} > {}",
+        bound(&all),
+        bound(&fine)
+    );
     let bad = tp(&[
         "extract",
         scene.to_str().unwrap(),

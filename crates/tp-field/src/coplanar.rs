@@ -72,23 +72,32 @@ pub fn coincidence(a: &Piece, b: &Piece) -> Option<Coincidence> {
     })
 }
 
-/// Whether every piece of `pieces` (at least one) lies exactly in one
-/// plane, all with the same inside side: a single triangle or linear
-/// polynomial, or pieces [`coincidence`] proves coincident with the first,
-/// [`Coincidence::Same`].
+/// Whether every piece of `pieces` (at least one) lies exactly in one of
+/// at most `max` planes, each plane's pieces with the same inside side: a
+/// single triangle or linear polynomial, or pieces [`coincidence`] proves
+/// coincident, [`Coincidence::Same`], with the first of their plane
+/// (`max == 1`: flat cells; more: creases and corners, ADR 0016).
 #[must_use]
-pub fn one_plane(pieces: &[Piece]) -> bool {
-    let Some(first) = pieces.first() else {
-        return false;
-    };
-    if let PieceSurface::Algebraic(p) = &first.surface {
-        if p.degree() != 1 {
+pub fn few_planes(pieces: &[Piece], max: usize) -> bool {
+    let mut firsts: Vec<&Piece> = Vec::with_capacity(max);
+    for p in pieces {
+        if let PieceSurface::Algebraic(poly) = &p.surface {
+            if poly.degree() != 1 {
+                return false;
+            }
+        }
+        if firsts
+            .iter()
+            .any(|f| coincidence(f, p) == Some(Coincidence::Same))
+        {
+            continue;
+        }
+        if firsts.len() == max {
             return false;
         }
+        firsts.push(p);
     }
-    pieces[1..]
-        .iter()
-        .all(|p| coincidence(first, p) == Some(Coincidence::Same))
+    !firsts.is_empty()
 }
 
 /// Whether the line through `a` and `b` passes through the interior of
@@ -238,29 +247,48 @@ mod tests {
     }
 
     #[test]
-    fn one_plane_needs_every_piece_in_it_facing_one_way() {
+    fn few_planes_need_every_piece_in_one_facing_one_way() {
         let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
         let t = [p(0.1, 0.2, 0.3), p(1.7, 0.2, 0.3), p(0.1, 2.9, 0.3)];
         // The face's other triangle, wound the same way.
         let s = [p(1.7, 0.2, 0.3), p(1.7, 2.9, 0.3), p(0.1, 2.9, 0.3)];
-        assert!(one_plane(&[tri(t, false)]));
-        assert!(one_plane(&[tri(t, false), tri(s, false)]));
-        assert!(!one_plane(&[]));
+        assert!(few_planes(&[tri(t, false)], 1));
+        assert!(few_planes(&[tri(t, false), tri(s, false)], 1));
+        assert!(!few_planes(&[], 1));
         // Wound the other way: the inside is on the other side.
         let back = [s[1], s[0], s[2]];
-        assert!(!one_plane(&[tri(t, false), tri(back, false)]));
+        assert!(!few_planes(&[tri(t, false), tri(back, false)], 1));
         // A third triangle one ulp off the plane.
         let mut off = s;
         off[1].z = f64::from_bits(0.3f64.to_bits() + 1);
-        assert!(!one_plane(&[tri(t, false), tri(s, false), tri(off, false)]));
+        assert!(!few_planes(
+            &[tri(t, false), tri(s, false), tri(off, false)],
+            1
+        ));
+        // Two planes (or one facing both ways) are two.
+        assert!(few_planes(
+            &[tri(t, false), tri(s, false), tri(off, false)],
+            2
+        ));
+        assert!(few_planes(&[tri(t, false), tri(back, false)], 2));
+        // A fourth plane is one too many for three.
+        let side = [p(0.1, 0.2, 0.3), p(0.1, 2.9, 0.3), p(0.1, 0.2, 1.3)];
+        let end = [p(0.1, 0.2, 0.3), p(0.1, 0.2, 1.3), p(1.7, 0.2, 0.3)];
+        let four = [
+            tri(t, false),
+            tri(off, false),
+            tri(side, false),
+            tri(end, false),
+        ];
+        assert!(few_planes(&four[..3], 3));
+        assert!(!few_planes(&four, 3));
+        assert!(few_planes(&four, 4));
         // A linear polynomial alone is a plane; a quadric is not.
-        assert!(one_plane(&[plane(
-            DVec3::X,
-            -0.5,
-            DAffine3::IDENTITY,
-            false
-        )]));
-        assert!(!one_plane(&[ball()]));
+        assert!(few_planes(
+            &[plane(DVec3::X, -0.5, DAffine3::IDENTITY, false)],
+            1
+        ));
+        assert!(!few_planes(&[ball()], 1));
     }
 
     #[test]

@@ -161,13 +161,13 @@ pub trait Surface: Send + Sync {
         self.pieces(b, &mut out).then_some(!out.is_empty())
     }
 
-    /// Whether the pieces that may meet `b` all lie exactly in one plane
-    /// ([`crate::coplanar::one_plane`]); if so they are appended to `out`
-    /// (else `out` holds some of them and must not be used). The default
-    /// lists the [`Surface::pieces`]; a mesh stops at the first triangle
-    /// off the first one's plane.
-    fn pieces_in_one_plane(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
-        self.pieces(b, out) && crate::coplanar::one_plane(out)
+    /// Whether the pieces that may meet `b` all lie exactly in at most
+    /// `max` planes ([`crate::coplanar::few_planes`]); if so they are
+    /// appended to `out` (else `out` holds some of them and must not be
+    /// used). The default lists the [`Surface::pieces`]; a mesh stops at
+    /// the first triangle off `max` planes.
+    fn pieces_in_few_planes(&self, b: &Aabb, max: usize, out: &mut Vec<Piece>) -> bool {
+        self.pieces(b, out) && crate::coplanar::few_planes(out, max)
     }
 
     /// [`Surface::meets_surface`], and with it, where there is one, a

@@ -129,7 +129,7 @@ impl Certificate {
                 LeafKind::NoSurface => leaves.no_surface += 1,
                 LeafKind::Surface => {
                     leaves.surface += 1;
-                    if tree.flat_plane(i).is_some() {
+                    if tree.planar(i).is_some() {
                         leaves.flat += 1;
                     } else {
                         hausdorff_bound = hausdorff_bound.max(tree.leaf_box(l).diagonal());

@@ -81,6 +81,7 @@ mod error;
 mod frame;
 pub mod lp;
 mod octree;
+mod planar;
 mod polygonize;
 
 pub use certificate::{Certificate, FeatureCounts, LeafCounts, UncertifiedCell};
@@ -139,14 +140,30 @@ pub fn extract(field: &dyn ScalarField, options: &Options) -> Result<Extraction,
     if let Some((sim, node, local)) = frame::node_frame(field, options) {
         return frame::to_world(&sim, extract(node, &local)?);
     }
-    let tree = Octree::build(
-        field,
-        &Options {
-            exec: options.exec.span(0.0, 0.8),
-            ..options.clone()
-        },
-    )?;
-    let out = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
+    // Where a flat leaf's polygon misses the bound (a crease whose vertex
+    // could not be placed), a new build has flat leaves of one plane only,
+    // until none misses it (one more build, as a rule).
+    let mut forced = octree::Forced::default();
+    let mut round = 0;
+    let (tree, out) = loop {
+        let tree = Octree::build_splitting(
+            field,
+            &Options {
+                exec: options.exec.span(0.0, 0.8),
+                ..options.clone()
+            },
+            &forced,
+        )?;
+        let out = polygonize(&tree, field, &options.exec.span(0.8, 1.0))?;
+        round += 1;
+        if out.coarse.is_empty() || round > FLAT_LEVELS {
+            break (tree, out);
+        }
+        forced.extend(out.coarse.iter().map(|&i| {
+            let l = &tree.leaves()[i as usize];
+            (l.level, l.min)
+        }));
+    };
     let certificate = Certificate::new(
         &tree,
         out.mesh.report(),

@@ -99,3 +99,73 @@ fn corpus_remeshing_keeps_topology() {
     eprintln!("corpus: {certified} certified, {flagged} flagged, 0 wrong, of {runs} runs");
     assert!(runs > 0);
 }
+
+/// A CAD part of flat faces (tray-bottom, 4,520 triangles, genus 23) at
+/// 1/256 comes out with at most three times its triangles (its faces,
+/// creases and corners in cells sized by error, ADR 0016), certified with
+/// its own topology, and within the bound both ways: every output vertex
+/// by brute force against the input, and the input's vertices and points
+/// along its sharp edges (where chamfers would be) against the output.
+#[test]
+fn a_cad_part_comes_out_compact() {
+    let Some(dir) = tp_field::testing::corpus_dir() else {
+        return;
+    };
+    let mesh = io::read_mesh(dir.join("tray-bottom.obj")).unwrap();
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    let out = extract(
+        &sdf,
+        &Options {
+            eps: Eps::Relative(1.0 / 256.0),
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let cert = &out.certificate;
+    assert!(cert.certified, "{:?}", cert.problems);
+    assert_eq!(cert.topology.genus, Some(23));
+    assert_eq!(cert.topology.components.len(), 1);
+    let (n, input) = (out.mesh.triangles().len(), mesh.triangles().len());
+    assert!(n <= 3 * input, "{n} triangles for {input}");
+    let bound = cert.hausdorff_bound;
+    for &p in out.mesh.positions() {
+        let d = tp_field::testing::mesh_distance(&mesh, p);
+        assert!(
+            d <= bound,
+            "output vertex {p} is {d} > {bound} from the input"
+        );
+    }
+    // The input's vertices, and its edges between faces turning by more
+    // than 30 degrees every tenth of the bound.
+    let pos = mesh.positions();
+    let normal = |t: [u32; 3]| {
+        let [a, b, c] = t.map(|k| pos[k as usize]);
+        (b - a).cross(c - a).normalize()
+    };
+    let mut by_edge = std::collections::HashMap::new();
+    for &t in mesh.triangles() {
+        for j in 0..3 {
+            let (a, b) = (t[j], t[(j + 1) % 3]);
+            by_edge
+                .entry((a.min(b), a.max(b)))
+                .or_insert_with(Vec::new)
+                .push(normal(t));
+        }
+    }
+    let mut points: Vec<DVec3> = pos.to_vec();
+    for ((a, b), ns) in by_edge {
+        if ns.len() == 2 && ns[0].dot(ns[1]) < 30f64.to_radians().cos() {
+            let (p, q) = (pos[a as usize], pos[b as usize]);
+            let k = (p.distance(q) / (0.1 * bound)).ceil().max(1.0) as usize;
+            points.extend((0..=k).map(|i| p.lerp(q, i as f64 / k as f64)));
+        }
+    }
+    let back = MeshSdf::new(&out.mesh).unwrap();
+    for p in points {
+        let d = back.unsigned_distance(p);
+        assert!(
+            d <= bound,
+            "input point {p} is {d} > {bound} from the output"
+        );
+    }
+}

@@ -107,7 +107,12 @@ fn box_points(size: DVec3, turn: DQuat, step: f64) -> Vec<DVec3> {
 
 /// The exact distance from `p` to the surface of the turned box.
 fn box_distance(p: DVec3) -> f64 {
-    let q = turn().inverse() * p;
+    box_distance_turned(p, turn())
+}
+
+/// The exact distance from `p` to the surface of the box turned by `turn`.
+fn box_distance_turned(p: DVec3, turn: DQuat) -> f64 {
+    let q = turn.inverse() * p;
     let d = q.abs() - SIZE / 2.0;
     if d.max_element() <= 0.0 {
         -d.max_element()
@@ -135,14 +140,23 @@ fn a_turned_box_keeps_its_edges_and_corners() {
             plain.certificate.features,
             tp_octree::FeatureCounts::default()
         );
-        let exact = box_points(SIZE, turn(), bound / 2.0);
+        // The bound of eps cells (flat leaves can have far smaller ones).
+        let of_eps = plain.certificate.hausdorff_bound;
+        let exact = box_points(SIZE, turn(), of_eps / 2.0);
         let (s, p) = (farthest(&exact, &sharp.mesh), farthest(&exact, &plain.mesh));
         assert!(
-            s <= 0.15 * bound,
-            "eps {eps}: exact -> output {s} > 0.15 of {bound}"
+            s <= bound + 1e-12,
+            "eps {eps}: exact -> output {s} > {bound}"
+        );
+        assert!(
+            s <= 0.15 * of_eps,
+            "eps {eps}: exact -> output {s} > 0.15 of {of_eps}"
         );
         // The oracle sees the chamfers: the plain polygons cut the edges.
-        assert!(p > 0.3 * bound, "eps {eps}: plain exact -> output only {p}");
+        assert!(
+            p > 0.3 * of_eps,
+            "eps {eps}: plain exact -> output only {p}"
+        );
         // Every corner is a vertex.
         let h = SIZE / 2.0;
         for k in 0..8 {
@@ -369,9 +383,57 @@ fn flat_faces_get_cells_larger_than_eps() {
                 "output -> exact {df}, {de} without flat cells"
             );
         }
-        // Exact -> output.
-        let (sf, bound) = (farthest(&exact, &flat.mesh), c.hausdorff_bound);
-        assert!(sf <= 0.15 * bound, "exact -> output {sf} > 0.15 of {bound}");
+        // Exact -> output: within the bound, and near the surface at the
+        // scale of eps cells.
+        let (sf, bound, of_eps) = (
+            farthest(&exact, &flat.mesh),
+            c.hausdorff_bound,
+            f.hausdorff_bound,
+        );
+        assert!(sf <= bound + 1e-12, "exact -> output {sf} > {bound}");
+        assert!(
+            sf <= 0.15 * of_eps,
+            "exact -> output {sf} > 0.15 of {of_eps}"
+        );
         assert_eq!(self_intersections(&flat.mesh), 0);
     }
+}
+
+/// The box as a mesh turned 17 degrees about its vertical axis (its
+/// planes turned in the extraction's frame, unlike the primitive's, and
+/// each face's triangles exactly coplanar, as a turn about `z` keeps
+/// them): at 1/128, cells holding a crease (two planes) or a corner
+/// (three) are as large as the error allows, so the output has a few
+/// hundred triangles instead of thousands, and it is still within its
+/// bound of the closed-form box both ways, densely (its corners, along its
+/// edges, on its faces).
+#[test]
+fn creases_and_corners_get_cells_larger_than_eps() {
+    let q = DQuat::from_rotation_z(17f64.to_radians());
+    let cube = tp_field::tp_mesh::shapes::cuboid(SIZE);
+    let turned: Vec<DVec3> = cube.positions().iter().map(|&p| q * p).collect();
+    let mesh = Mesh::new(turned, cube.triangles().to_vec()).unwrap();
+    let f = MeshSdf::with_options(&mesh, &SdfOptions::default()).unwrap();
+    let eps = 1.0 / 128.0;
+    let sharp = run_with(&f, eps, true, true);
+    let cells = run_with(&f, eps, true, false);
+    let (c, of_eps) = (&sharp.certificate, cells.certificate.hausdorff_bound);
+    assert_eq!(c.topology.components.len(), 1);
+    assert_eq!(c.topology.components[0].genus, Some(0));
+    let (n, m) = (sharp.mesh.triangles().len(), cells.mesh.triangles().len());
+    assert!(
+        n <= 500,
+        "{n} triangles ({m} with every surface cell of eps)"
+    );
+    let bound = c.hausdorff_bound;
+    assert!(bound <= of_eps * (1.0 + 1e-12), "bound {bound} > {of_eps}");
+    let exact = box_points(SIZE, q, of_eps / 4.0);
+    let back = farthest(&exact, &sharp.mesh);
+    assert!(back <= bound + 1e-12, "exact -> output {back} > {bound}");
+    let off = triangle_points(&sharp.mesh, 8)
+        .into_iter()
+        .map(|p| box_distance_turned(p, q))
+        .fold(0.0, f64::max);
+    assert!(off <= bound + 1e-12, "output -> exact {off} > {bound}");
+    assert_eq!(self_intersections(&sharp.mesh), 0);
 }

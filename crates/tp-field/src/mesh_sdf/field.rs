@@ -6,10 +6,6 @@ use super::MeshSdf;
 use crate::field::Piece;
 use crate::{Aabb, Interval, ScalarField, Surface};
 
-/// How many triangles near a box off the plane of its first
-/// [`Surface::pieces_in_one_plane`] tests exactly for missing it.
-const EXACT_TESTS: u32 = 2;
-
 thread_local! {
     /// The field (by address) and triangle slot of this thread's last point
     /// query: a seed for the next one.
@@ -130,16 +126,19 @@ impl Surface for MeshSdf {
         masks.extend(m);
         [true; 8]
     }
-    fn pieces_in_one_plane(&self, b: &Aabb, out: &mut Vec<Piece>) -> bool {
+    fn pieces_in_few_planes(&self, b: &Aabb, max: usize, out: &mut Vec<Piece>) -> bool {
         // The triangles whose boxes and planes meet `b` are kept when they
-        // lie in the first one's plane (a superset of the pieces is
-        // allowed); one off it ends the traversal unless the exact overlap
-        // test finds it missing `b` (at most `EXACT_TESTS` times: the test
-        // is dear, and on curved parts nearly every such triangle meets
-        // the box anyway).
+        // lie in the plane of one of at most `max` triangles that meet `b`
+        // exactly (a superset of the pieces is allowed, the planes are the
+        // pieces' own): a triangle off those planes is tested exactly, and
+        // one that meets `b` founds a plane or, past `max`, ends the
+        // traversal. (The exact test is dear, but curved parts end after
+        // `max + 1` of them.)
         let bb = b.padded(self.margin);
         let (c, h) = (bb.center(), 0.5 * (bb.max - bb.min));
-        let (mut flat, mut tests) = (true, 0);
+        let mut few = true;
+        // The index in `out` of each plane's first triangle.
+        let mut firsts: Vec<usize> = Vec::with_capacity(max);
         self.visit_leaves(&bb, |s| {
             let [lo, hi] = self.tri_boxes[s];
             if !(lo.cmple(bb.max).all() && hi.cmpge(bb.min).all()) {
@@ -156,22 +155,26 @@ impl Surface for MeshSdf {
                 return true;
             }
             let piece = self.piece(s);
-            let on_plane = out.first().is_none_or(|first| {
-                crate::coplanar::coincidence(first, &piece)
+            let on_plane = firsts.iter().any(|&f| {
+                crate::coplanar::coincidence(&out[f], &piece)
                     == Some(crate::coplanar::Coincidence::Same)
             });
             if on_plane {
                 out.push(piece);
                 return true;
             }
-            if tests < EXACT_TESTS && !self.slot_meets_exactly(s, &bb) {
-                tests += 1;
+            if !self.slot_meets_exactly(s, &bb) {
                 return true;
             }
-            flat = false;
+            if firsts.len() < max {
+                firsts.push(out.len());
+                out.push(piece);
+                return true;
+            }
+            few = false;
             false
         });
-        flat && !out.is_empty()
+        few && !firsts.is_empty()
     }
     fn meets_surface(&self, b: &Aabb) -> Option<bool> {
         // The test of `slots_in`, stopping at the first triangle.

@@ -17,6 +17,10 @@ use super::{
 use crate::error::OctreeError;
 use rustc_hash::FxHashMap;
 
+/// Cells (level, lattice corner) in which no cell may be a flat leaf of
+/// several planes ([`Octree::build_splitting`]).
+pub(crate) type Forced = rustc_hash::FxHashSet<(u32, [u32; 3])>;
+
 /// The cubic domain, the tolerance and the depths of a build.
 struct Frame {
     origin: DVec3,
@@ -302,13 +306,28 @@ impl Octree {
     /// [`OctreeError::NoDomain`]), [`OctreeError::CellBudget`],
     /// and [`OctreeError::Cancelled`].
     pub fn build(field: &dyn ScalarField, options: &Options) -> Result<Octree, OctreeError> {
+        Self::build_splitting(field, options, &Forced::default())
+    }
+
+    /// [`Octree::build`] with no flat leaf of several planes inside the
+    /// cells of `forced` (level, lattice corner): where such a leaf's
+    /// polygon missed the bound in an earlier build (`crate::extract`).
+    pub(crate) fn build_splitting(
+        field: &dyn ScalarField,
+        options: &Options,
+        forced: &Forced,
+    ) -> Result<Octree, OctreeError> {
         options
             .exec
-            .install(|| Self::build_in_pool(field, options))
+            .install(|| Self::build_in_pool(field, options, forced))
             .map_err(|e| e.explained(&options.exec))
     }
 
-    fn build_in_pool(field: &dyn ScalarField, o: &Options) -> Result<Octree, OctreeError> {
+    fn build_in_pool(
+        field: &dyn ScalarField,
+        o: &Options,
+        forced: &Forced,
+    ) -> Result<Octree, OctreeError> {
         let mut tree = Octree::empty(Frame::new(field, o)?);
         tree.crease_cos = o.feature_angle.map(|a| a.to_radians().cos());
         let cancelled = || o.exec.is_cancelled();
@@ -337,7 +356,7 @@ impl Octree {
                     &mut fields,
                     &mut active,
                     level,
-                    o.flat_cells,
+                    o.flat_cells.then_some(forced),
                     &cancelled,
                 )?
             };
@@ -380,6 +399,15 @@ impl Octree {
         }
     }
 
+    /// Whether the cell at `m` of `level` lies in a cell of `forced`.
+    fn within(&self, forced: &Forced, level: u32, m: [u32; 3]) -> bool {
+        !forced.is_empty()
+            && (level.saturating_sub(FLAT_LEVELS)..=level).any(|l| {
+                let s = self.lattice_size(l);
+                forced.contains(&(l, m.map(|c| c / s * s)))
+            })
+    }
+
     /// A level at or below the eps level. At the eps level, the groups of
     /// a field whose sign is the parity of its crossings take their
     /// corners' signs from their centres and the lattice edges' crossings
@@ -416,14 +444,17 @@ impl Octree {
         fields: &mut Fields<'f>,
         active: &mut Active,
         level: u32,
-        flat: bool,
+        flat: Option<&Forced>,
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<Vec<Outcome>, OctreeError> {
         let s = self.lattice_size(level);
         let tree = &*self;
         // Whether a cell the surface meets may be a flat leaf (its pieces
         // in one plane, `flat.rs`) rather than split.
-        let flat = flat && level + FLAT_LEVELS >= self.eps_level;
+        let flat = flat.filter(|_| level + FLAT_LEVELS >= self.eps_level);
+        // Creases and corners (two or three planes) only with a feature
+        // angle, which gives them their vertices.
+        let planes = if self.crease_cos.is_some() { 3 } else { 1 };
         type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>, bool)>;
         let decided: Option<Vec<Decided<'f>>> = (level < self.depth)
             .then(|| {
@@ -444,10 +475,21 @@ impl Octree {
                             (Some(true), sub) => {
                                 let g = sub.unwrap_or(f);
                                 pieces.clear();
-                                let candidate = flat
+                                // (One plane only where a crease or corner
+                                // missed the bound before.)
+                                let max = flat.map_or(0, |f| match tree.within(f, level, m) {
+                                    true => 1,
+                                    false => planes,
+                                });
+                                let candidate = max > 0
                                     && g.surface()
-                                        .is_some_and(|sf| sf.pieces_in_one_plane(&b, pieces))
-                                    && super::flat::worth_a_leaf(pieces, level, tree.eps_level);
+                                        .is_some_and(|sf| sf.pieces_in_few_planes(&b, max, pieces))
+                                    && super::flat::worth_a_leaf(
+                                        pieces,
+                                        level,
+                                        tree.eps_level,
+                                        tree.crease_cos,
+                                    );
                                 Some(Some((Outcome::Split, sub, candidate)))
                             }
                             (Some(false), _) => {
@@ -615,7 +657,7 @@ impl Octree {
             let info = match &out {
                 Outcome::Surface(info) => Some(*info),
                 Outcome::Flat(flat) => {
-                    self.flat.push((self.leaves.len() as u32, flat.n, flat.d));
+                    self.flat.push((self.leaves.len() as u32, flat.planar));
                     Some(flat.info)
                 }
                 _ => None,

@@ -11,6 +11,7 @@
 //! that measure rather than its diagonal.
 
 use rayon::prelude::*;
+use tp_field::coplanar::{coincidence, Coincidence};
 use tp_field::{DVec3, Piece, PieceSurface, ScalarField};
 
 use super::build::Active;
@@ -19,23 +20,48 @@ use super::lattice::{morton, Corner, PointKey};
 use super::Octree;
 use crate::criteria;
 use crate::error::OctreeError;
+use crate::planar::Planar;
 
-/// A certified flat cell: the criteria's findings and the plane
-/// `n . x = d` (unit `n`, inside where `n . x < d`).
+/// A certified flat cell: the criteria's findings and its planes with
+/// their regions' signs.
 #[derive(Clone, Copy)]
 pub(super) struct FlatCell {
     pub(super) info: criteria::CellInfo,
-    pub(super) n: DVec3,
-    pub(super) d: f64,
+    pub(super) planar: Planar,
 }
 
-/// Whether a cell of `level` whose `pieces` lie in one plane is worth
+/// Whether a cell of `level` whose `pieces` lie in few planes is worth
 /// trying as a flat leaf: not a cell of twice eps meeting one triangle,
 /// which saves a few triangles at most while fine organic meshes have many
-/// (their corners' samples cost more).
-pub(super) fn worth_a_leaf(pieces: &[Piece], level: u32, eps_level: u32) -> bool {
+/// (their corners' samples cost more), and, with triangles in several
+/// planes, only where they meet at more than the feature angle (whose
+/// cosine is `cos`): a polygon spans a milder crease only within eps.
+pub(super) fn worth_a_leaf(pieces: &[Piece], level: u32, eps_level: u32, cos: Option<f64>) -> bool {
     let one_triangle = matches!(pieces, [p] if matches!(p.surface, PieceSurface::Triangle(_)));
-    !(level + 1 == eps_level && one_triangle)
+    if level + 1 == eps_level && one_triangle {
+        return false;
+    }
+    let mut normals: Vec<DVec3> = Vec::with_capacity(3);
+    for p in pieces {
+        let PieceSurface::Triangle(t) = &p.surface else {
+            continue;
+        };
+        let Some(u) = (t[1] - t[0]).cross(t[2] - t[0]).try_normalize() else {
+            continue;
+        };
+        if normals.iter().any(|m| m.dot(u) > 1.0 - 1e-9) {
+            continue;
+        }
+        // (A margin for the rounding of the normals.)
+        if normals
+            .iter()
+            .any(|m| cos.is_none_or(|c| m.dot(u) >= c - 1e-9))
+        {
+            return false;
+        }
+        normals.push(u);
+    }
+    true
 }
 
 impl Octree {
@@ -97,10 +123,10 @@ impl Octree {
     }
 
     /// The verdict on the cell at `m` of `level` (above the eps level, its
-    /// corners sampled) whose `pieces` lie in one plane
-    /// ([`tp_field::coplanar::one_plane`]): a
-    /// certified flat leaf, a leaf free of surface when the plane misses
-    /// it, or split.
+    /// corners sampled) whose `pieces` lie in at most three planes
+    /// ([`tp_field::coplanar::few_planes`]), several only for a tree with a
+    /// feature angle and planes meeting at more than it: a certified flat
+    /// leaf, or split.
     pub(super) fn classify_flat(
         &self,
         field: &dyn ScalarField,
@@ -117,24 +143,61 @@ impl Octree {
         });
         let owned = criteria::prepare(pieces, Some(&b));
         let preps: Vec<&criteria::Prep<'_>> = owned.iter().collect();
-        let Some((n, d)) = preps.first().and_then(|p| p.tangent(b.center())) else {
+        // Each plane by its first piece (the pieces were found in at most
+        // three planes, each facing one way).
+        let mut firsts: Vec<usize> = Vec::new();
+        for (i, p) in pieces.iter().enumerate() {
+            if !firsts
+                .iter()
+                .any(|&f| coincidence(&pieces[f], p) == Some(Coincidence::Same))
+            {
+                firsts.push(i);
+            }
+        }
+        let planes: Option<Vec<(DVec3, f64)>> = firsts
+            .iter()
+            .map(|&f| {
+                let (n, d) = preps[f].tangent(b.center())?;
+                let len = n.length();
+                Some((n / len, d / len))
+            })
+            .collect();
+        let Some(planes) = planes else {
             return Outcome::Split;
         };
-        let len = n.length();
-        let (n, d) = (n / len, d / len);
-        // Each corner strictly on its sign's side, by a margin far above
-        // the rounding of the plane's equation.
+        // Several planes where a crease sharper than the feature angle
+        // gets its vertex (else the polygon would cut the crease off).
+        let sharp = |cos: f64| {
+            planes
+                .iter()
+                .enumerate()
+                .all(|(i, p)| planes[i + 1..].iter().all(|q| p.0.dot(q.0) < cos))
+        };
+        if planes.len() > 1 && !self.crease_cos.is_some_and(sharp) {
+            return Outcome::Split;
+        }
         let scale = b.min.abs().max(b.max.abs()).max_element();
         let margin = 1e-9 * b.diagonal() + 1e-12 * scale;
+        let Some(planar) = Planar::of_cell(&planes, &b, margin, |x| field.value(x)) else {
+            return Outcome::Split;
+        };
+        // Each corner strictly inside a region of its sign, by a margin
+        // far above the rounding of the planes' equations.
         let sides = (0..8).all(|c| {
-            let h = n.dot(Corner::new(c).of_box(&b)) - d;
-            h.abs() > margin && (h < 0.0) == (vals[c] < 0.0)
+            planar
+                .region(Corner::new(c).of_box(&b), margin)
+                .is_some_and(|r| planar.is_inside(r) == (vals[c] < 0.0))
         });
-        if !sides {
+        if !sides || planar.used() == 0 {
             return Outcome::Split;
         }
         match criteria::check_cell(field, &preps, &criteria::CELL_SLOTS, &b, &vals, None) {
-            Ok(info) if info.surface => Outcome::Flat(Box::new(FlatCell { info, n, d })),
+            Ok(mut info) if info.surface => {
+                info.may_crease = self
+                    .crease_cos
+                    .is_some_and(|cos| criteria::may_crease(&preps, &b, cos));
+                Outcome::Flat(Box::new(FlatCell { info, planar }))
+            }
             _ => Outcome::Split,
         }
     }

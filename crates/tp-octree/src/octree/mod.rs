@@ -24,6 +24,7 @@ mod options;
 mod parity;
 mod samples;
 
+pub(crate) use build::Forced;
 pub(crate) use hints::Hints;
 use lattice::{CellKey, PointKey};
 use lattice::{Corner, FaceKey};
@@ -62,9 +63,8 @@ pub struct Octree {
     /// features: the polygonizer's crease angle.
     crease_cos: Option<f64>,
     /// The certified leaves larger than eps ([`Options::flat_cells`]), by
-    /// leaf index, with the plane `n . x = d` (unit `n`) the surface lies
-    /// in there.
-    flat: Vec<(u32, DVec3, f64)>,
+    /// leaf index, with the planes the surface lies in there.
+    flat: Vec<(u32, crate::planar::Planar)>,
 }
 
 impl std::fmt::Debug for Octree {
@@ -191,14 +191,21 @@ impl Octree {
         self.crease_cos
     }
 
-    /// The plane `n . x = d` (unit `n`) of leaf `i` if it is a certified
-    /// leaf larger than eps ([`Options::flat_cells`]): the surface in it is
-    /// that plane's section of it.
-    pub(crate) fn flat_plane(&self, i: usize) -> Option<(DVec3, f64)> {
+    /// The diagonal of a cell of the eps level: the Hausdorff bound of
+    /// every surface leaf but the flat ones.
+    pub(crate) fn eps_diagonal(&self) -> f64 {
+        self.cell_box([0; 3], self.lattice_size(self.eps_level))
+            .diagonal()
+    }
+
+    /// The planes of leaf `i` if it is a certified leaf larger than eps
+    /// ([`Options::flat_cells`]): the surface in it is where their regions
+    /// of different sign meet.
+    pub(crate) fn planar(&self, i: usize) -> Option<&crate::planar::Planar> {
         self.flat
             .binary_search_by_key(&(i as u32), |f| f.0)
             .ok()
-            .map(|k| (self.flat[k].1, self.flat[k].2))
+            .map(|k| &self.flat[k].1)
     }
 
     /// The corner signs of leaf `i` (bit `c`: corner `c` negative) if it

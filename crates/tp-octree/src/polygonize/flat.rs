@@ -1,46 +1,147 @@
 //! The Hausdorff bound of a flat leaf (a cell larger than eps whose surface
-//! is a plane's section of it, `crate::octree` `flat.rs`), measured from
-//! its placed polygon.
+//! lies in a few planes, `crate::planar`), measured from its placed
+//! polygon.
 
 use tp_field::DVec3;
 
 use crate::octree::lattice::VertexKind;
+use crate::planar::Planar;
 
 use super::{Key, Leaves};
 
+/// Where a loop's fan starts.
+pub(super) enum Fan {
+    /// At one of its vertices (the plain polygon of a flat face).
+    Apex,
+    /// At the centroid of its vertices.
+    Centroid,
+    /// At a feature vertex.
+    Vertex(DVec3),
+}
+
 impl Leaves<'_> {
-    /// The largest distance between a loop vertex of flat leaf `leaf` and
-    /// the point it stands for: the crossing of its lattice edge's line
-    /// with the leaf's plane `n . x = d`. The plane's section of the cell
-    /// is the convex polygon of those points (the crossings of the cell's
-    /// edges are its corners, the others lie on its sides) and the loop is
-    /// fanned from its centroid or from a vertex, so moving every point to
-    /// its vertex moves each fan triangle by at most this distance: it
-    /// bounds the two-sided Hausdorff distance between the leaf's polygon
-    /// and its surface. A loop with any other vertex (a face point, a
-    /// feature vertex, a chord's middle) gets the leaf's diagonal, as a
-    /// cell of eps does.
-    pub(super) fn flat_error(
+    /// A bound on the two-sided Hausdorff distance between the polygon of
+    /// flat leaf `leaf` (its only loop `lp`, with the face points `bend(j)`
+    /// after `lp[j]`, fanned from `fan`) and the surface in it, or the
+    /// leaf's diagonal when it cannot be shown smaller.
+    ///
+    /// The surface is a cone from any point `c*` where the planes it uses
+    /// meet, cut off by the cell (`crate::planar`), so it is the union of
+    /// the segments from `c*` to the closed curve it draws on the cell's
+    /// boundary. That curve runs through the exact points the loop's
+    /// vertices stand for (each crossing's point on its lattice edge, each
+    /// face point's bend where two planes meet a face), straight from one
+    /// to the next when each such segment lies on the surface (checked).
+    /// The fan's triangles join the fan's centre `c` to the placed polygon,
+    /// so mapping `c* + t (x - c*)` to `c + t (p - c)` (with `p` the
+    /// placed counterpart of `x`, linear along the segments) moves no point
+    /// by more than the largest of `|c - c*|` and `|p - x|` at the
+    /// vertices. With one plane `c*` is the exact point matching the fan's
+    /// centre (any point of the convex section will do); with more, the
+    /// fan must start at a feature vertex, and `c*` is its nearest point
+    /// where the planes meet, which must lie in the cell.
+    pub(super) fn planar_error(
         &self,
         leaf: usize,
-        (n, d): (DVec3, f64),
+        planar: &Planar,
         lp: &[Key],
         position: impl Fn(Key) -> DVec3,
-        extra: bool,
+        bend: impl Fn(usize) -> Option<DVec3>,
+        fan: Fan,
     ) -> f64 {
-        let b = self.tree.leaf_box(&self.tree.leaves()[leaf]);
+        let l = &self.tree.leaves()[leaf];
+        let b = self.tree.leaf_box(l);
+        let diag = b.diagonal();
         let scale = b.min.abs().max(b.max.abs()).max_element();
-        let mut worst = 0.0f64;
+        let tol = 1e-9 * diag + 1e-12 * scale;
+        let size = self.tree.lattice_size(l.level);
+        // The exact points, in the loop's order, with the placed ones.
+        let (mut exact, mut placed) = (Vec::new(), Vec::new());
+        // Each crossing's exact point on its lattice edge, then each middle
+        // vertex's: where the surface bends between its two crossings on
+        // its square's face.
+        let mut xs: Vec<Option<DVec3>> = Vec::with_capacity(lp.len());
         for &k in lp {
-            let along = n[k.edge().axis()].abs();
-            if extra || !matches!(k.kind(), VertexKind::Crossing(_)) || along < 1e-9 {
-                return b.diagonal();
-            }
-            let p = position(k);
-            worst = worst.max((n.dot(p) - d).abs() / along);
+            let e = k.edge();
+            xs.push(match k.kind() {
+                VertexKind::Crossing(nth) => {
+                    let (a, z) = (self.tree.point(e.lo()), self.tree.point(e.hi()));
+                    let x = planar.crossing(a, z, usize::from(nth), tol);
+                    if x.is_none() {
+                        return diag;
+                    }
+                    x
+                }
+                VertexKind::Middle { .. } => None,
+            });
         }
-        // The plane's equation and the vertices carry rounding errors of
-        // a few units in the last place of the coordinates.
-        worst + 1e-12 * scale
+        let n = lp.len();
+        for j in 0..n {
+            let VertexKind::Middle { normal, .. } = lp[j].kind() else {
+                continue;
+            };
+            let (before, after) = (xs[(j + n - 1) % n], xs[(j + 1) % n]);
+            let at = self.tree.point(lp[j].edge().lo())[normal];
+            let bent = before
+                .zip(after)
+                .and_then(|(x, y)| planar.bend(x, y, normal, at, tol));
+            let Some(x) = bent else {
+                return diag;
+            };
+            xs[j] = Some(x);
+        }
+        let xs: Vec<DVec3> = xs.into_iter().flatten().collect();
+        for j in 0..n {
+            exact.push(xs[j]);
+            placed.push(position(lp[j]));
+            let Some(f) = bend(j) else {
+                continue;
+            };
+            // The face of the cell holding both lattice edges.
+            let next = (j + 1) % n;
+            let (ea, eb) = (lp[j].edge(), lp[next].edge());
+            let faces: Vec<(usize, u32)> = (0..3)
+                .filter(|&k| k != ea.axis() && k != eb.axis())
+                .flat_map(|k| [(k, l.min[k]), (k, l.min[k] + size)])
+                .filter(|&(k, at)| ea.lo()[k] == at && eb.lo()[k] == at)
+                .collect();
+            let [(axis, at)] = faces[..] else {
+                return diag;
+            };
+            let mut p = l.min;
+            p[axis] = at;
+            let at = self.tree.point(p)[axis];
+            let Some(x) = planar.bend(xs[j], xs[next], axis, at, tol) else {
+                return diag;
+            };
+            exact.push(x);
+            placed.push(f);
+        }
+        let m = exact.len();
+        if !(0..m).all(|i| planar.segment_on_surface(exact[i], exact[(i + 1) % m], tol)) {
+            return diag;
+        }
+        let mut worst = exact
+            .iter()
+            .zip(&placed)
+            .fold(0.0f64, |w, (x, p)| w.max(x.distance(*p)));
+        match fan {
+            Fan::Vertex(v) => {
+                let Some(c) = planar.apex(v) else {
+                    return diag;
+                };
+                let (lo, hi) = (b.min - DVec3::splat(tol), b.max + DVec3::splat(tol));
+                if !(c.cmpge(lo).all() && c.cmple(hi).all()) {
+                    return diag;
+                }
+                worst = worst.max(c.distance(v));
+            }
+            Fan::Apex | Fan::Centroid if planar.used().count_ones() != 1 => return diag,
+            Fan::Apex | Fan::Centroid => {}
+        }
+        // The stretches shorter than `tol` the checks ignore, and the
+        // rounding errors of the planes' equations and the vertices (a few
+        // units in the last place of the coordinates).
+        worst + 2.0 * tol + 1e-12 * scale
     }
 }

@@ -47,6 +47,10 @@ use loops::Loops;
 /// A mesh vertex.
 type Key = VertexKey;
 
+/// A block of loops polygonized: its triangles, its fans' own vertices,
+/// its flat leaves' largest bound and the flat leaves that missed eps's.
+type Built = (Vec<[u32; 3]>, Vec<DVec3>, f64, Vec<u32>);
+
 /// A chord: from, to, and the middle vertex if both ends lie on one side
 /// of its square.
 type Chord = (Key, Key, Option<Key>);
@@ -80,6 +84,9 @@ struct Leaves<'a> {
     /// Whether plain leaves take their loops from the table (always, but
     /// in the test that compares both paths).
     use_plain: bool,
+    /// Whether the feature pass places face points (always, but in the
+    /// test that checks a flat leaf's bound sees them missing).
+    face_points: bool,
     /// The cosine of the feature angle, `None` without sharp features.
     cos_feature: Option<f64>,
 }
@@ -99,6 +106,9 @@ pub struct Polygonized {
     /// The largest Hausdorff bound measured on a flat leaf (a cell larger
     /// than eps, [`crate::Options::flat_cells`]); 0 without them.
     pub flat_bound: f64,
+    /// The flat leaves (by index) whose bound exceeds an eps leaf's
+    /// diagonal: [`crate::extract`] builds again with them split.
+    pub(crate) coarse: Vec<u32>,
 }
 
 /// Polygonizes the leaves of `tree` (built on `field`): every certified
@@ -124,15 +134,17 @@ pub fn polygonize(
     field: &dyn ScalarField,
     exec: &Exec,
 ) -> Result<Polygonized, OctreeError> {
-    polygonize_with(tree, field, exec, true)
+    polygonize_with(tree, field, exec, true, true)
 }
 
-/// [`polygonize`], with plain leaves polygonized from the table or not.
+/// [`polygonize`], with plain leaves polygonized from the table or not,
+/// and with face points or not.
 fn polygonize_with(
     tree: &Octree,
     field: &dyn ScalarField,
     exec: &Exec,
     use_plain: bool,
+    face_points: bool,
 ) -> Result<Polygonized, OctreeError> {
     let out: Result<Polygonized, OctreeError> = exec.install(|| {
         let leaves = Leaves {
@@ -141,9 +153,10 @@ fn polygonize_with(
             fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
             use_plain,
+            face_points,
             cos_feature: tree.crease_cos(),
         };
-        let (mut mesh, features, flat_bound) = leaves.run(exec)?;
+        let (mut mesh, features, flat_bound, coarse) = leaves.run(exec)?;
         let failures = leaves.failures.load(Ordering::Relaxed);
         // The polygons of a cell whose curves do not close are left out;
         // the holes they leave (and any crack beside an uncertified leaf)
@@ -161,6 +174,7 @@ fn polygonize_with(
             failures,
             features,
             flat_bound,
+            coarse,
         })
     });
     out.map_err(|e| e.explained(exec))
@@ -192,7 +206,7 @@ impl Leaves<'_> {
         })
     }
 
-    fn run(&self, exec: &Exec) -> Result<(Mesh, FeatureCounts, f64), OctreeError> {
+    fn run(&self, exec: &Exec) -> Result<(Mesh, FeatureCounts, f64, Vec<u32>), OctreeError> {
         const BLOCK: usize = 4096;
         let cells: Vec<usize> = self
             .tree
@@ -306,11 +320,15 @@ impl Leaves<'_> {
         // known.
         const NEW: u32 = 1 << 31;
         let id = |k: Key| keys.binary_search(&k).map_or(u32::MAX, |i| i as u32);
-        let built: Vec<(Vec<[u32; 3]>, Vec<DVec3>, f64)> = parts
+        // A flat leaf whose polygon is farther than an eps leaf's diagonal
+        // from its surface is reported, to be split (`crate::extract`).
+        let target = self.tree.eps_diagonal();
+        let built: Vec<Built> = parts
             .par_iter()
             .zip(&placed.cell)
             .map(|(part, cell)| {
                 let (mut triangles, mut fans, mut flat) = (Vec::new(), Vec::new(), 0.0f64);
+                let mut coarse = Vec::new();
                 let mut ids = Vec::new();
                 let mut cell = cell.iter().peekable();
                 for (li, (lp, apex)) in part.iter().enumerate() {
@@ -326,10 +344,29 @@ impl Leaves<'_> {
                     let n = ids.len();
                     let vertex = cell.next_if(|c| c.0 as usize == li).map(|c| c.1);
                     let leaf = part.leaf[li] as usize;
-                    if let Some(plane) = self.tree.flat_plane(leaf) {
+                    if let Some(planar) = self.tree.planar(leaf) {
                         let at = |k: Key| positions[id(k) as usize];
-                        let extra = bent || vertex.is_some();
-                        flat = flat.max(self.flat_error(leaf, plane, lp, at, extra));
+                        let bend = |j: usize| {
+                            let f = placed.face_point(lp[j], lp[(j + 1) % lp.len()])?;
+                            Some(placed.face[f].1)
+                        };
+                        let fan = match (apex, vertex, bent) {
+                            (Some(_), None, false) => flat::Fan::Apex,
+                            (_, Some(v), _) => flat::Fan::Vertex(v),
+                            _ => flat::Fan::Centroid,
+                        };
+                        // (A leaf's loops come one after another.)
+                        let alone = (li == 0 || part.leaf[li - 1] as usize != leaf)
+                            && part.leaf.get(li + 1).is_none_or(|&l| l as usize != leaf);
+                        let e = if alone {
+                            self.planar_error(leaf, planar, lp, at, bend, fan)
+                        } else {
+                            self.tree.leaf_box(&self.tree.leaves()[leaf]).diagonal()
+                        };
+                        if e > target {
+                            coarse.push(leaf as u32);
+                        }
+                        flat = flat.max(e);
                     }
                     match (apex, vertex, bent) {
                         (Some(a), None, false) => {
@@ -348,12 +385,13 @@ impl Leaves<'_> {
                         }
                     }
                 }
-                (triangles, fans, flat)
+                (triangles, fans, flat, coarse)
             })
             .collect();
         let mut triangles = Vec::with_capacity(built.iter().map(|b| b.0.len()).sum());
         let flat_bound = built.iter().fold(0.0f64, |m, b| m.max(b.2));
-        for (mut t, fans, _) in built {
+        let coarse: Vec<u32> = built.iter().flat_map(|b| b.3.iter().copied()).collect();
+        for (mut t, fans, ..) in built {
             let base = positions.len() as u32;
             for v in t.iter_mut().flatten() {
                 if *v != u32::MAX && *v >= NEW {
@@ -365,6 +403,6 @@ impl Leaves<'_> {
         }
         let mesh = Mesh::new(positions, triangles)
             .map_err(|e| OctreeError::Mc(tp_mc::McError::Mesh(e)))?;
-        Ok((mesh, placed.counts, flat_bound))
+        Ok((mesh, placed.counts, flat_bound, coarse))
     }
 }

@@ -59,6 +59,7 @@ fn plain_loops(case: u8, face_neg: u8) -> Option<Plain> {
         fields: vec![&Unused],
         failures: AtomicUsize::new(0),
         use_plain: false,
+        face_points: false,
         cos_feature: None,
     };
     let mut out = Loops::default();

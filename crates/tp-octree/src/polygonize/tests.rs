@@ -292,8 +292,8 @@ fn plain_leaves_polygonize_as_the_general_path() {
         };
         let tree = Octree::build(&**f, &options).unwrap();
         let exec = tp_field::exec::Exec::new();
-        let fast = polygonize_with(&tree, &**f, &exec, true).unwrap();
-        let slow = polygonize_with(&tree, &**f, &exec, false).unwrap();
+        let fast = polygonize_with(&tree, &**f, &exec, true, true).unwrap();
+        let slow = polygonize_with(&tree, &**f, &exec, false, true).unwrap();
         // (Compared whole, without printing the meshes.)
         let same = fast.failures == slow.failures
             && fast.features == slow.features
@@ -328,4 +328,39 @@ fn plain_leaves_polygonize_as_the_general_path() {
          crossed twice {doubled}, next to split cells {beside}"
     );
     assert!(plain > 1000 && inside > 0 && multi > inside && doubled > 0 && beside > 0);
+}
+
+/// A flat leaf's bound is measured on its polygon: on a box turned about
+/// its vertical axis, the crease and corner leaves (several planes) hold
+/// their surface exactly with the feature pass's face points, and without
+/// them (the fans then cut across the creases on the cells' faces) those
+/// leaves report bounds of their diagonals, larger than an eps cell's,
+/// and are listed to be split.
+#[test]
+fn flat_leaves_without_their_face_points_miss_the_bound() {
+    let q = tp_field::DQuat::from_rotation_z(17f64.to_radians());
+    let cube = tp_field::tp_mesh::shapes::cuboid(DVec3::new(1.0, 0.7, 0.5));
+    let turned: Vec<DVec3> = cube.positions().iter().map(|&p| q * p).collect();
+    let mesh = tp_field::Mesh::new(turned, cube.triangles().to_vec()).unwrap();
+    let f = tp_field::MeshSdf::new(&mesh).unwrap();
+    let o = crate::Options {
+        eps: crate::Eps::Relative(1.0 / 64.0),
+        ..crate::Options::default()
+    };
+    let tree = Octree::build(&f, &o).unwrap();
+    let several = (0..tree.leaves().len())
+        .filter(|&i| tree.planar(i).is_some_and(|p| p.planes().len() > 1))
+        .count();
+    assert!(several > 0);
+    let exec = Exec::new();
+    let with = polygonize_with(&tree, &f, &exec, true, true).unwrap();
+    assert!(with.coarse.is_empty());
+    assert!(
+        with.flat_bound < 1e-6 * tree.eps_diagonal(),
+        "{}",
+        with.flat_bound
+    );
+    let without = polygonize_with(&tree, &f, &exec, true, false).unwrap();
+    assert!(!without.coarse.is_empty());
+    assert!(without.flat_bound > tree.eps_diagonal());
 }

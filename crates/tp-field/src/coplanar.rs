@@ -72,14 +72,50 @@ pub fn coincidence(a: &Piece, b: &Piece) -> Option<Coincidence> {
     })
 }
 
+/// At most how many planes pieces may lie in, and, for several, the cosine
+/// of the angle every two of them must meet at more than (triangles'
+/// planes only; `None` for any angle).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FewPlanes {
+    /// The most planes.
+    pub max: usize,
+    /// Every two triangles' planes meet at more than the angle of this
+    /// cosine.
+    pub cos: Option<f64>,
+}
+
+impl FewPlanes {
+    /// One plane.
+    pub const ONE: FewPlanes = FewPlanes { max: 1, cos: None };
+
+    /// Whether a new plane of the triangle `t` meets the planes of the
+    /// triangles `normals` (unit) sharply enough; its unit normal is
+    /// pushed when it does. A degenerate triangle has no normal to compare.
+    pub fn sharp(&self, normals: &mut Vec<DVec3>, t: &[DVec3; 3]) -> bool {
+        let Some(u) = normal(t).try_normalize() else {
+            return true;
+        };
+        // (A margin for the rounding of the normals.)
+        if let Some(c) = self.cos {
+            if normals.iter().any(|m| m.dot(u) >= c - 1e-9) {
+                return false;
+            }
+        }
+        normals.push(u);
+        true
+    }
+}
+
 /// Whether every piece of `pieces` (at least one) lies exactly in one of
-/// at most `max` planes, each plane's pieces with the same inside side: a
-/// single triangle or linear polynomial, or pieces [`coincidence`] proves
-/// coincident, [`Coincidence::Same`], with the first of their plane
-/// (`max == 1`: flat cells; more: creases and corners, ADR 0016).
+/// at most `planes.max` planes meeting as `planes` says, each plane's
+/// pieces with the same inside side: a single triangle or linear
+/// polynomial, or pieces [`coincidence`] proves coincident,
+/// [`Coincidence::Same`], with the first of their plane (one plane: flat
+/// cells; more: creases and corners, ADR 0017).
 #[must_use]
-pub fn few_planes(pieces: &[Piece], max: usize) -> bool {
-    let mut firsts: Vec<&Piece> = Vec::with_capacity(max);
+pub fn few_planes(pieces: &[Piece], planes: FewPlanes) -> bool {
+    let mut firsts: Vec<&Piece> = Vec::with_capacity(planes.max);
+    let mut normals = Vec::new();
     for p in pieces {
         if let PieceSurface::Algebraic(poly) = &p.surface {
             if poly.degree() != 1 {
@@ -92,8 +128,13 @@ pub fn few_planes(pieces: &[Piece], max: usize) -> bool {
         {
             continue;
         }
-        if firsts.len() == max {
+        if firsts.len() == planes.max {
             return false;
+        }
+        if let PieceSurface::Triangle(t) = &p.surface {
+            if !planes.sharp(&mut normals, t) {
+                return false;
+            }
         }
         firsts.push(p);
     }
@@ -249,28 +290,33 @@ mod tests {
     #[test]
     fn few_planes_need_every_piece_in_one_facing_one_way() {
         let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let any = |max| FewPlanes { max, cos: None };
         let t = [p(0.1, 0.2, 0.3), p(1.7, 0.2, 0.3), p(0.1, 2.9, 0.3)];
         // The face's other triangle, wound the same way.
         let s = [p(1.7, 0.2, 0.3), p(1.7, 2.9, 0.3), p(0.1, 2.9, 0.3)];
-        assert!(few_planes(&[tri(t, false)], 1));
-        assert!(few_planes(&[tri(t, false), tri(s, false)], 1));
-        assert!(!few_planes(&[], 1));
+        assert!(few_planes(&[tri(t, false)], FewPlanes::ONE));
+        assert!(few_planes(&[tri(t, false), tri(s, false)], FewPlanes::ONE));
+        assert!(!few_planes(&[], FewPlanes::ONE));
         // Wound the other way: the inside is on the other side.
         let back = [s[1], s[0], s[2]];
-        assert!(!few_planes(&[tri(t, false), tri(back, false)], 1));
+        assert!(!few_planes(
+            &[tri(t, false), tri(back, false)],
+            FewPlanes::ONE
+        ));
         // A third triangle one ulp off the plane.
         let mut off = s;
         off[1].z = f64::from_bits(0.3f64.to_bits() + 1);
-        assert!(!few_planes(
-            &[tri(t, false), tri(s, false), tri(off, false)],
-            1
-        ));
-        // Two planes (or one facing both ways) are two.
-        assert!(few_planes(
-            &[tri(t, false), tri(s, false), tri(off, false)],
-            2
-        ));
-        assert!(few_planes(&[tri(t, false), tri(back, false)], 2));
+        let three = [tri(t, false), tri(s, false), tri(off, false)];
+        assert!(!few_planes(&three, FewPlanes::ONE));
+        // Two planes (or one facing both ways) are two, but they meet at a
+        // hair's angle, not a crease's.
+        assert!(few_planes(&three, any(2)));
+        let sharp = FewPlanes {
+            max: 2,
+            cos: Some(0.5),
+        };
+        assert!(!few_planes(&three, sharp));
+        assert!(few_planes(&[tri(t, false), tri(back, false)], any(2)));
         // A fourth plane is one too many for three.
         let side = [p(0.1, 0.2, 0.3), p(0.1, 2.9, 0.3), p(0.1, 0.2, 1.3)];
         let end = [p(0.1, 0.2, 0.3), p(0.1, 0.2, 1.3), p(1.7, 0.2, 0.3)];
@@ -280,15 +326,24 @@ mod tests {
             tri(side, false),
             tri(end, false),
         ];
-        assert!(few_planes(&four[..3], 3));
-        assert!(!few_planes(&four, 3));
-        assert!(few_planes(&four, 4));
+        assert!(few_planes(&four[..3], any(3)));
+        // Square corners are sharper than 60 degrees.
+        let corner = FewPlanes {
+            max: 3,
+            cos: Some(0.5),
+        };
+        assert!(few_planes(
+            &[tri(t, false), tri(side, false), tri(end, false)],
+            corner
+        ));
+        assert!(!few_planes(&four, any(3)));
+        assert!(few_planes(&four, any(4)));
         // A linear polynomial alone is a plane; a quadric is not.
         assert!(few_planes(
             &[plane(DVec3::X, -0.5, DAffine3::IDENTITY, false)],
-            1
+            FewPlanes::ONE
         ));
-        assert!(!few_planes(&[ball()], 1));
+        assert!(!few_planes(&[ball()], FewPlanes::ONE));
     }
 
     #[test]

@@ -161,13 +161,18 @@ pub trait Surface: Send + Sync {
         self.pieces(b, &mut out).then_some(!out.is_empty())
     }
 
-    /// Whether the pieces that may meet `b` all lie exactly in at most
-    /// `max` planes ([`crate::coplanar::few_planes`]); if so they are
+    /// Whether the pieces that may meet `b` all lie exactly in planes as
+    /// `planes` allows ([`crate::coplanar::few_planes`]); if so they are
     /// appended to `out` (else `out` holds some of them and must not be
     /// used). The default lists the [`Surface::pieces`]; a mesh stops at
-    /// the first triangle off `max` planes.
-    fn pieces_in_few_planes(&self, b: &Aabb, max: usize, out: &mut Vec<Piece>) -> bool {
-        self.pieces(b, out) && crate::coplanar::few_planes(out, max)
+    /// the first triangle off the planes it allows.
+    fn pieces_in_few_planes(
+        &self,
+        b: &Aabb,
+        planes: crate::coplanar::FewPlanes,
+        out: &mut Vec<Piece>,
+    ) -> bool {
+        self.pieces(b, out) && crate::coplanar::few_planes(out, planes)
     }
 
     /// [`Surface::meets_surface`], and with it, where there is one, a

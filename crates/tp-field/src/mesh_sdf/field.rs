@@ -6,6 +6,10 @@ use super::MeshSdf;
 use crate::field::Piece;
 use crate::{Aabb, Interval, ScalarField, Surface};
 
+/// How many triangles near a box off the planes found so far
+/// [`Surface::pieces_in_few_planes`] tests exactly for missing it.
+const EXACT_TESTS: u32 = 2;
+
 thread_local! {
     /// The field (by address) and triangle slot of this thread's last point
     /// query: a seed for the next one.
@@ -126,19 +130,25 @@ impl Surface for MeshSdf {
         masks.extend(m);
         [true; 8]
     }
-    fn pieces_in_few_planes(&self, b: &Aabb, max: usize, out: &mut Vec<Piece>) -> bool {
+    fn pieces_in_few_planes(
+        &self,
+        b: &Aabb,
+        planes: crate::coplanar::FewPlanes,
+        out: &mut Vec<Piece>,
+    ) -> bool {
         // The triangles whose boxes and planes meet `b` are kept when they
-        // lie in the plane of one of at most `max` triangles that meet `b`
-        // exactly (a superset of the pieces is allowed, the planes are the
-        // pieces' own): a triangle off those planes is tested exactly, and
-        // one that meets `b` founds a plane or, past `max`, ends the
-        // traversal. (The exact test is dear, but curved parts end after
-        // `max + 1` of them.)
+        // lie in the plane of one of at most `planes.max` triangles found
+        // so (a superset of the pieces is allowed); one off those planes
+        // founds a plane, or past the most or at too mild an angle ends the
+        // traversal unless the exact overlap test finds it missing `b` (at
+        // most `EXACT_TESTS` times: the test is dear, and on curved parts
+        // nearly every such triangle meets the box anyway).
         let bb = b.padded(self.margin);
         let (c, h) = (bb.center(), 0.5 * (bb.max - bb.min));
-        let mut few = true;
+        let (mut few, mut tests) = (true, 0);
         // The index in `out` of each plane's first triangle.
-        let mut firsts: Vec<usize> = Vec::with_capacity(max);
+        let mut firsts: Vec<usize> = Vec::with_capacity(planes.max);
+        let mut normals = Vec::with_capacity(planes.max);
         self.visit_leaves(&bb, |s| {
             let [lo, hi] = self.tri_boxes[s];
             if !(lo.cmple(bb.max).all() && hi.cmpge(bb.min).all()) {
@@ -163,12 +173,13 @@ impl Surface for MeshSdf {
                 out.push(piece);
                 return true;
             }
-            if !self.slot_meets_exactly(s, &bb) {
-                return true;
-            }
-            if firsts.len() < max {
+            if firsts.len() < planes.max && planes.sharp(&mut normals, t) {
                 firsts.push(out.len());
                 out.push(piece);
+                return true;
+            }
+            if tests < EXACT_TESTS && !self.slot_meets_exactly(s, &bb) {
+                tests += 1;
                 return true;
             }
             few = false;

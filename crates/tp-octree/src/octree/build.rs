@@ -5,6 +5,7 @@
 //! next level's active cells.
 
 use rayon::prelude::*;
+use tp_field::coplanar::FewPlanes;
 use tp_field::{Aabb, DVec3, ScalarField, UnionFind};
 
 use super::classify::{Level, Outcome};
@@ -453,8 +454,14 @@ impl Octree {
         // in one plane, `flat.rs`) rather than split.
         let flat = flat.filter(|_| level + FLAT_LEVELS >= self.eps_level);
         // Creases and corners (two or three planes) only with a feature
-        // angle, which gives them their vertices.
-        let planes = if self.crease_cos.is_some() { 3 } else { 1 };
+        // angle, which gives them their vertices, and only sharper than it.
+        let planes = match self.crease_cos {
+            Some(cos) => FewPlanes {
+                max: 3,
+                cos: Some(cos),
+            },
+            None => FewPlanes::ONE,
+        };
         type Decided<'f> = Option<(Outcome, Option<&'f dyn ScalarField>, bool)>;
         let decided: Option<Vec<Decided<'f>>> = (level < self.depth)
             .then(|| {
@@ -477,19 +484,16 @@ impl Octree {
                                 pieces.clear();
                                 // (One plane only where a crease or corner
                                 // missed the bound before.)
-                                let max = flat.map_or(0, |f| match tree.within(f, level, m) {
-                                    true => 1,
+                                let allowed = flat.map(|f| match tree.within(f, level, m) {
+                                    true => FewPlanes::ONE,
                                     false => planes,
                                 });
-                                let candidate = max > 0
-                                    && g.surface()
-                                        .is_some_and(|sf| sf.pieces_in_few_planes(&b, max, pieces))
-                                    && super::flat::worth_a_leaf(
-                                        pieces,
-                                        level,
-                                        tree.eps_level,
-                                        tree.crease_cos,
-                                    );
+                                let candidate =
+                                    allowed.is_some_and(|few| {
+                                        g.surface().is_some_and(|sf| {
+                                            sf.pieces_in_few_planes(&b, few, pieces)
+                                        })
+                                    }) && super::flat::worth_a_leaf(pieces, level, tree.eps_level);
                                 Some(Some((Outcome::Split, sub, candidate)))
                             }
                             (Some(false), _) => {

@@ -33,35 +33,10 @@ pub(super) struct FlatCell {
 /// Whether a cell of `level` whose `pieces` lie in few planes is worth
 /// trying as a flat leaf: not a cell of twice eps meeting one triangle,
 /// which saves a few triangles at most while fine organic meshes have many
-/// (their corners' samples cost more), and, with triangles in several
-/// planes, only where they meet at more than the feature angle (whose
-/// cosine is `cos`): a polygon spans a milder crease only within eps.
-pub(super) fn worth_a_leaf(pieces: &[Piece], level: u32, eps_level: u32, cos: Option<f64>) -> bool {
+/// (their corners' samples cost more).
+pub(super) fn worth_a_leaf(pieces: &[Piece], level: u32, eps_level: u32) -> bool {
     let one_triangle = matches!(pieces, [p] if matches!(p.surface, PieceSurface::Triangle(_)));
-    if level + 1 == eps_level && one_triangle {
-        return false;
-    }
-    let mut normals: Vec<DVec3> = Vec::with_capacity(3);
-    for p in pieces {
-        let PieceSurface::Triangle(t) = &p.surface else {
-            continue;
-        };
-        let Some(u) = (t[1] - t[0]).cross(t[2] - t[0]).try_normalize() else {
-            continue;
-        };
-        if normals.iter().any(|m| m.dot(u) > 1.0 - 1e-9) {
-            continue;
-        }
-        // (A margin for the rounding of the normals.)
-        if normals
-            .iter()
-            .any(|m| cos.is_none_or(|c| m.dot(u) >= c - 1e-9))
-        {
-            return false;
-        }
-        normals.push(u);
-    }
-    true
+    !(level + 1 == eps_level && one_triangle)
 }
 
 impl Octree {

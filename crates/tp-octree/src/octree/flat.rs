@@ -198,26 +198,30 @@ impl Octree {
                 None => by_size.push((size, [leaf.min].into_iter().collect())),
             }
         }
-        // Whether a cell of `size` in `set` holds `p` in its closed box.
+        // Whether a cell of `size` in `set` holds `p` in its closed box:
+        // the cell below `p` or, where `p` lies on its lower faces, the
+        // cells before it along those axes.
         let on = |p: [u32; 3]| {
             by_size.iter().any(|(size, set)| {
                 let lo = p.map(|c| c / size * size);
                 (0..8u32).any(|k| {
-                    let m: Option<Vec<u32>> = (0..3)
-                        .map(|a| match k >> a & 1 {
-                            0 => Some(lo[a]),
-                            _ if p[a] == lo[a] => lo[a].checked_sub(*size),
-                            _ => None,
-                        })
-                        .collect();
-                    m.is_some_and(|m| set.contains(&[m[0], m[1], m[2]]))
+                    let mut m = lo;
+                    for a in 0..3 {
+                        if k >> a & 1 == 1 {
+                            match lo[a].checked_sub(*size) {
+                                Some(v) if p[a] == lo[a] => m[a] = v,
+                                _ => return false,
+                            }
+                        }
+                    }
+                    set.contains(&m)
                 })
             })
         };
         cells
-            .iter()
+            .par_iter()
             .zip(owners)
-            .flat_map(|(&m, &id)| {
+            .flat_map_iter(|(&m, &id)| {
                 Corner::ALL
                     .map(|c| c.of(m, s))
                     .into_iter()

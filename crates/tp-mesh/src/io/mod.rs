@@ -574,6 +574,13 @@ fn push_f64(out: &mut String, x: f64, scratch: &mut String) {
     use std::fmt::Write as _;
     let start = out.len();
     let _ = write!(out, "{x}");
+    // Both forms carry the same significant digits: the scientific one is
+    // shorter only where the plain one pads them with zeros, leading
+    // (`0.00`) or trailing (an integer ending in `00`).
+    let plain = out[start..].trim_start_matches('-');
+    if !(plain.starts_with("0.00") || (!plain.contains('.') && plain.ends_with("00"))) {
+        return;
+    }
     scratch.clear();
     let _ = write!(scratch, "{x:e}");
     if scratch.len() < out.len() - start {
@@ -768,6 +775,21 @@ mod tests {
         }
         assert_eq!(fmt_f64(1.0), "1");
         assert_eq!(fmt_f64(1e300), "1e300");
+        // The shorter of both forms, whichever is skipped: values of every
+        // scale, with and without zeros among their digits.
+        let mut rng = crate::testing::Rng::new(5);
+        for _ in 0..20_000 {
+            let e = (rng.f64() * 80.0 - 40.0).round();
+            let m = if rng.f64() < 0.5 {
+                rng.f64()
+            } else {
+                (rng.f64() * 1e4).round()
+            };
+            let x = m * 10f64.powf(e) * if rng.f64() < 0.5 { -1.0 } else { 1.0 };
+            let (plain, sci) = (format!("{x}"), format!("{x:e}"));
+            let want = if sci.len() < plain.len() { sci } else { plain };
+            assert_eq!(fmt_f64(x), want, "{x}");
+        }
     }
 
     #[test]

@@ -191,11 +191,12 @@ impl Octree {
         self.crease_cos
     }
 
-    /// The diagonal of a cell of the eps level: the Hausdorff bound of
-    /// every surface leaf but the flat ones.
+    /// The diagonal of a cell of the eps level (of the deepest, for a
+    /// tree too shallow to reach it): the Hausdorff bound of every surface
+    /// leaf but the flat ones.
     pub(crate) fn eps_diagonal(&self) -> f64 {
-        self.cell_box([0; 3], self.lattice_size(self.eps_level))
-            .diagonal()
+        let level = self.eps_level.min(self.depth);
+        self.cell_box([0; 3], self.lattice_size(level)).diagonal()
     }
 
     /// The planes of leaf `i` if it is a certified leaf larger than eps

@@ -73,6 +73,13 @@ def manifold_of(V, F):
     return m3.Manifold(m3.Mesh(np.asarray(V, np.float32), np.asarray(F, np.uint32)))
 
 
+def reference_error(*vertices):
+    """How far manifold3d's exact result may lie from the exact result of
+    the float64 inputs tp reads: manifold3d takes them rounded to float32
+    (`manifold_of`), half an ulp, 2^-24 of each coordinate, at most."""
+    return float(np.sqrt(3.0) * max(np.abs(V).max() for V in vertices) * 2.0 ** -24)
+
+
 def to_vf(M):
     m = M.to_mesh()
     return np.asarray(m.vert_properties[:, :3], float), np.asarray(m.tri_verts, np.int64)
@@ -143,7 +150,7 @@ def main():
                 h = hausdorff(np.asarray(tm.vertices), np.asarray(tm.faces), RV, RF, rng)
                 row["hausdorff"] = h
                 ok = (mesh["components"] == ref["components"] and mesh["euler"] == ref["euler"]
-                      and h <= rep["hausdorff_bound"])
+                      and h <= rep["hausdorff_bound"] + reference_error(V, V2))
                 row["agrees"] = ok
                 wrong += 0 if ok else 1
             if UNIFORM and op == "union":

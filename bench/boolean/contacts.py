@@ -10,7 +10,9 @@ Each also turned off the axes (the same rotation applied to every vertex,
 so shared vertices stay shared). For union, difference and intersection
 (the posts: difference of the cut by the second cube): when tp certifies,
 the same components and Euler characteristic as manifold3d's result and
-the two-sided Hausdorff distance within tp's bound.
+the two-sided Hausdorff distance within tp's bound (plus how far
+manifold3d's float32 copy of the inputs moves its exact result,
+`compare.reference_error`).
 
 Exits non-zero if a certified result disagrees, or if nothing was
 compared. Usage (from the repository root):
@@ -104,7 +106,9 @@ def main():
                     tm = trimesh.load(out, force="mesh", process=False)
                     h = compare.hausdorff(np.asarray(tm.vertices), np.asarray(tm.faces), RV, RF, rng)
                     row["hausdorff"] = h
-                    ok = h <= rep["hausdorff_bound"]
+                    # (manifold3d's result is exact for the inputs rounded
+                    # to float32: a flat cell's bound can be smaller.)
+                    ok = h <= rep["hausdorff_bound"] + compare.reference_error(VA, VB)
                 row["agrees"] = ok
                 wrong += 0 if ok else 1
             rows.append(row)

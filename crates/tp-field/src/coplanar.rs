@@ -95,14 +95,19 @@ impl FewPlanes {
         let Some(u) = normal(t).try_normalize() else {
             return true;
         };
-        // (A margin for the rounding of the normals.)
-        if let Some(c) = self.cos {
-            if normals.iter().any(|m| m.dot(u) >= c - 1e-9) {
-                return false;
-            }
+        if !self.meets_sharply(normals, u) {
+            return false;
         }
         normals.push(u);
         true
+    }
+
+    /// Whether a plane of unit normal `u` meets every plane of the unit
+    /// `normals` at more than the angle (any plane does without one).
+    pub fn meets_sharply(&self, normals: &[DVec3], u: DVec3) -> bool {
+        // (A margin for the rounding of the normals.)
+        self.cos
+            .is_none_or(|c| normals.iter().all(|m| m.dot(u) < c - 1e-9))
     }
 }
 

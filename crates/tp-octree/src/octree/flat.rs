@@ -11,7 +11,7 @@
 //! that measure rather than its diagonal.
 
 use rayon::prelude::*;
-use tp_field::coplanar::{coincidence, Coincidence};
+use tp_field::coplanar::{coincidence, Coincidence, FewPlanes};
 use tp_field::{DVec3, Piece, PieceSurface, ScalarField};
 
 use super::build::Active;
@@ -143,10 +143,12 @@ impl Octree {
         // Several planes where a crease sharper than the feature angle
         // gets its vertex (else the polygon would cut the crease off).
         let sharp = |cos: f64| {
-            planes
-                .iter()
-                .enumerate()
-                .all(|(i, p)| planes[i + 1..].iter().all(|q| p.0.dot(q.0) < cos))
+            let few = FewPlanes {
+                max: 3,
+                cos: Some(cos),
+            };
+            let normals: Vec<DVec3> = planes.iter().map(|p| p.0).collect();
+            (1..normals.len()).all(|i| few.meets_sharply(&normals[..i], normals[i]))
         };
         if planes.len() > 1 && !self.crease_cos.is_some_and(sharp) {
             return Outcome::Split;

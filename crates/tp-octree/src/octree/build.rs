@@ -451,7 +451,7 @@ impl Octree {
         let s = self.lattice_size(level);
         let tree = &*self;
         // Whether a cell the surface meets may be a flat leaf (its pieces
-        // in one plane, `flat.rs`) rather than split.
+        // in a few planes, `flat.rs`) rather than split.
         let flat = flat.filter(|_| level + FLAT_LEVELS >= self.eps_level);
         // Creases and corners (two or three planes) only with a feature
         // angle, which gives them their vertices, and only sharper than it.

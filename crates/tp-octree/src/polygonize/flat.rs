@@ -9,21 +9,12 @@ use crate::planar::Planar;
 
 use super::{Key, Leaves};
 
-/// Where a loop's fan starts.
-pub(super) enum Fan {
-    /// At one of its vertices (the plain polygon of a flat face).
-    Apex,
-    /// At the centroid of its vertices.
-    Centroid,
-    /// At a feature vertex.
-    Vertex(DVec3),
-}
-
 impl Leaves<'_> {
     /// A bound on the two-sided Hausdorff distance between the polygon of
     /// flat leaf `leaf` (its only loop `lp`, with the face points `bend(j)`
-    /// after `lp[j]`, fanned from `fan`) and the surface in it, or the
-    /// leaf's diagonal when it cannot be shown smaller.
+    /// after `lp[j]`, fanned from the feature `vertex` if it has one, else
+    /// from one of its own vertices or their centroid) and the surface in
+    /// it, or the leaf's diagonal when it cannot be shown smaller.
     ///
     /// The surface is a cone from any point `c*` where the planes it uses
     /// meet, cut off by the cell (`crate::planar`), so it is the union of
@@ -47,7 +38,7 @@ impl Leaves<'_> {
         lp: &[Key],
         position: impl Fn(Key) -> DVec3,
         bend: impl Fn(usize) -> Option<DVec3>,
-        fan: Fan,
+        vertex: Option<DVec3>,
     ) -> f64 {
         let l = &self.tree.leaves()[leaf];
         let b = self.tree.leaf_box(l);
@@ -125,8 +116,8 @@ impl Leaves<'_> {
             .iter()
             .zip(&placed)
             .fold(0.0f64, |w, (x, p)| w.max(x.distance(*p)));
-        match fan {
-            Fan::Vertex(v) => {
+        match vertex {
+            Some(v) => {
                 let Some(c) = planar.apex(v) else {
                     return diag;
                 };
@@ -136,8 +127,10 @@ impl Leaves<'_> {
                 }
                 worst = worst.max(c.distance(v));
             }
-            Fan::Apex | Fan::Centroid if planar.used().count_ones() != 1 => return diag,
-            Fan::Apex | Fan::Centroid => {}
+            // The loop's own centre stands for the same combination of the
+            // exact points, on the convex section of one plane only.
+            None if planar.used().count_ones() != 1 => return diag,
+            None => {}
         }
         // The stretches shorter than `tol` the checks ignore, and the
         // rounding errors of the planes' equations and the vertices (a few

@@ -107,7 +107,8 @@ pub struct Polygonized {
     /// than eps, [`crate::Options::flat_cells`]); 0 without them.
     pub flat_bound: f64,
     /// The flat leaves (by index) whose bound exceeds an eps leaf's
-    /// diagonal: [`crate::extract`] builds again with them split.
+    /// diagonal: [`crate::extract`] builds again with flat leaves of one
+    /// plane only inside them.
     pub(crate) coarse: Vec<u32>,
 }
 
@@ -350,16 +351,11 @@ impl Leaves<'_> {
                             let f = placed.face_point(lp[j], lp[(j + 1) % lp.len()])?;
                             Some(placed.face[f].1)
                         };
-                        let fan = match (apex, vertex, bent) {
-                            (Some(_), None, false) => flat::Fan::Apex,
-                            (_, Some(v), _) => flat::Fan::Vertex(v),
-                            _ => flat::Fan::Centroid,
-                        };
                         // (A leaf's loops come one after another.)
                         let alone = (li == 0 || part.leaf[li - 1] as usize != leaf)
                             && part.leaf.get(li + 1).is_none_or(|&l| l as usize != leaf);
                         let e = if alone {
-                            self.planar_error(leaf, planar, lp, at, bend, fan)
+                            self.planar_error(leaf, planar, lp, at, bend, vertex)
                         } else {
                             self.tree.leaf_box(&self.tree.leaves()[leaf]).diagonal()
                         };

@@ -299,20 +299,6 @@ fn faces_and_cell(
         .or_else(|| star_ok(preps, b, None, required, tau))
         .is_none()
     {
-        if std::env::var_os("DBG").is_some() {
-            eprintln!(
-                "C fail {:?} required {required:?} disks {disks:?} pieces {}",
-                b.center(),
-                preps.len()
-            );
-            for p in preps {
-                eprintln!(
-                    "   {:?} tangent {:?}",
-                    p.piece().surface,
-                    p.tangent(b.center())
-                );
-            }
-        }
         return Err(Criterion::Cell);
     }
     Ok(())

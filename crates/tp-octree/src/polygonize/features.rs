@@ -33,8 +33,11 @@ use super::{Key, Leaves, Scratch};
 /// What the feature pass places.
 #[derive(Default)]
 pub(super) struct Placed {
-    /// Face points by chord (its ends in increasing order), sorted.
-    pub(super) face: Vec<((Key, Key), DVec3)>,
+    /// Face points by chord (its ends' indices among the sorted keys, in
+    /// increasing order), sorted.
+    pub(super) face: Vec<((u32, u32), DVec3)>,
+    /// Whether the key of each index ends a chord with a face point.
+    pub(super) ends: Vec<bool>,
     /// Per part of the loops: (loop index in the part, cell vertex), by
     /// loop index.
     pub(super) cell: Vec<Vec<(u32, DVec3)>>,
@@ -42,12 +45,14 @@ pub(super) struct Placed {
 }
 
 impl Placed {
-    /// The index in [`Placed::face`] of the face point on the chord `a-b`.
-    pub(super) fn face_point(&self, a: Key, b: Key) -> Option<usize> {
-        if self.face.is_empty() {
+    /// The index in [`Placed::face`] of the face point on the chord
+    /// between the keys of indices `a` and `b`.
+    pub(super) fn face_point(&self, a: u32, b: u32) -> Option<usize> {
+        let ends = |i: u32| self.ends.get(i as usize).copied().unwrap_or(false);
+        if !(ends(a) && ends(b)) {
             return None;
         }
-        let pair = if a < b { (a, b) } else { (b, a) };
+        let pair = (a.min(b), a.max(b));
         self.face.binary_search_by(|x| x.0.cmp(&pair)).ok()
     }
 }
@@ -192,10 +197,20 @@ impl Leaves<'_> {
                 (cell, face, counts)
             })
             .collect();
-        let mut placed = Placed::default();
+        let mut placed = Placed {
+            ends: vec![false; keys.len()],
+            ..Placed::default()
+        };
         for (cell, face, counts) in found {
             placed.cell.push(cell);
-            placed.face.extend(face);
+            for ((a, b), f) in face {
+                // (Both ends are crossings of a leaf, so among the keys.)
+                let (Some(a), Some(b)) = (at(a), at(b)) else {
+                    continue;
+                };
+                (placed.ends[a], placed.ends[b]) = (true, true);
+                placed.face.push(((a.min(b) as u32, a.max(b) as u32), f));
+            }
             placed.counts.fallbacks += counts.fallbacks;
             placed.counts.vertices += counts.vertices;
         }
@@ -389,7 +404,9 @@ impl Leaves<'_> {
                 .crossings
                 .iter()
                 .any(|c| arena[c.2..c.3].iter().any(|m| m.dot(n) > 1.0 - 1e-9));
-            if !seen && cell.contains(x) && self.field.value(x).abs() <= 1e-9 * s {
+            // (Every point of a distance field's pieces is on its surface.)
+            let on = || sf.is_distance() || self.field.value(x).abs() <= 1e-9 * s;
+            if !seen && cell.contains(x) && on() {
                 rows.push((x, n));
             }
         }
@@ -404,7 +421,8 @@ impl Leaves<'_> {
     /// point in the cell nearest it.
     fn vertex(&self, q: &Qef, c: DVec3, lo: DVec3, hi: DVec3) -> Option<DVec3> {
         let inside = |v: DVec3| (0..3).all(|k| v[k] > lo[k] && v[k] < hi[k]);
-        let far = 0.5 * self.field.value(c).abs();
+        // (The centroid's distance is found only for a candidate.)
+        let far = std::cell::OnceCell::new();
         (1..=q.rank()).rev().find_map(|rank| {
             let (v, free) = q.solve(rank);
             let v = match free {
@@ -412,7 +430,11 @@ impl Leaves<'_> {
                 Some(d) => clip_line(v, d, lo, hi),
                 None => None,
             };
-            v.filter(|&v| inside(v) && self.field.value(v).abs() <= far)
+            v.filter(|&v| {
+                inside(v)
+                    && self.field.value(v).abs()
+                        <= *far.get_or_init(|| 0.5 * self.field.value(c).abs())
+            })
         })
     }
 }

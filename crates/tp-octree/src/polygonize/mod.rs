@@ -330,14 +330,16 @@ impl Leaves<'_> {
             .map(|(part, cell)| {
                 let (mut triangles, mut fans, mut flat) = (Vec::new(), Vec::new(), 0.0f64);
                 let mut coarse = Vec::new();
-                let mut ids = Vec::new();
+                let (mut ids, mut own) = (Vec::new(), Vec::new());
                 let mut cell = cell.iter().peekable();
                 for (li, (lp, apex)) in part.iter().enumerate() {
                     ids.clear();
+                    own.clear();
+                    own.extend(lp.iter().map(|&k| id(k)));
                     let mut bent = false;
-                    for (j, &k) in lp.iter().enumerate() {
-                        ids.push(id(k));
-                        if let Some(f) = placed.face_point(k, lp[(j + 1) % lp.len()]) {
+                    for (j, &i) in own.iter().enumerate() {
+                        ids.push(i);
+                        if let Some(f) = placed.face_point(i, own[(j + 1) % own.len()]) {
                             ids.push(face_base + f as u32);
                             bent = true;
                         }
@@ -348,7 +350,7 @@ impl Leaves<'_> {
                     if let Some(planar) = self.tree.planar(leaf) {
                         let at = |k: Key| positions[id(k) as usize];
                         let bend = |j: usize| {
-                            let f = placed.face_point(lp[j], lp[(j + 1) % lp.len()])?;
+                            let f = placed.face_point(own[j], own[(j + 1) % own.len()])?;
                             Some(placed.face[f].1)
                         };
                         // (A leaf's loops come one after another.)

@@ -22,6 +22,11 @@ pub struct RemeshArgs {
     /// Rounds of split, collapse, flip and smooth.
     #[arg(long, value_name = "N", default_value_t = 5)]
     iterations: usize,
+    /// After the rounds, triangles with a corner sharper than this
+    /// (degrees) are mended where an edit keeps the certificate; 0 turns
+    /// it off.
+    #[arg(long, value_name = "DEG", default_value_t = 30.0)]
+    min_angle: f64,
     #[command(flatten)]
     cert: CertifyArgs,
 }
@@ -33,6 +38,12 @@ const REMESH_FEATURE_ANGLE: f64 = 45.0;
 pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
     let a = &args.cert;
     check_output(&a.output, &[&args.input], a.force)?;
+    if !(0.0..60.0).contains(&args.min_angle) {
+        bail!(
+            "--min-angle must be at least 0 and under 60 degrees, got {}",
+            args.min_angle
+        );
+    }
     if let Some(l) = args.edge_length {
         if !(l.is_finite() && l > 0.0) {
             bail!("--edge-length must be a finite positive length, got {l}");
@@ -45,6 +56,7 @@ pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
         edge_length: args.edge_length,
         feature_angle: a.feature_angle.unwrap_or(REMESH_FEATURE_ANGLE),
         iterations: args.iterations,
+        min_angle: args.min_angle,
     };
     let t0 = Instant::now();
     let out = tp_ops::remesh(&mesh, &args.input, &options, &config);

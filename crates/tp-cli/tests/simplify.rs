@@ -102,7 +102,7 @@ fn simplify_is_cancelled_by_a_signal() {
 }
 
 /// `tp remesh` reports the edge length aimed at and the quality of what
-/// it wrote, certified; a bad feature angle names the option.
+/// it wrote, certified; a bad feature or smallest angle names the option.
 #[test]
 fn remesh_reports_its_quality() {
     let dir = std::env::temp_dir().join(format!("tp-remesh-cli-{}", std::process::id()));
@@ -139,5 +139,8 @@ fn remesh_reports_its_quality() {
     let bad = tp(&["remesh", "@cube", "-o", o, "--feature-angle", "200", "-q"]);
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--feature-angle"));
+    let bad = tp(&["remesh", "@cube", "-o", o, "--min-angle", "70", "-q"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--min-angle"));
     std::fs::remove_dir_all(&dir).ok();
 }

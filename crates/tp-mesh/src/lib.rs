@@ -61,7 +61,7 @@ pub use hull::convex_hull;
 pub use manifold::{ClosedManifold, ManifoldError, TopologyError};
 pub use mesh::{Mesh, MeshError, TriangleId, VertexId};
 pub use number::Sig;
-pub use quality::Quality;
+pub use quality::{corner_angles, Quality};
 pub use report_table::ReportTable;
 pub use topology::{ComponentReport, TopologyReport};
 pub use union_find::UnionFind;

@@ -3,6 +3,7 @@
 //! remeshers report them.
 
 use crate::Mesh;
+use glam::DVec3;
 
 /// Shape figures of a mesh's triangles ([`Mesh::quality`]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -24,6 +25,18 @@ pub struct Quality {
 /// Valences of this and more share the histogram's last entry.
 const TOP_VALENCE: usize = 12;
 
+/// The interior angles of the triangle `t` at its corners, in degrees
+/// (`atan2` of the corner's cross and dot products: 0 at a zero-length
+/// side).
+#[must_use]
+pub fn corner_angles(t: &[DVec3; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| {
+        let (a, b, c) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
+        let (u, v) = (b - a, c - a);
+        u.cross(v).length().atan2(u.dot(v)).to_degrees()
+    })
+}
+
 impl Mesh {
     /// The shape figures of the triangles (degenerate ones count with the
     /// angles `atan2` gives them, zero-length sides as 0).
@@ -32,10 +45,7 @@ impl Mesh {
         let (mut min, mut max, mut under_20, mut under_10, mut n) =
             (f64::INFINITY, 0.0f64, 0usize, 0usize, 0usize);
         for t in self.triangle_positions() {
-            for i in 0..3 {
-                let (a, b, c) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
-                let (u, v) = (b - a, c - a);
-                let angle = u.cross(v).length().atan2(u.dot(v)).to_degrees();
+            for angle in corner_angles(&t) {
                 min = min.min(angle);
                 max = max.max(angle);
                 under_20 += usize::from(angle < 20.0);

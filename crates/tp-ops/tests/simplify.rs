@@ -299,3 +299,42 @@ fn remeshing_keeps_creases() {
     let (a, b) = sampled_hausdorff(&r.mesh, &cube);
     assert!(a <= r.certificate.hausdorff_bound && b <= r.certificate.hausdorff_bound);
 }
+
+/// The sharp triangles the rounds leave are mended: a long thin torus
+/// (five rounds) and a UV sphere (one round) reach 25 degrees everywhere,
+/// which they do not without the mending pass, and the outside checks of a
+/// simplification hold.
+#[test]
+fn remeshing_mends_the_sharp_triangles_left() {
+    let cases = [
+        (shapes::torus(1.0, 0.4, 96, 8), 5),
+        (shapes::uv_sphere(1.0, 48, 24), 1),
+    ];
+    let worst = |m: &Mesh| {
+        m.triangle_positions()
+            .flat_map(|t| tp_ops::tp_field::tp_mesh::corner_angles(&t))
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (mesh, iterations) in cases {
+        let run = |min_angle: f64| {
+            let options = tp_ops::RemeshOptions {
+                min_angle,
+                iterations,
+                ..Default::default()
+            };
+            tp_ops::remesh(&mesh, "mesh", &options, &Options::relative(1.0 / 64.0)).unwrap()
+        };
+        let (plain, mended) = (run(0.0), run(30.0));
+        let s = Simplified {
+            mesh: mended.mesh.clone(),
+            certificate: mended.certificate.clone(),
+            input: mended.input.clone(),
+            repaired: mended.repaired,
+            quality: mended.quality.clone(),
+            target_reached: true,
+        };
+        check(&mesh, &s);
+        assert!(worst(&mended.mesh) >= 25.0, "{:?}", mended.quality);
+        assert!(worst(&plain.mesh) < 25.0, "{:?}", plain.quality);
+    }
+}

@@ -328,13 +328,24 @@ impl<'a> Decimator<'a> {
     /// check; `false` (and nothing changed) when none does.
     pub(super) fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
         let (ui, vi) = (u as usize, v as usize);
+        let best = self.target(u, v);
+        let q = self.quadric[ui].add(&self.quadric[vi]);
+        let (a, b) = (self.pos[ui], self.pos[vi]);
+        let end = if q.error(a) <= q.error(b) { a } else { b };
+        self.collapse_at(u, v, &[best, end], delta)
+    }
+
+    /// The triangles a collapse of edge `u v` removes and those it changes,
+    /// if the edge has two triangles and the link condition holds.
+    pub(super) fn collapse_sets(&self, u: u32, v: u32) -> Option<(Vec<u32>, Vec<u32>)> {
+        let (ui, vi) = (u as usize, v as usize);
         let removed: Vec<u32> = self.star[ui]
             .iter()
             .copied()
             .filter(|&t| self.tris[t as usize].contains(&v))
             .collect();
         if removed.len() != 2 || !self.link_condition(u, v, &removed) {
-            return false;
+            return None;
         }
         let changed: Vec<u32> = self.star[ui]
             .iter()
@@ -342,11 +353,16 @@ impl<'a> Decimator<'a> {
             .copied()
             .filter(|t| !removed.contains(t))
             .collect();
-        let best = self.target(u, v);
-        let q = self.quadric[ui].add(&self.quadric[vi]);
-        let (a, b) = (self.pos[ui], self.pos[vi]);
-        let end = if q.error(a) <= q.error(b) { a } else { b };
-        for p in [best, end] {
+        Some((removed, changed))
+    }
+
+    /// Collapses `v` into `u` at the first of `at` that passes every check;
+    /// `false` (and nothing changed) when none does.
+    pub(super) fn collapse_at(&mut self, u: u32, v: u32, at: &[DVec3], delta: f64) -> bool {
+        let Some((removed, changed)) = self.collapse_sets(u, v) else {
+            return false;
+        };
+        for &p in at {
             if let Some((owners, bounds)) = self.check(u, v, p, &removed, &changed, delta) {
                 for (&t, b) in changed.iter().zip(bounds) {
                     self.bound[t as usize] = b;

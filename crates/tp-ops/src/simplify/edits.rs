@@ -24,17 +24,31 @@ impl Decimator<'_> {
 
     /// Whether `v` may merge into `u` at `p` (or, `u == v`, move to `p`):
     /// corners never go or move; a crease vertex only slides along a
-    /// crease edge into its neighbour; a vertex that stays on a crease stays
-    /// where it is.
+    /// crease edge (into its neighbour, or moved to a point of it); a
+    /// vertex that stays on a crease stays where it is.
     pub(super) fn may_move(&self, u: u32, v: u32, p: DVec3) -> bool {
         let (ui, vi) = (u as usize, v as usize);
         if u == v {
-            return !self.locked[vi] && !self.on_crease[vi];
+            return !self.locked[vi] && (!self.on_crease[vi] || self.slides(v, p));
         }
         if self.locked[vi] || (self.on_crease[vi] && !(self.is_crease(u, v) && p == self.pos[ui])) {
             return false;
         }
         !((self.locked[ui] || self.on_crease[ui]) && p != self.pos[ui])
+    }
+
+    /// Whether `p` lies on one of crease vertex `v`'s crease edges, within
+    /// its length's rounding: moved there, the crease keeps its line.
+    pub(super) fn slides(&self, v: u32, p: DVec3) -> bool {
+        let a = self.pos[v as usize];
+        self.neighbours(v).into_iter().any(|w| {
+            let b = self.pos[w as usize];
+            let (d, e) = (b - a, p - a);
+            let t = e.dot(d) / d.length_squared();
+            self.is_crease(v, w)
+                && (0.0..=1.0).contains(&t)
+                && e.distance(t * d) <= 1e-12 * d.length()
+        })
     }
 
     /// After `v` merged into `u`: `v`'s crease edges become `u`'s.

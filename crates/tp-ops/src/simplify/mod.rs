@@ -19,6 +19,7 @@ mod envelope;
 mod grid;
 mod quadric;
 mod remesh;
+mod slivers;
 
 use tp_field::tp_mesh::{Quality, TopologyReport};
 use tp_field::{Mesh, MeshSdf, Warning};

@@ -4,7 +4,8 @@
 //! tangent plane), every edit checked as a collapse is (ADR 0014), so the
 //! input's genus and components and the two-sided bound hold throughout.
 //! Corners and crease ends stay where they are; vertices inside a crease
-//! only slide along it into a neighbour.
+//! only slide along it into a neighbour. Sharp triangles left after the
+//! rounds are mended one by one (`slivers.rs`).
 
 use tp_field::tp_mesh::{Quality, TopologyReport};
 use tp_field::{DVec3, Mesh, MeshSdf};
@@ -24,6 +25,9 @@ pub struct RemeshOptions {
     pub feature_angle: f64,
     /// Rounds of split, collapse, flip and move.
     pub iterations: usize,
+    /// After the rounds, triangles with a corner sharper than this
+    /// (degrees) are mended where an edit passes the checks (0: none).
+    pub min_angle: f64,
 }
 
 impl Default for RemeshOptions {
@@ -32,6 +36,7 @@ impl Default for RemeshOptions {
             edge_length: None,
             feature_angle: 45.0,
             iterations: 5,
+            min_angle: 30.0,
         }
     }
 }
@@ -97,11 +102,14 @@ pub fn remesh(
     d.creases = edges.into_iter().collect();
     d.max_edge = 4.0 / 3.0 * length;
     let rounds = options.iterations.max(1);
+    let share = |k: usize| 0.9 * k as f32 / rounds as f32;
     for k in 0..rounds {
-        let exec = start
-            .phase
-            .span(k as f32 / rounds as f32, (k + 1) as f32 / rounds as f32);
+        let exec = start.phase.span(share(k), share(k + 1));
         d.remesh_round(length, delta, &exec)
+            .map_err(|Stop::Cancelled| cancelled())?;
+    }
+    if options.min_angle > 0.0 {
+        d.mend_slivers(options.min_angle, delta, &start.phase.span(0.9, 1.0))
             .map_err(|Stop::Cancelled| cancelled())?;
     }
     let (out, certificate) = finish(&mut d, &start)?;
@@ -262,20 +270,25 @@ impl Decimator<'_> {
             {
                 continue;
             }
-            let ring = self.neighbours(v);
-            let c = ring.iter().map(|&w| self.pos[w as usize]).sum::<DVec3>() / ring.len() as f64;
-            let n = self.star[v as usize]
-                .iter()
-                .map(|&t| {
-                    let p = self.corners(t);
-                    (p[1] - p[0]).cross(p[2] - p[0])
-                })
-                .sum::<DVec3>()
-                .normalize_or_zero();
-            let p = self.pos[v as usize];
-            let target = c + n * n.dot(p - c);
-            self.relocate(v, target, delta);
+            self.relocate(v, self.tangential_centroid(v), delta);
         }
         Ok(())
+    }
+
+    /// The centroid of `v`'s neighbours moved into `v`'s tangent plane
+    /// (normal: the area-weighted normal of its triangles).
+    pub(super) fn tangential_centroid(&self, v: u32) -> DVec3 {
+        let ring = self.neighbours(v);
+        let c = ring.iter().map(|&w| self.pos[w as usize]).sum::<DVec3>() / ring.len() as f64;
+        let n = self.star[v as usize]
+            .iter()
+            .map(|&t| {
+                let p = self.corners(t);
+                (p[1] - p[0]).cross(p[2] - p[0])
+            })
+            .sum::<DVec3>()
+            .normalize_or_zero();
+        let p = self.pos[v as usize];
+        c + n * n.dot(p - c)
     }
 }

@@ -91,3 +91,56 @@ fn simplify_keeps_the_corpus_topology() {
         std::fs::remove_file(&out_path).ok();
     }
 }
+
+/// `tp remesh` on fertility (a scan of genus 4) reaches 25 degrees in every
+/// triangle, the short creases' ends sliding along them; with the sliver
+/// pass off (`--min-angle 0`) it does not. Both keep the genus and
+/// components of the corpus's table, certified. Angles are measured here
+/// from the written file.
+#[test]
+fn remesh_reaches_25_degrees_on_a_scan() {
+    let Some(dir) = tp_field::testing::corpus_dir() else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("inventory.json")).expect("inventory.json");
+    let inventory: serde_json::Map<String, Value> = serde_json::from_str(&text).unwrap();
+    let facts = &inventory["fertility"];
+    let input = dir.join(facts["file"].as_str().unwrap());
+    let smallest = |min_angle: &str| {
+        let out_path = std::env::temp_dir().join(format!(
+            "tp-remesh-fertility-{min_angle}-{}.obj",
+            std::process::id()
+        ));
+        let out = Command::new(env!("CARGO_BIN_EXE_tp"))
+            .args(["remesh", "--min-angle", min_angle, "--json", "-q", "-o"])
+            .arg(&out_path)
+            .arg(&input)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(j["certified"], true);
+        assert_eq!(j["mesh"]["genus"], facts["genus"]);
+        assert_eq!(j["mesh"]["components"], facts["components"]);
+        let mesh = tp_field::io::read_mesh(&out_path).unwrap();
+        std::fs::remove_file(&out_path).ok();
+        mesh.triangle_positions()
+            .flat_map(|t| {
+                (0..3).map(move |i| {
+                    let (u, v) = (t[(i + 1) % 3] - t[i], t[(i + 2) % 3] - t[i]);
+                    (u.dot(v) / (u.length() * v.length()))
+                        .clamp(-1.0, 1.0)
+                        .acos()
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+            .to_degrees()
+    };
+    let (mended, plain) = (smallest("30"), smallest("0"));
+    assert!(mended >= 25.0, "{mended} degrees");
+    assert!(plain < 25.0, "{plain} degrees");
+}

@@ -24,17 +24,28 @@ impl Decimator<'_> {
 
     /// Whether `v` may merge into `u` at `p` (or, `u == v`, move to `p`):
     /// corners never go or move; a crease vertex only slides along a
-    /// crease edge (into its neighbour, or moved to a point of it); a
-    /// vertex that stays on a crease stays where it is.
+    /// crease edge (into its neighbour, or moved to a point of it, as a
+    /// crease's end may too: the crease keeps its line); a vertex that
+    /// stays on a crease stays where it is.
     pub(super) fn may_move(&self, u: u32, v: u32, p: DVec3) -> bool {
         let (ui, vi) = (u as usize, v as usize);
         if u == v {
-            return !self.locked[vi] && (!self.on_crease[vi] || self.slides(v, p));
+            return if self.locked[vi] {
+                self.crease_end(v) && self.slides(v, p)
+            } else {
+                !self.on_crease[vi] || self.slides(v, p)
+            };
         }
         if self.locked[vi] || (self.on_crease[vi] && !(self.is_crease(u, v) && p == self.pos[ui])) {
             return false;
         }
         !((self.locked[ui] || self.on_crease[ui]) && p != self.pos[ui])
+    }
+
+    /// Whether `v` ends a crease: exactly one of its edges is one.
+    pub(super) fn crease_end(&self, v: u32) -> bool {
+        let ring = self.neighbours(v);
+        ring.iter().filter(|&&w| self.is_crease(v, w)).count() == 1
     }
 
     /// Whether `p` lies on one of crease vertex `v`'s crease edges, within

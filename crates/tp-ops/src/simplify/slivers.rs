@@ -1,12 +1,12 @@
 //! Remeshing's last step: the triangles with a corner sharper than the
 //! target angle, mended one at a time, worst first, by the edit that
 //! helps: the edge facing an obtuse corner flipped, the shortest edge
-//! collapsed, or a corner moved in its tangent plane (a crease vertex
-//! along its crease) to where its triangles' smallest angle is largest.
-//! An edit is taken only when it raises the smallest angle of the
-//! triangles it replaces, and through the checks of a collapse (ADR 0014),
-//! so the certificate holds after each. Corners and crease ends stay, so
-//! an angle the creases make between them stays too.
+//! collapsed, or a corner moved in its tangent plane (a crease vertex or a
+//! crease's end along its crease) to where its triangles' smallest angle
+//! is largest. An edit is taken only when it raises the smallest angle of
+//! the triangles it replaces, and through the checks of a collapse (ADR
+//! 0014), so the certificate holds after each. Corners (three creases or
+//! more) stay, so an angle the creases make between them stays too.
 
 use tp_field::tp_mesh::corner_angles;
 use tp_field::DVec3;
@@ -97,10 +97,10 @@ impl Decimator<'_> {
         // Each free corner to where its star's smallest angle is largest; a
         // crease corner along its crease edges.
         for w in idx {
-            if self.locked[w as usize] {
+            if self.locked[w as usize] && !self.crease_end(w) {
                 continue;
             }
-            let spot = if self.on_crease[w as usize] {
+            let spot = if self.on_crease[w as usize] || self.locked[w as usize] {
                 self.best_slide(w)
             } else {
                 self.best_spot(w)

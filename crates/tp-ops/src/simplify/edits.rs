@@ -49,7 +49,8 @@ impl Decimator<'_> {
     }
 
     /// Whether `p` lies on one of crease vertex `v`'s crease edges, within
-    /// its length's rounding: moved there, the crease keeps its line.
+    /// the rounding of its length and coordinates: moved there, the crease
+    /// keeps its line.
     pub(super) fn slides(&self, v: u32, p: DVec3) -> bool {
         let a = self.pos[v as usize];
         self.neighbours(v).into_iter().any(|w| {
@@ -58,7 +59,8 @@ impl Decimator<'_> {
             let t = e.dot(d) / d.length_squared();
             self.is_crease(v, w)
                 && (0.0..=1.0).contains(&t)
-                && e.distance(t * d) <= 1e-12 * d.length()
+                && e.distance(t * d)
+                    <= 1e-12 * d.length() + 4.0 * f64::EPSILON * a.abs().max(p.abs()).max_element()
         })
     }
 

@@ -294,7 +294,7 @@ impl Leaves<'_> {
             .iter()
             .any(|(lp, _)| (0..lp.len()).any(|j| apart(lp[j], lp[(j + 1) % lp.len()])));
         w.sc.lone.clear();
-        if bent && self.face_points {
+        if bent && self.knobs.face_points {
             w.sc.record = true;
             self.leaf_chords(l, self.tree.leaf_case(leaf), &mut w.sc);
             w.sc.record = false;

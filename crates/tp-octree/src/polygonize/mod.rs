@@ -81,14 +81,34 @@ struct Leaves<'a> {
     /// each the whole field on its leaves, so it places their vertices.
     fields: Vec<&'a dyn ScalarField>,
     failures: AtomicUsize,
-    /// Whether plain leaves take their loops from the table (always, but
-    /// in the test that compares both paths).
-    use_plain: bool,
-    /// Whether the feature pass places face points (always, but in the
-    /// test that checks a flat leaf's bound sees them missing).
-    face_points: bool,
+    knobs: Knobs,
     /// The cosine of the feature angle, `None` without sharp features.
     cos_feature: Option<f64>,
+}
+
+/// What the tests change in a polygonization ([`polygonize`] takes the
+/// defaults).
+#[derive(Clone, Copy, Debug)]
+struct Knobs {
+    /// Whether plain leaves take their loops from the table (else the
+    /// general path, in the test that compares both).
+    use_plain: bool,
+    /// Whether the feature pass places face points (not in the test that
+    /// checks a flat leaf's bound sees them missing).
+    face_points: bool,
+    /// Added to the feature vertex of every flat leaf (in the test that
+    /// checks its bound sees a misplaced vertex).
+    nudge: DVec3,
+}
+
+impl Default for Knobs {
+    fn default() -> Self {
+        Knobs {
+            use_plain: true,
+            face_points: true,
+            nudge: DVec3::ZERO,
+        }
+    }
 }
 
 /// A polygonized octree: the mesh, the cells whose boundary curves could
@@ -135,17 +155,15 @@ pub fn polygonize(
     field: &dyn ScalarField,
     exec: &Exec,
 ) -> Result<Polygonized, OctreeError> {
-    polygonize_with(tree, field, exec, true, true)
+    polygonize_with(tree, field, exec, Knobs::default())
 }
 
-/// [`polygonize`], with plain leaves polygonized from the table or not,
-/// and with face points or not.
+/// [`polygonize`], with the tests' knobs.
 fn polygonize_with(
     tree: &Octree,
     field: &dyn ScalarField,
     exec: &Exec,
-    use_plain: bool,
-    face_points: bool,
+    knobs: Knobs,
 ) -> Result<Polygonized, OctreeError> {
     let out: Result<Polygonized, OctreeError> = exec.install(|| {
         let leaves = Leaves {
@@ -153,8 +171,7 @@ fn polygonize_with(
             field,
             fields: tree.restricted_fields(field),
             failures: AtomicUsize::new(0),
-            use_plain,
-            face_points,
+            knobs,
             cos_feature: tree.crease_cos(),
         };
         let (mut mesh, features, flat_bound, coarse) = leaves.run(exec)?;
@@ -345,9 +362,10 @@ impl Leaves<'_> {
                         }
                     }
                     let n = ids.len();
-                    let vertex = cell.next_if(|c| c.0 as usize == li).map(|c| c.1);
+                    let mut vertex = cell.next_if(|c| c.0 as usize == li).map(|c| c.1);
                     let leaf = part.leaf[li] as usize;
                     if let Some(planar) = self.tree.planar(leaf) {
+                        vertex = vertex.map(|v| v + self.knobs.nudge);
                         let at = |k: Key| positions[id(k) as usize];
                         let bend = |j: usize| {
                             let f = placed.face_point(own[j], own[(j + 1) % own.len()])?;

@@ -11,7 +11,7 @@ use crate::octree::lattice::{EdgeKey, VertexKey, VertexKind};
 use crate::octree::Octree;
 
 use super::loops::Loops;
-use super::{Leaves, Scratch};
+use super::{Knobs, Leaves, Scratch};
 
 /// The loops of a plain leaf ([`Octree::plain_leaf`]) as those of a lone
 /// cell with its signs: every crossing one edge's (cube numbering), loop
@@ -58,8 +58,11 @@ fn plain_loops(case: u8, face_neg: u8) -> Option<Plain> {
         field: &Unused,
         fields: vec![&Unused],
         failures: AtomicUsize::new(0),
-        use_plain: false,
-        face_points: false,
+        knobs: Knobs {
+            use_plain: false,
+            face_points: false,
+            nudge: DVec3::ZERO,
+        },
         cos_feature: None,
     };
     let mut out = Loops::default();
@@ -94,7 +97,8 @@ impl Leaves<'_> {
     /// ([`Octree::plain_leaf`]) and its lone cell's loops close; `false`
     /// (nothing appended) otherwise.
     pub(super) fn plain_cell_loops(&self, i: usize, table: &PlainTable, out: &mut Loops) -> bool {
-        let Some((case, face_neg)) = self.tree.plain_leaf(i).filter(|_| self.use_plain) else {
+        let Some((case, face_neg)) = self.tree.plain_leaf(i).filter(|_| self.knobs.use_plain)
+        else {
             return false;
         };
         let entry = &table[usize::from(case) << 6 | usize::from(face_neg & 63)];

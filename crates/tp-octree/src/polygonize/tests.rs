@@ -292,8 +292,17 @@ fn plain_leaves_polygonize_as_the_general_path() {
         };
         let tree = Octree::build(&**f, &options).unwrap();
         let exec = tp_field::exec::Exec::new();
-        let fast = polygonize_with(&tree, &**f, &exec, true, true).unwrap();
-        let slow = polygonize_with(&tree, &**f, &exec, false, true).unwrap();
+        let fast = polygonize_with(&tree, &**f, &exec, Knobs::default()).unwrap();
+        let slow = polygonize_with(
+            &tree,
+            &**f,
+            &exec,
+            Knobs {
+                use_plain: false,
+                ..Knobs::default()
+            },
+        )
+        .unwrap();
         // (Compared whole, without printing the meshes.)
         let same = fast.failures == slow.failures
             && fast.features == slow.features
@@ -335,9 +344,10 @@ fn plain_leaves_polygonize_as_the_general_path() {
 /// their surface exactly with the feature pass's face points, and without
 /// them (the fans then cut across the creases on the cells' faces) those
 /// leaves report bounds of their diagonals, larger than an eps cell's,
-/// and are listed to be split.
+/// and are listed to be split; a feature vertex moved off its crease or
+/// corner raises the bound by as much.
 #[test]
-fn flat_leaves_without_their_face_points_miss_the_bound() {
+fn flat_leaf_bounds_see_missing_face_points_and_misplaced_vertices() {
     let q = tp_field::DQuat::from_rotation_z(17f64.to_radians());
     let cube = tp_field::tp_mesh::shapes::cuboid(DVec3::new(1.0, 0.7, 0.5));
     let turned: Vec<DVec3> = cube.positions().iter().map(|&p| q * p).collect();
@@ -353,14 +363,49 @@ fn flat_leaves_without_their_face_points_miss_the_bound() {
         .count();
     assert!(several > 0);
     let exec = Exec::new();
-    let with = polygonize_with(&tree, &f, &exec, true, true).unwrap();
+    let with = polygonize_with(&tree, &f, &exec, Knobs::default()).unwrap();
     assert!(with.coarse.is_empty());
     assert!(
         with.flat_bound < 1e-6 * tree.eps_diagonal(),
         "{}",
         with.flat_bound
     );
-    let without = polygonize_with(&tree, &f, &exec, true, false).unwrap();
+    let without = polygonize_with(
+        &tree,
+        &f,
+        &exec,
+        Knobs {
+            face_points: false,
+            ..Knobs::default()
+        },
+    )
+    .unwrap();
     assert!(!without.coarse.is_empty());
     assert!(without.flat_bound > tree.eps_diagonal());
+    // A feature vertex moved off its crease or corner (by 1/1000 of an eps
+    // cell's diagonal, a direction off every face and crease) is seen by
+    // the bound: it holds the distance from the vertex to the point where
+    // the planes meet.
+    let d = 1e-3 * tree.eps_diagonal() * DVec3::new(1.0, 2.0, 3.0).normalize();
+    let nudged = polygonize_with(
+        &tree,
+        &f,
+        &exec,
+        Knobs {
+            nudge: d,
+            ..Knobs::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        nudged.flat_bound >= d.length(),
+        "{} < {}",
+        nudged.flat_bound,
+        d.length()
+    );
+    assert!(
+        nudged.flat_bound < 2.0 * d.length(),
+        "{}",
+        nudged.flat_bound
+    );
 }

@@ -275,19 +275,22 @@ impl Decimator<'_> {
         Ok(())
     }
 
+    /// The area-weighted unit normal of `v`'s triangles (zero if they
+    /// cancel out).
+    pub(super) fn star_normal(&self, v: u32) -> DVec3 {
+        self.star[v as usize]
+            .iter()
+            .map(|&t| super::collapse::normal(&self.corners(t)))
+            .sum::<DVec3>()
+            .normalize_or_zero()
+    }
+
     /// The centroid of `v`'s neighbours moved into `v`'s tangent plane
-    /// (normal: the area-weighted normal of its triangles).
+    /// (through `v`, normal to [`Decimator::star_normal`]).
     pub(super) fn tangential_centroid(&self, v: u32) -> DVec3 {
         let ring = self.neighbours(v);
         let c = ring.iter().map(|&w| self.pos[w as usize]).sum::<DVec3>() / ring.len() as f64;
-        let n = self.star[v as usize]
-            .iter()
-            .map(|&t| {
-                let p = self.corners(t);
-                (p[1] - p[0]).cross(p[2] - p[0])
-            })
-            .sum::<DVec3>()
-            .normalize_or_zero();
+        let n = self.star_normal(v);
         let p = self.pos[v as usize];
         c + n * n.dot(p - c)
     }

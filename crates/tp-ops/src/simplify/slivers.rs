@@ -53,18 +53,18 @@ impl Decimator<'_> {
             if todo.is_empty() {
                 break;
             }
-            let mut mended = 0;
+            let mut mended = false;
             for (k, &(_, t)) in todo.iter().enumerate() {
                 if k % 64 == 0 && exec.is_cancelled() {
                     return Err(Stop::Cancelled);
                 }
                 if self.alive[t as usize] && self.sharpest_of(t) < min_angle && self.mend(t, delta)
                 {
-                    mended += 1;
+                    mended = true;
                 }
             }
             exec.progress((pass + 1) as f32 / PASSES as f32);
-            if mended == 0 {
+            if !mended {
                 break;
             }
         }
@@ -146,7 +146,6 @@ impl Decimator<'_> {
     /// neighbours' centroid, in eight directions, by steps from a quarter
     /// of the star's mean edge down to 1/32 of it.
     fn best_spot(&self, w: u32) -> Option<DVec3> {
-        let star = &self.star[w as usize];
         let at = |p: DVec3| self.star_at(w, p);
         let p0 = self.pos[w as usize];
         let ring = self.neighbours(w);
@@ -155,11 +154,7 @@ impl Decimator<'_> {
             .map(|&v| self.pos[v as usize].distance(p0))
             .sum::<f64>()
             / ring.len().max(1) as f64;
-        let n = star
-            .iter()
-            .map(|&t| super::collapse::normal(&self.corners(t)))
-            .sum::<DVec3>()
-            .normalize_or_zero();
+        let n = self.star_normal(w);
         if n == DVec3::ZERO || mean.is_nan() || mean <= 0.0 {
             return None;
         }
@@ -168,8 +163,9 @@ impl Decimator<'_> {
         let before = at(p0);
         let (mut best, mut score) = (p0, before);
         let c = self.tangential_centroid(w);
-        if at(c) > score {
-            (best, score) = (c, at(c));
+        let at_c = at(c);
+        if at_c > score {
+            (best, score) = (c, at_c);
         }
         let mut step = 0.25 * mean;
         while step > mean / 32.0 {

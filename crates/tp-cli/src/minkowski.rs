@@ -18,8 +18,10 @@ pub struct MinkowskiArgs {
     a: String,
     /// The tool B: a ball, given as a scene whose tree is one `sphere`
     /// node (placed by `transform` nodes: the ball is centred where the
-    /// node is), or a convex polytope, given as a mesh file or `@NAME`
-    /// (then A must be a closed mesh).
+    /// node is), or a polytope, given as a mesh file or `@NAME` (then A
+    /// must be a closed mesh): a convex one, or one that is not convex as
+    /// its convex parts, the components of the mesh (they may overlap; B
+    /// is their union).
     b: String,
     /// `sum` (A + B, the points a + b) or `difference` (A - B, the points x
     /// with x + B inside A: the erosion).
@@ -40,7 +42,7 @@ pub fn run(args: &MinkowskiArgs) -> Result<ExitCode> {
     let tool = load_tool(&args.b)?;
     let tool = if args.negate_b { tool.negated() } else { tool };
     let solid = match tool {
-        Tool::Convex(_) => {
+        Tool::Convex(_) | Tool::Parts(_) => {
             if is_scene(&args.a) {
                 bail!(
                     "{}: a polytope tool needs a closed mesh as the solid, not a scene",
@@ -64,18 +66,11 @@ fn is_scene(path: &str) -> bool {
 }
 
 /// The tool a path names: a scene file that is one placed sphere, or a
-/// mesh (a file or `@NAME`) that is convex.
+/// mesh (a file or `@NAME`) that is convex or whose components are.
 fn load_tool(path: &str) -> Result<Tool> {
     if !is_scene(path) {
         let mesh = tp_ops::load_mesh(path, None)?;
-        return match Tool::convex(&mesh) {
-            Some(tool) => Ok(tool),
-            None => bail!(
-                "{path}: the tool B must be convex (a closed mesh of one piece whose vertices \
-                 all lie on its convex hull) or a ball; sums with non-convex tools are not \
-                 supported yet"
-            ),
-        };
+        return Tool::of_mesh(&mesh).map_err(|e| anyhow::anyhow!("{path}: {e}"));
     }
     let scene = Scene::from_path(path)?;
     // Built once to check every parameter (a negative radius, a zero axis).

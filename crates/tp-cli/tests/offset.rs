@@ -137,6 +137,77 @@ fn minkowski_with_a_ball_or_a_polytope() {
         (volume - 8.0).abs() <= h * mesh["area"].as_f64().unwrap(),
         "{volume}"
     );
+    // A tool of two convex parts, the union of its components: an L of two
+    // boxes overlapping in a corner, [0, 0.6] x [0, 0.2] x [0, 0.2] and
+    // [0, 0.2] x [0, 0.6] x [0, 0.2]. The cube plus it is the union of
+    // two boxes, [-0.5, 1.1] x [-0.5, 0.7]^2 and its mirror in x = y:
+    // volume 2 * 1.6 * 1.2 * 1.2 - 1.2^3 = 2.88.
+    let l_tool = temp("l.obj");
+    let mut obj = String::new();
+    for (k, hi) in [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2]].iter().enumerate() {
+        for c in 0..8 {
+            let at = |axis: usize| {
+                if c >> (2 - axis) & 1 == 1 {
+                    hi[axis]
+                } else {
+                    0.0
+                }
+            };
+            obj += &format!("v {} {} {}\n", at(0), at(1), at(2));
+        }
+        // Corner c at bits (x, y, z); outward faces, 1-based with the part's offset.
+        for f in [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],
+        ] {
+            let o = 8 * k + 1;
+            obj += &format!("f {} {} {}\n", f[0] + o, f[1] + o, f[2] + o);
+        }
+    }
+    std::fs::write(&l_tool, obj).unwrap();
+    let run = tp(&[
+        "minkowski",
+        "@cube",
+        l_tool.to_str().unwrap(),
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let h = v["hausdorff_bound"].as_f64().unwrap();
+    let mesh = &v["mesh"];
+    assert_eq!(
+        (mesh["components"].as_u64(), mesh["genus"].as_u64()),
+        (Some(1), Some(0))
+    );
+    for (k, (lo, hi)) in [(-0.5, 1.1), (-0.5, 1.1), (-0.5, 0.7)]
+        .into_iter()
+        .enumerate()
+    {
+        assert!((mesh["bbox_min"][k].as_f64().unwrap() - lo).abs() <= h);
+        assert!((mesh["bbox_max"][k].as_f64().unwrap() - hi).abs() <= h);
+    }
+    let volume = mesh["volume"].as_f64().unwrap();
+    assert!(
+        (volume - 2.88).abs() <= h * mesh["area"].as_f64().unwrap(),
+        "{volume}"
+    );
     // A tool that is not convex, a scene as the solid of a polytope sum, an
     // unknown operation: clear errors.
     let run = tp(&[
@@ -147,7 +218,11 @@ fn minkowski_with_a_ball_or_a_polytope() {
         temp("x.obj").to_str().unwrap(),
     ]);
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("must be convex"));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("@torus: the tool is not convex") && stderr.contains("convex parts"),
+        "{stderr}"
+    );
     let run = tp(&[
         "minkowski",
         ball,

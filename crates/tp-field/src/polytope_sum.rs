@@ -71,6 +71,9 @@ pub struct PolytopeSum {
     /// The centred tool's support along each face normal.
     heights: Vec<f64>,
     edges: Vec<([u32; 2], [DVec3; 2])>,
+    /// The centred tool's edge vectors that are edges of the polytope
+    /// (not inside a face), for the gauge's directions.
+    gauge_edges: Vec<DVec3>,
     o: DVec3,
     /// Inradius and circumradius of the centred tool about the origin.
     r_in: f64,
@@ -136,7 +139,7 @@ impl PolytopeSum {
             .map(|[p, q, r]| (q - p).cross(r - p).normalize())
             .collect();
         let tool_edges = EdgeMap::new(&tool);
-        let edges_b = tool_edges
+        let edges_b: Vec<([u32; 2], [DVec3; 2])> = tool_edges
             .iter()
             .filter_map(|e| match tool_edges.sides(e) {
                 [s, t] => Some((
@@ -144,6 +147,30 @@ impl PolytopeSum {
                     [normals[s.triangle as usize], normals[t.triangle as usize]],
                 )),
                 _ => None,
+            })
+            .collect();
+        // The tool's edges for the gauge's directions, without the ones
+        // inside a face (both triangles exactly in one plane): those are no
+        // edges of the polytope, so their directions are no facet normal.
+        let gauge_edges: Vec<DVec3> = tool_edges
+            .iter()
+            .filter_map(|e| {
+                let [s, t] = tool_edges.sides(e) else {
+                    return None;
+                };
+                let far = [s, t].map(|s| {
+                    let f = faces[s.triangle as usize];
+                    tool.positions()[f[(usize::from(s.slot) + 2) % 3] as usize]
+                });
+                let c = |v: DVec3| robust::Coord3D {
+                    x: v.x,
+                    y: v.y,
+                    z: v.z,
+                };
+                let [p, q] = tool_edges.vertices(e);
+                let at = |v: u32| tool.positions()[v as usize];
+                let flat = robust::orient3d(c(at(p)), c(at(q)), c(far[0]), c(far[1])) == 0.0;
+                (!flat).then(|| centred[q as usize] - centred[p as usize])
             })
             .collect();
         let r_in = faces
@@ -187,6 +214,7 @@ impl PolytopeSum {
             normals,
             heights,
             edges: edges_b,
+            gauge_edges,
             o,
             r_in,
             r_out,
@@ -228,8 +256,8 @@ impl PolytopeSum {
             }
         };
         for d in [b - a, c - b, a - c] {
-            for &([p, q], _) in &self.edges {
-                let m = d.cross(self.centred[q as usize] - self.centred[p as usize]);
+            for &e in &self.gauge_edges {
+                let m = d.cross(e);
                 if m != DVec3::ZERO {
                     both(m);
                 }
@@ -260,11 +288,34 @@ impl PolytopeSum {
         let upper = self
             .gauge_to(y, self.sdf.closest(y).triangle as usize)
             .min(2.0);
-        let d = self
+        // Cheapest lower bounds first (the tool's face normals alone), and
+        // the full gauge only of the triangles whose bound can still win.
+        let mut near: Vec<(f64, usize)> = self
             .within(y, self.r_out * upper * (1.0 + 1e-12))
-            .map(|t| self.gauge_to(y, t))
-            .fold(upper, f64::min);
+            .map(|t| (self.gauge_below(y, t), t))
+            .filter(|&(low, _)| low < upper)
+            .collect();
+        near.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+        let mut d = upper;
+        for (low, t) in near {
+            if low >= d {
+                break;
+            }
+            d = d.min(self.gauge_to(y, t));
+        }
         d.min(2.0) - 1.0
+    }
+
+    /// A lower bound on [`Self::gauge_to`]: the same maximum over the
+    /// tool's face normals only (a subset of its directions).
+    fn gauge_below(&self, y: DVec3, t: usize) -> f64 {
+        let [a, b, c] = self.mesh.triangle(t);
+        let mut best = 0.0f64;
+        for (&n, &h) in self.normals.iter().zip(&self.heights) {
+            let h_t = n.dot(a).max(n.dot(b)).max(n.dot(c));
+            best = best.max((n.dot(y) - h_t) / h);
+        }
+        best
     }
 
     /// The triangles within Euclidean distance `radius` of `y`.
@@ -301,6 +352,11 @@ impl PolytopeSum {
         // r_out of it, so within r_out plus the half-diagonal of the centre.
         let mut kept = Vec::new();
         for t in self.within(c, self.r_out * (1.0 + 1e-9) + hd) {
+            // Neither kept nor covering when even the lower bound is past 1.
+            let low = self.gauge_below(c, t);
+            if low - (lip * hd + 1e-9 * (1.0 + low)) > 1.0 {
+                continue;
+            }
             let g = self.gauge_to(c, t);
             let slack = lip * hd + 1e-9 * (1.0 + g);
             if g + slack < 1.0 {

@@ -92,6 +92,11 @@ pub enum Tool {
     /// A convex polytope, as a closed outward mesh ([`Tool::convex`]
     /// checks it).
     Convex(Mesh),
+    /// The union of convex polytopes, which may overlap: a tool that is not
+    /// convex, given by convex parts ([`Tool::of_mesh`] checks them). The
+    /// sum with a union is the union of the sums, the difference the
+    /// intersection of the differences.
+    Parts(Vec<Mesh>),
 }
 
 impl Tool {
@@ -152,6 +157,41 @@ impl Tool {
         (all_on_hull && same).then_some(Tool::Convex(hull))
     }
 
+    /// The polytope tool a mesh is: [`Tool::convex`] for a mesh of one
+    /// component; for several (after the exact repairs, so an STL's
+    /// unshared corners are one piece), [`Tool::Parts`], the union of
+    /// their solids, when each is convex.
+    ///
+    /// # Errors
+    /// Which component is not convex (numbered from 0 in the order of the
+    /// topology report's components, with its triangle count).
+    pub fn of_mesh(mesh: &Mesh) -> Result<Tool, String> {
+        let mesh = mesh.repaired().map_or_else(|| mesh.clone(), |r| r.mesh);
+        let components = convex_part_candidates(&mesh);
+        if components.len() <= 1 {
+            return Tool::convex(&mesh).ok_or_else(|| {
+                "the tool is not convex (a closed outward mesh whose vertices all lie on its \
+                 convex hull); give a tool that is not convex as convex parts, the components \
+                 of one mesh (they may overlap)"
+                    .to_string()
+            });
+        }
+        let mut parts = Vec::with_capacity(components.len());
+        for (i, part) in components.iter().enumerate() {
+            match Tool::convex(part) {
+                Some(Tool::Convex(hull)) => parts.push(hull),
+                _ => {
+                    return Err(format!(
+                        "component {i} of the tool ({} triangles) is not convex (each \
+                         component of a tool of several must be a closed outward convex mesh)",
+                        part.triangle_count()
+                    ))
+                }
+            }
+        }
+        Ok(Tool::Parts(parts))
+    }
+
     /// `-B`, the tool mirrored through the origin (for configuration-space
     /// obstacles, `A + (-B)`).
     #[must_use]
@@ -161,18 +201,84 @@ impl Tool {
                 centre: -*centre,
                 radius: *radius,
             },
-            Tool::Convex(m) => {
-                // Mirrored, so turned round to stay outward.
-                let mut minus = Mesh::new(
-                    m.positions().iter().map(|&p| -p).collect(),
-                    m.triangles().to_vec(),
-                )
-                .expect("same size");
-                minus.flip();
-                Tool::Convex(minus)
-            }
+            Tool::Convex(m) => Tool::Convex(mirrored(m)),
+            Tool::Parts(parts) => Tool::Parts(parts.iter().map(mirrored).collect()),
         }
     }
+}
+
+/// The pieces of a tool mesh: its triangles grouped across the edges that
+/// have exactly two (so parts that share only corners or edges, as boxes
+/// overlapping in a corner do, stay apart), each piece with only its own
+/// vertices, in the order of their lowest triangle.
+fn convex_part_candidates(mesh: &Mesh) -> Vec<Mesh> {
+    let edges = tp_field::EdgeMap::new(mesh);
+    let n = mesh.triangle_count();
+    let mut root: Vec<usize> = (0..n).collect();
+    fn find(root: &mut [usize], mut t: usize) -> usize {
+        while root[t] != t {
+            root[t] = root[root[t]];
+            t = root[t];
+        }
+        t
+    }
+    for e in edges.iter() {
+        if let [s, t] = edges.sides(e) {
+            let (a, b) = (
+                find(&mut root, s.triangle as usize),
+                find(&mut root, t.triangle as usize),
+            );
+            root[a.max(b)] = a.min(b);
+        }
+    }
+    // Triangles by part, parts by their lowest triangle.
+    let mut part_of_root = vec![usize::MAX; n];
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for t in 0..n {
+        let r = find(&mut root, t);
+        if part_of_root[r] == usize::MAX {
+            part_of_root[r] = parts.len();
+            parts.push(Vec::new());
+        }
+        parts[part_of_root[r]].push(t);
+    }
+    // Each part with its own copy of the vertices it uses.
+    let mut index = vec![u32::MAX; mesh.vertex_count()];
+    parts
+        .iter()
+        .map(|part| {
+            let mut positions = Vec::new();
+            let triangles = part
+                .iter()
+                .map(|&t| {
+                    mesh.triangles()[t].map(|v| {
+                        if index[v as usize] == u32::MAX {
+                            index[v as usize] = positions.len() as u32;
+                            positions.push(mesh.positions()[v as usize]);
+                        }
+                        index[v as usize]
+                    })
+                })
+                .collect();
+            for &t in part {
+                for v in mesh.triangles()[t] {
+                    index[v as usize] = u32::MAX;
+                }
+            }
+            Mesh::new(positions, triangles).expect("a subset of a mesh")
+        })
+        .collect()
+}
+
+/// A mesh mirrored through the origin, turned round to stay outward.
+fn mirrored(m: &Mesh) -> Mesh {
+    let mut minus = Mesh::new(
+        m.positions().iter().map(|&p| -p).collect(),
+        m.triangles().to_vec(),
+    )
+    .expect("same size");
+    minus.flip();
+    minus
 }
 
 /// The two Minkowski operations.
@@ -209,7 +315,7 @@ impl std::str::FromStr for MinkowskiOp {
 pub fn minkowski(a: &Solid, b: &Tool, op: MinkowskiOp) -> Result<Solid, OffsetError> {
     let (centre, radius) = match b {
         Tool::Ball { centre, radius } => (*centre, *radius),
-        Tool::Convex(_) => return Err(OffsetError::NotAMesh(a.label.clone())),
+        Tool::Convex(_) | Tool::Parts(_) => return Err(OffsetError::NotAMesh(a.label.clone())),
     };
     if !(centre.is_finite() && radius.is_finite() && radius > 0.0) {
         return Err(OffsetError::Ball { centre, radius });
@@ -255,32 +361,49 @@ pub fn minkowski_mesh(
         label: label.to_string(),
         source,
     })?;
-    let Tool::Convex(tool) = b else {
-        return minkowski(&solid, b, op);
+    let parts: Vec<&Mesh> = match b {
+        Tool::Convex(tool) => vec![tool],
+        Tool::Parts(parts) => parts.iter().collect(),
+        Tool::Ball { .. } => return minkowski(&solid, b, op),
     };
     // The mesh the solid was built from: repaired and turned the same way.
     let mut mesh = a.repaired().map_or_else(|| a.clone(), |r| r.mesh);
     if mesh.report().is_closed_manifold() && mesh.signed_volume() < 0.0 {
         mesh.flip();
     }
-    let field =
-        tp_field::PolytopeSum::new(&mesh, tool, op == MinkowskiOp::Difference).map_err(|e| {
-            OffsetError::Polytope {
-                label: label.to_string(),
-                reason: e.to_string(),
-            }
-        })?;
-    let field: tp_field::Field = Arc::new(field);
+    let polytope_error = |reason: String| OffsetError::Polytope {
+        label: label.to_string(),
+        reason,
+    };
+    let erode = op == MinkowskiOp::Difference;
+    let mut fields = Vec::with_capacity(parts.len());
+    for tool in &parts {
+        let field = tp_field::PolytopeSum::new(&mesh, tool, erode)
+            .map_err(|e| polytope_error(e.to_string()))?;
+        fields.push(Arc::new(field) as tp_field::Field);
+    }
+    // A + (B1 u B2) = (A + B1) u (A + B2); A - (B1 u B2) = (A - B1) n (A - B2).
+    let field: tp_field::Field = match (fields.len(), erode) {
+        (1, _) => fields.pop().expect("one"),
+        (_, false) => {
+            Arc::new(tp_field::Union::new(fields).map_err(|e| polytope_error(e.to_string()))?)
+        }
+        (_, true) => Arc::new(
+            tp_field::Intersection::new(fields).map_err(|e| polytope_error(e.to_string()))?,
+        ),
+    };
     let sign = match op {
         MinkowskiOp::Sum => "+",
         MinkowskiOp::Difference => "-",
     };
+    let vertices: usize = parts.iter().map(|t| t.vertex_count()).sum();
+    let what = match parts.len() {
+        1 => format!("polytope of {vertices} vertices"),
+        n => format!("union of {n} convex polytopes of {vertices} vertices"),
+    };
     Ok(Solid {
         field,
-        label: format!(
-            "{label} {sign} polytope of {} vertices",
-            tool.vertex_count()
-        ),
+        label: format!("{label} {sign} {what}"),
         warnings: solid.warnings,
     })
 }

@@ -5,7 +5,8 @@
 //! planes from every triple of points), both ways within the certified
 //! bound; a square ring plus cubes smaller and larger than its hole
 //! (genus 1, genus 0) with the exact volume of a union of boxes counted on
-//! the grid the coordinates lie on; a tool away from the origin.
+//! the grid the coordinates lie on; a tool away from the origin; a tool
+//! of two overlapping convex parts against the union of two such hulls.
 
 use tp_ops::tp_field::testing::{mesh_distance, random_convex, Rng};
 use tp_ops::tp_field::{shapes, DAffine3, DQuat, DVec3};
@@ -116,6 +117,80 @@ fn convex_plus_convex_is_the_hull_of_vertex_sums() {
                     .sum::<DVec3>();
                 let dist = mesh_distance(&out.mesh, q);
                 assert!(dist <= h, "case {case}: hull point {q} at {dist} > {h}");
+            }
+        }
+    }
+}
+
+/// Random convex A and a tool of two overlapping random convex parts away
+/// from the origin: A + B is the union of the two brute-force hulls of the
+/// vertex sums. Every output vertex is within the bound of that union's
+/// boundary (inside no hull deeper than the bound, within every plane's
+/// reach of one), and points on each hull's facets outside the other hull
+/// (so on the union's boundary) are within the bound of the output.
+#[test]
+fn convex_plus_two_parts_is_the_union_of_two_hulls() {
+    let mut rng = Rng::new(11);
+    for case in 0..3 {
+        let a = random_convex(&mut rng, 9, 1.0, DVec3::ZERO);
+        let at = DVec3::new(1.5, -0.5, 0.8);
+        let parts = [
+            random_convex(&mut rng, 7, 0.4, at),
+            random_convex(&mut rng, 7, 0.4, at + DVec3::new(0.5, 0.3, -0.2)),
+        ];
+        let mut b = parts[0].clone();
+        b.append(&parts[1]).unwrap();
+        let tool = Tool::of_mesh(&b).expect("two convex parts");
+        let out = certify(
+            minkowski_mesh(&a, "a", &tool, MinkowskiOp::Sum).unwrap(),
+            &Options::relative(1.0 / 64.0),
+        )
+        .unwrap();
+        let cert = &out.certificate;
+        assert!(cert.certified, "case {case}: {:?}", cert.problems);
+        let sums: Vec<Vec<DVec3>> = parts
+            .iter()
+            .map(|part| {
+                a.positions()
+                    .iter()
+                    .flat_map(|&p| part.positions().iter().map(move |&q| p + q))
+                    .collect()
+            })
+            .collect();
+        let hulls: Vec<_> = sums.iter().map(|s| supporting_planes(s)).collect();
+        let h = cert.hausdorff_bound;
+        for &v in out.mesh.positions() {
+            let g = hulls
+                .iter()
+                .map(|planes| polytope_gap(planes, v))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                g.abs() <= h,
+                "case {case}: vertex {v} off the union by {g} > {h}"
+            );
+        }
+        for (i, planes) in hulls.iter().enumerate() {
+            let other = &hulls[1 - i];
+            for &(n, d) in planes {
+                let on: Vec<DVec3> = sums[i]
+                    .iter()
+                    .copied()
+                    .filter(|q| (n.dot(*q) - d).abs() < 1e-9)
+                    .collect();
+                for _ in 0..5 {
+                    let w: Vec<f64> = on.iter().map(|_| rng.f64()).collect();
+                    let total: f64 = w.iter().sum();
+                    let q = on
+                        .iter()
+                        .zip(&w)
+                        .map(|(&p, &x)| p * (x / total))
+                        .sum::<DVec3>();
+                    if polytope_gap(other, q) <= 0.0 {
+                        continue;
+                    }
+                    let dist = mesh_distance(&out.mesh, q);
+                    assert!(dist <= h, "case {case}: point {q} at {dist} > {h}");
+                }
             }
         }
     }

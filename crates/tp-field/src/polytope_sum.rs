@@ -68,12 +68,12 @@ pub struct PolytopeSum {
     centred: Vec<DVec3>,
     faces: Vec<[u32; 3]>,
     normals: Vec<DVec3>,
-    /// The centred tool's support along each face normal.
-    heights: Vec<f64>,
     edges: Vec<([u32; 2], [DVec3; 2])>,
-    /// The centred tool's edge vectors that are edges of the polytope
-    /// (not inside a face), for the gauge's directions.
-    gauge_edges: Vec<DVec3>,
+    /// The tool's edges that are edges of the polytope (not inside a
+    /// face) and its face planes, one per flat group of triangles, for the
+    /// gauge.
+    gauge_edges: Vec<GaugeEdge>,
+    planes: Vec<(DVec3, f64)>,
     o: DVec3,
     /// Inradius and circumradius of the centred tool about the origin.
     r_in: f64,
@@ -81,6 +81,15 @@ pub struct PolytopeSum {
     /// The erosion: values negated, pieces flipped.
     erode: bool,
     bounds: Aabb,
+}
+
+/// An edge of the tool for the gauge: its vector and first end (centred),
+/// and its two faces' normals.
+#[derive(Debug, Clone, Copy)]
+struct GaugeEdge {
+    vector: DVec3,
+    start: DVec3,
+    normals: [DVec3; 2],
 }
 
 impl PolytopeSum {
@@ -152,25 +161,54 @@ impl PolytopeSum {
         // The tool's edges for the gauge's directions, without the ones
         // inside a face (both triangles exactly in one plane): those are no
         // edges of the polytope, so their directions are no facet normal.
-        let gauge_edges: Vec<DVec3> = tool_edges
-            .iter()
-            .filter_map(|e| {
-                let [s, t] = tool_edges.sides(e) else {
-                    return None;
-                };
-                let far = [s, t].map(|s| {
-                    let f = faces[s.triangle as usize];
-                    tool.positions()[f[(usize::from(s.slot) + 2) % 3] as usize]
+        // The triangles joined across those are the faces' planes.
+        let mut gauge_edges = Vec::new();
+        let mut group: Vec<usize> = (0..faces.len()).collect();
+        fn root(group: &mut [usize], mut t: usize) -> usize {
+            while group[t] != t {
+                group[t] = group[group[t]];
+                t = group[t];
+            }
+            t
+        }
+        for e in tool_edges.iter() {
+            let [s, t] = tool_edges.sides(e) else {
+                continue;
+            };
+            let far = [s, t].map(|s| {
+                let f = faces[s.triangle as usize];
+                tool.positions()[f[(usize::from(s.slot) + 2) % 3] as usize]
+            });
+            let c = |v: DVec3| robust::Coord3D {
+                x: v.x,
+                y: v.y,
+                z: v.z,
+            };
+            let [p, q] = tool_edges.vertices(e);
+            let at = |v: u32| tool.positions()[v as usize];
+            if robust::orient3d(c(at(p)), c(at(q)), c(far[0]), c(far[1])) == 0.0 {
+                let (i, j) = (
+                    root(&mut group, s.triangle as usize),
+                    root(&mut group, t.triangle as usize),
+                );
+                group[i.max(j)] = i.min(j);
+            } else {
+                gauge_edges.push(GaugeEdge {
+                    vector: centred[q as usize] - centred[p as usize],
+                    start: centred[p as usize],
+                    normals: [normals[s.triangle as usize], normals[t.triangle as usize]],
                 });
-                let c = |v: DVec3| robust::Coord3D {
-                    x: v.x,
-                    y: v.y,
-                    z: v.z,
-                };
-                let [p, q] = tool_edges.vertices(e);
-                let at = |v: u32| tool.positions()[v as usize];
-                let flat = robust::orient3d(c(at(p)), c(at(q)), c(far[0]), c(far[1])) == 0.0;
-                (!flat).then(|| centred[q as usize] - centred[p as usize])
+            }
+        }
+        let planes: Vec<(DVec3, f64)> = (0..faces.len())
+            .filter(|&t| root(&mut group, t) == t)
+            .map(|t| {
+                let n = normals[t];
+                let h = centred
+                    .iter()
+                    .map(|p| n.dot(*p))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (n, h)
             })
             .collect();
         let r_in = faces
@@ -193,15 +231,6 @@ impl PolytopeSum {
             let (ab, bb) = (a.bounds(), b.bounds());
             Aabb::new(ab.min + bb.min, ab.max + bb.max)
         };
-        let heights = normals
-            .iter()
-            .map(|&n| {
-                centred
-                    .iter()
-                    .map(|p| n.dot(*p))
-                    .fold(f64::NEG_INFINITY, f64::max)
-            })
-            .collect();
         Ok(PolytopeSum {
             mesh,
             sdf,
@@ -212,9 +241,9 @@ impl PolytopeSum {
             centred,
             faces,
             normals,
-            heights,
             edges: edges_b,
             gauge_edges,
+            planes,
             o,
             r_in,
             r_out,
@@ -235,44 +264,49 @@ impl PolytopeSum {
     fn gauge_to(&self, y: DVec3, t: usize) -> f64 {
         let [a, b, c] = self.mesh.triangle(t);
         let mut best = 0.0f64;
-        // `m` and `-m` at once: the tool's support both ways from one pass
-        // over its vertices, the triangle's from its three.
-        let mut both = |m: DVec3| {
-            let (lo, hi) = self
-                .centred
-                .iter()
-                .map(|p| m.dot(*p))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                    (l.min(x), h.max(x))
-                });
-            let (ta, tb, tc) = (m.dot(a), m.dot(b), m.dot(c));
-            let (t_lo, t_hi) = (ta.min(tb).min(tc), ta.max(tb).max(tc));
-            let my = m.dot(y);
-            if hi > 0.0 {
-                best = best.max((my - t_hi) / hi);
-            }
-            if lo < 0.0 {
-                best = best.max((t_lo - my) / -lo);
+        let mut term = |m: DVec3, h: f64| {
+            if h > 0.0 {
+                let t_hi = m.dot(a).max(m.dot(b)).max(m.dot(c));
+                best = best.max((m.dot(y) - t_hi) / h);
             }
         };
+        // An edge of the triangle and one of the tool meet in a facet
+        // normal `u` (across both) only where the tool's edge is on its
+        // silhouette seen along the triangle's edge (its faces' normals on
+        // either side of it); `u` is then the direction of that edge's
+        // normal arc, and the edge is the tool's support along it.
         for d in [b - a, c - b, a - c] {
-            for &e in &self.gauge_edges {
-                let m = d.cross(e);
-                if m != DVec3::ZERO {
-                    both(m);
+            for g in &self.gauge_edges {
+                if g.normals[0].dot(d) * g.normals[1].dot(d) > 0.0 {
+                    continue;
                 }
+                let m = d.cross(g.vector);
+                let u = if m.dot(g.normals[0] + g.normals[1]) >= 0.0 {
+                    m
+                } else {
+                    -m
+                };
+                term(u, u.dot(g.start));
             }
         }
-        both((b - a).cross(c - a));
-        for (&n, &h) in self.normals.iter().zip(&self.heights) {
-            let h_t = n.dot(a).max(n.dot(b)).max(n.dot(c));
-            best = best.max((n.dot(y) - h_t) / h);
+        // The triangle's normal both ways, the tool's support from all
+        // its vertices; the tool's face planes.
+        let n = (b - a).cross(c - a);
+        let (lo, hi) = self
+            .centred
+            .iter()
+            .map(|p| n.dot(*p))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            });
+        term(n, hi);
+        term(-n, -lo);
+        for &(n, h) in &self.planes {
+            term(n, h);
         }
         best
     }
 
-    /// The field of the sum (before the erosion's negation) at `y`, in the
-    /// centred frame.
     fn sum_value(&self, y: DVec3) -> f64 {
         let s = self.sdf.value(y);
         if s <= 0.0 {
@@ -311,7 +345,7 @@ impl PolytopeSum {
     fn gauge_below(&self, y: DVec3, t: usize) -> f64 {
         let [a, b, c] = self.mesh.triangle(t);
         let mut best = 0.0f64;
-        for (&n, &h) in self.normals.iter().zip(&self.heights) {
+        for &(n, h) in &self.planes {
             let h_t = n.dot(a).max(n.dot(b)).max(n.dot(c));
             best = best.max((n.dot(y) - h_t) / h);
         }
@@ -518,6 +552,74 @@ impl Surface for PolytopeSum {
 mod tests {
     use super::*;
     use crate::testing::{random_convex, Rng};
+
+    /// The gauge from every direction the facets of `T + t B'` can have,
+    /// both ways, each with the tool's support from all its vertices: the
+    /// formula without the silhouette's shortcut, as a reference.
+    fn gauge_by_every_direction(sum: &PolytopeSum, y: DVec3, t: usize) -> f64 {
+        let [a, b, c] = sum.mesh.triangle(t);
+        let tool_edges = EdgeMap::new(&Mesh::new(sum.centred.clone(), sum.faces.clone()).unwrap());
+        let mut dirs = vec![(b - a).cross(c - a)];
+        for e in tool_edges.iter() {
+            let [p, q] = tool_edges.vertices(e);
+            let e = sum.centred[q as usize] - sum.centred[p as usize];
+            dirs.extend([b - a, c - b, a - c].map(|d| d.cross(e)));
+        }
+        dirs.extend(sum.faces.iter().map(|f| {
+            let [p, q, r] = f.map(|k| sum.centred[k as usize]);
+            (q - p).cross(r - p)
+        }));
+        let mut best = 0.0f64;
+        for m in dirs {
+            for u in [m, -m] {
+                let h = sum.support(u);
+                let t_hi = u.dot(a).max(u.dot(b)).max(u.dot(c));
+                if h > 0.0 {
+                    best = best.max((u.dot(y) - t_hi) / h);
+                }
+            }
+        }
+        best
+    }
+
+    /// The gauge through the silhouette edges and the face planes is the
+    /// gauge over every direction, and its face-normal bound is below it,
+    /// for random tools of few and many vertices and a turned box.
+    #[test]
+    fn the_silhouette_gauge_is_the_gauge_of_every_direction() {
+        let mut rng = Rng::new(17);
+        let a = random_convex(&mut rng, 12, 1.0, DVec3::ZERO);
+        let turned = crate::shapes::cuboid(DVec3::new(0.5, 0.3, 0.2))
+            .transformed(&glam::DAffine3::from_rotation_translation(
+                glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7),
+                DVec3::new(0.3, -0.2, 0.1),
+            ))
+            .unwrap();
+        let turned = crate::convex_hull(turned.positions()).unwrap();
+        let tools = [
+            random_convex(&mut rng, 6, 0.4, DVec3::new(1.0, 0.5, 0.0)),
+            random_convex(&mut rng, 40, 0.4, DVec3::ZERO),
+            crate::shapes::cuboid(DVec3::new(0.5, 0.3, 0.2)),
+            turned,
+        ];
+        for (k, b) in tools.iter().enumerate() {
+            let sum = PolytopeSum::new(&a, b, false).unwrap();
+            for _ in 0..300 {
+                let y = DVec3::new(
+                    rng.range(-2.0, 2.0),
+                    rng.range(-2.0, 2.0),
+                    rng.range(-2.0, 2.0),
+                );
+                let t = (rng.f64() * a.triangle_count() as f64) as usize % a.triangle_count();
+                let (got, want) = (sum.gauge_to(y, t), gauge_by_every_direction(&sum, y, t));
+                assert!(
+                    (got - want).abs() <= 1e-9 * (1.0 + want),
+                    "tool {k}: {got} vs {want}"
+                );
+                assert!(sum.gauge_below(y, t) <= got + 1e-12, "tool {k}");
+            }
+        }
+    }
 
     /// For two convex polytopes every facet listed lies on the sum's
     /// boundary, oriented outward: the field is ~0 at its centroid,

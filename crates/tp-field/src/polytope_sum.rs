@@ -62,18 +62,19 @@ pub struct PolytopeSum {
     nbr_start: Vec<u32>,
     nbrs: Vec<u32>,
     /// The tool as given (summed with the mesh's vertices for the facets)
-    /// and relative to `o` (for the gauge), its outward unit face
-    /// normals, and its edges with the normals of their two faces.
+    /// and relative to `o` (for the gauge), its triangles, and its edges
+    /// with the outward unit normals of their two faces.
     tool: Vec<DVec3>,
     centred: Vec<DVec3>,
     faces: Vec<[u32; 3]>,
-    normals: Vec<DVec3>,
     edges: Vec<([u32; 2], [DVec3; 2])>,
     /// The tool's edges that are edges of the polytope (not inside a
     /// face) and its face planes, one per flat group of triangles, for the
     /// gauge.
     gauge_edges: Vec<GaugeEdge>,
     planes: Vec<(DVec3, f64)>,
+    /// The tool's triangles in each plane of `planes`.
+    plane_faces: Vec<Vec<u32>>,
     o: DVec3,
     /// Inradius and circumradius of the centred tool about the origin.
     r_in: f64,
@@ -200,17 +201,23 @@ impl PolytopeSum {
                 });
             }
         }
-        let planes: Vec<(DVec3, f64)> = (0..faces.len())
-            .filter(|&t| root(&mut group, t) == t)
-            .map(|t| {
-                let n = normals[t];
+        let mut plane_of_root = vec![usize::MAX; faces.len()];
+        let mut planes: Vec<(DVec3, f64)> = Vec::new();
+        let mut plane_faces: Vec<Vec<u32>> = Vec::new();
+        for t in 0..faces.len() {
+            let r = root(&mut group, t);
+            if plane_of_root[r] == usize::MAX {
+                plane_of_root[r] = planes.len();
+                let n = normals[r];
                 let h = centred
                     .iter()
                     .map(|p| n.dot(*p))
                     .fold(f64::NEG_INFINITY, f64::max);
-                (n, h)
-            })
-            .collect();
+                planes.push((n, h));
+                plane_faces.push(Vec::new());
+            }
+            plane_faces[plane_of_root[r]].push(t as u32);
+        }
         let r_in = faces
             .iter()
             .zip(&normals)
@@ -240,10 +247,10 @@ impl PolytopeSum {
             tool: tool.positions().to_vec(),
             centred,
             faces,
-            normals,
             edges: edges_b,
             gauge_edges,
             planes,
+            plane_faces,
             o,
             r_in,
             r_out,
@@ -458,7 +465,20 @@ impl PolytopeSum {
                     continue;
                 }
                 let d_e = pb - pa;
+                let d_hat = d_e.normalize();
                 for &([p, q], [g1, g2]) in &self.edges {
+                    // No normal of the tool's edge's arc is across the
+                    // mesh's edge when both faces' normals lie clearly on
+                    // one side of the plane across it (the arc does too);
+                    // the test below allows 1e-7 of an angle around an arc
+                    // that bends by 0.6 degrees or more, so that margin is
+                    // far below 1e-6.
+                    if g1.cross(g2).length() >= 1e-2 {
+                        let (s1, s2) = (g1.dot(d_hat), g2.dot(d_hat));
+                        if (s1 > 1e-6 && s2 > 1e-6) || (s1 < -1e-6 && s2 < -1e-6) {
+                            continue;
+                        }
+                    }
                     let d_b = self.centred[q as usize] - self.centred[p as usize];
                     let m = d_e.cross(d_b);
                     if m.length() <= tol * d_e.length() * d_b.length() {
@@ -485,14 +505,17 @@ impl PolytopeSum {
                 let pv = self.mesh.positions()[v as usize];
                 let around = &self.nbrs
                     [self.nbr_start[v as usize] as usize..self.nbr_start[v as usize + 1] as usize];
-                for (f, &n) in self.faces.iter().zip(&self.normals) {
+                // One test per face of the tool (its triangles in one plane).
+                for (&(n, _), triangles) in self.planes.iter().zip(&self.plane_faces) {
                     let supported = around.iter().all(|&w| {
                         let d = self.mesh.positions()[w as usize] - pv;
                         n.dot(d) <= tol * d.length()
                     });
                     if supported {
-                        let g = f.map(|k| pv + self.tool[k as usize]);
-                        tri(g, out);
+                        for &f in triangles {
+                            let g = self.faces[f as usize].map(|k| pv + self.tool[k as usize]);
+                            tri(g, out);
+                        }
                     }
                 }
             }

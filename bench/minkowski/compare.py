@@ -4,7 +4,7 @@
 
 Rows:
 - frame: cube(10, centred) - sphere(6) (manifold3d's own mesh of it, the
-  sphere with 48 segments: a frame of genus 5) plus a ball of radius 1;
+  sphere with FRAME_SEGMENTS segments: a frame of genus 5) plus a ball of radius 1;
   manifold3d sums it with its sphere(1) mesh of SEGMENTS segments, tp with
   the ball itself (`tp minkowski frame.obj ball.json`), at the eps-rel
   EPS and, when FINE=1, at an absolute eps that makes tp's certified
@@ -13,6 +13,10 @@ Rows:
 - frame plus a cube of side 2 turned 30 degrees about (1, 1, 1): a convex
   polytope tool, exact on both sides (tp's `tp minkowski frame.obj
   cube.obj`), so the outputs differ by at most tp's bound.
+- frame plus a cross of two cylinders (CROSS_SEGMENTS sides, radius 0.5,
+  length 3) turned 30 degrees about (1, 1, 1): both operands not convex
+  (manifold3d sums their union, tp takes the cylinders as the two convex
+  parts of one tool mesh), exact on both sides.
 - armadillo-igl plus a ball of 2% of its diagonal (tp at EPS; manifold3d
   under a TIMEOUT).
 
@@ -28,7 +32,8 @@ Usage (from the repository root, after `cargo build --release -p tp-cli`):
     bash ../shared/peers/setup.sh
     /tmp/tp-peers/venv/bin/python bench/minkowski/compare.py [row ...]
 Env: TP (target/release/tp), EPS (128), SEGMENTS (16), FINE (0),
-     TIMEOUT (600 s), SAMPLES (2000), ROWS (frame,cube,armadillo).
+     TIMEOUT (600 s), SAMPLES (2000), ROWS (frame,cube,cross,armadillo),
+     CROSS_SEGMENTS (32), FRAME_SEGMENTS (48: the frame's sphere).
 """
 import json, multiprocessing as mp, os, resource, subprocess, sys, tempfile, time
 
@@ -46,15 +51,35 @@ EPS = int(os.environ.get("EPS", "128"))
 SEGMENTS = int(os.environ.get("SEGMENTS", "16"))
 FINE = os.environ.get("FINE", "0") == "1"
 TIMEOUT = float(os.environ.get("TIMEOUT", "600"))
-ROWS = os.environ.get("ROWS", "frame,cube,armadillo").split(",")
+ROWS = os.environ.get("ROWS", "frame,cube,cross,armadillo").split(",")
+CROSS_SEGMENTS = int(os.environ.get("CROSS_SEGMENTS", "32"))
+FRAME_SEGMENTS = int(os.environ.get("FRAME_SEGMENTS", "48"))
 
 
 def tool_manifold(tool):
     kind, size = tool
     if kind == "ball":
         return m3.Manifold.sphere(size, SEGMENTS)
+    if kind == "cross":
+        parts = [compare.manifold_of(V, F) for V, F in cross_parts(size)]
+        return parts[0] + parts[1]
     V, F = cube_tool(size)
     return compare.manifold_of(V, F)
+
+
+def cross_parts(length):
+    """A tool that is not convex: two cylinders of radius 0.5 and `length`
+    (CROSS_SEGMENTS sides) crossing at right angles through the origin,
+    turned 30 degrees about (1, 1, 1). manifold3d gets their union, tp
+    the two as components of one mesh (a tool of two convex parts)."""
+    R = compare.rot_matrix([1, 1, 1], 30)
+    along_z = m3.Manifold.cylinder(length, 0.5, 0.5, CROSS_SEGMENTS, True)
+    along_x = along_z.rotate([0, 90, 0])
+    out = []
+    for m in (along_z, along_x):
+        V, F = compare.to_vf(m)
+        out.append((V @ R.T, F))
+    return out
 
 
 def cube_tool(side):
@@ -126,13 +151,17 @@ def main():
     rng = np.random.default_rng(3)
     cases = []
     if "frame" in rows_wanted:
-        frame = m3.Manifold.cube([10, 10, 10], True) - m3.Manifold.sphere(6, 48)
+        frame = m3.Manifold.cube([10, 10, 10], True) - m3.Manifold.sphere(6, FRAME_SEGMENTS)
         V, F = compare.to_vf(frame)
         cases.append(("frame + ball(1)", V, F, ("ball", 1.0)))
     if "cube" in rows_wanted:
-        frame = m3.Manifold.cube([10, 10, 10], True) - m3.Manifold.sphere(6, 48)
+        frame = m3.Manifold.cube([10, 10, 10], True) - m3.Manifold.sphere(6, FRAME_SEGMENTS)
         V, F = compare.to_vf(frame)
         cases.append(("frame + cube(2)", V, F, ("cube", 2.0)))
+    if "cross" in rows_wanted:
+        frame = m3.Manifold.cube([10, 10, 10], True) - m3.Manifold.sphere(6, FRAME_SEGMENTS)
+        V, F = compare.to_vf(frame)
+        cases.append(("frame + cross(3)", V, F, ("cross", 3.0)))
     if "armadillo" in rows_wanted:
         V, F = load("armadillo-igl")
         cases.append(("armadillo + ball(2%)", V, F, ("ball", 0.02 * float(np.linalg.norm(V.max(0) - V.min(0))))))
@@ -144,6 +173,10 @@ def main():
             b = os.path.join(tmp, "ball.json")
             with open(b, "w") as f:
                 json.dump({"sphere": {"radius": tool[1]}}, f)
+        elif tool[0] == "cross":
+            b = os.path.join(tmp, "tool.obj")
+            (V1, F1), (V2, F2) = cross_parts(tool[1])
+            compare.write_obj(b, np.vstack([V1, V2]), np.vstack([F1, F2 + len(V1)]))
         else:
             b = os.path.join(tmp, "tool.obj")
             compare.write_obj(b, *cube_tool(tool[1]))

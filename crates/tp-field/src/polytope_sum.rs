@@ -329,11 +329,13 @@ impl PolytopeSum {
         let upper = self
             .gauge_to(y, self.sdf.closest(y).triangle as usize)
             .min(2.0);
-        // Cheapest lower bounds first (the tool's face normals alone), and
-        // the full gauge only of the triangles whose bound can still win.
+        // Nearest first by the cheapest lower bound (the Euclidean distance
+        // over r_out, rounded down), then the tool's face planes alone, and
+        // the full gauge only of the triangles whose bounds can still win:
+        // the same minimum.
         let mut near: Vec<(f64, usize)> = self
-            .within(y, self.r_out * upper * (1.0 + 1e-12))
-            .map(|t| (self.gauge_below(y, t), t))
+            .within_by_distance(y, self.r_out * upper * (1.0 + 1e-12))
+            .map(|(dist, t)| (dist / self.r_out * (1.0 - 1e-12), t))
             .filter(|&(low, _)| low < upper)
             .collect();
         near.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
@@ -341,6 +343,9 @@ impl PolytopeSum {
         for (low, t) in near {
             if low >= d {
                 break;
+            }
+            if self.gauge_below(y, t) >= d {
+                continue;
             }
             d = d.min(self.gauge_to(y, t));
         }
@@ -361,13 +366,19 @@ impl PolytopeSum {
 
     /// The triangles within Euclidean distance `radius` of `y`.
     fn within(&self, y: DVec3, radius: f64) -> impl Iterator<Item = usize> + '_ {
+        self.within_by_distance(y, radius).map(|(_, t)| t)
+    }
+
+    /// The triangles within `radius` of `y`, with their distance.
+    fn within_by_distance(&self, y: DVec3, radius: f64) -> impl Iterator<Item = (f64, usize)> + '_ {
         self.sdf
             .triangles_in(&Aabb::new(y, y).padded(radius))
             .into_iter()
             .map(|t| t as usize)
-            .filter(move |&t| {
+            .filter_map(move |t| {
                 let [a, b, c] = self.mesh.triangle(t);
-                closest_on_triangle(y, a, b, c).0.distance(y) <= radius
+                let dist = closest_on_triangle(y, a, b, c).0.distance(y);
+                (dist <= radius).then_some((dist, t))
             })
     }
 
@@ -384,11 +395,6 @@ impl PolytopeSum {
         let c = bc.center();
         let hd = 0.5 * bc.diagonal() * (1.0 + 1e-9);
         let lip = self.slope();
-        let center = self.sum_value(c);
-        if (center.abs() - lip * hd) > 1e-12 * (1.0 + center.abs()) {
-            // One sign across the box: no surface.
-            return;
-        }
         // A triangle at gauge distance 1 from a point of the box is within
         // r_out of it, so within r_out plus the half-diagonal of the centre.
         let mut kept = Vec::new();
@@ -407,6 +413,14 @@ impl PolytopeSum {
             if g - slack <= 1.0 {
                 kept.push(t);
             }
+        }
+        if kept.is_empty() {
+            return;
+        }
+        let center = self.sum_value(c);
+        if (center.abs() - lip * hd) > 1e-12 * (1.0 + center.abs()) {
+            // One sign across the box: no surface.
+            return;
         }
         let tol = 1e-9;
         // Facets that may meet the box (padded for rounding; a conservative

@@ -65,6 +65,31 @@ fn offset_grows_and_shrinks_a_mesh() {
     ]);
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("finite"));
+    // A scene's min/max field is no distance: the offset is written,
+    // uncertified (exit 3), and the warning says why.
+    let scene = temp("box.json");
+    std::fs::write(&scene, r#"{"box": {"size": [1, 1, 1]}}"#).unwrap();
+    let run = tp(&[
+        "offset",
+        scene.to_str().unwrap(),
+        "--distance",
+        "0.1",
+        "--json",
+        "-o",
+        temp("box-offset.obj").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let warnings = v["warnings"].to_string();
+    assert!(
+        warnings.contains("box.json") && warnings.contains("not known to be the exact distance"),
+        "{warnings}"
+    );
 }
 
 #[test]

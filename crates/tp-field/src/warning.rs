@@ -57,6 +57,12 @@ pub enum Warning {
     /// The mesh is a closed manifold wound inside out (its triangles
     /// counter-clockwise seen from inside): its triangles were flipped.
     InsideOut,
+    /// An offset of a field not known to be the exact distance to its
+    /// surface (a primitive's or a CSG tree's min/max field, which
+    /// underestimates it near edges): its level set may not be the solid
+    /// grown or shrunk by that distance, and it has no surface access, so
+    /// the result is not certified.
+    NotADistance,
     /// A warning about one input of several: `input` names it (a path,
     /// `@NAME`, a scene node and its file).
     About {
@@ -125,6 +131,12 @@ impl fmt::Display for Warning {
             Warning::InsideOut => write!(
                 f,
                 "mesh is inside out (negative volume): its triangles were flipped"
+            ),
+            Warning::NotADistance => write!(
+                f,
+                "its field is not known to be the exact distance to its surface (a mesh's is), \
+                 so the offset's level set may not be the solid grown or shrunk by the \
+                 distance, and it is not certified; offset a mesh of it instead"
             ),
             Warning::About { input, warning } => write!(f, "{input}: {warning}"),
         }

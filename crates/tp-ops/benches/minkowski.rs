@@ -2,7 +2,8 @@
 //! grown by a ball (the offset's pieces on a tessellated torus, stretched
 //! off its symmetry) and a non-convex part plus a turned convex polytope
 //! (a square ring plus a cube: the gauge field and the convolution's
-//! facets, ADR 0013), each at two tolerances. The side-by-side comparison
+//! facets, ADR 0013) or a turned L of two convex parts (the union of two
+//! such sums), each at two tolerances. The side-by-side comparison
 //! with manifold3d is `bench/minkowski/compare.py`.
 
 use std::hint::black_box;
@@ -30,7 +31,24 @@ fn bench(c: &mut Criterion) {
         centre: DVec3::ZERO,
         radius: 0.3,
     };
-    let cases = [("torus+ball", &torus, &ball), ("ring+cube", &ring, &cube)];
+    // A tool that is not convex, as two convex parts: an L of two boxes
+    // overlapping in a corner, turned.
+    let mut l_shape = shapes::cuboid(DVec3::new(0.6, 0.2, 0.2))
+        .transformed(&DAffine3::from_translation(DVec3::new(0.3, 0.1, 0.1)))
+        .unwrap();
+    l_shape
+        .append(
+            &shapes::cuboid(DVec3::new(0.2, 0.6, 0.2))
+                .transformed(&DAffine3::from_translation(DVec3::new(0.1, 0.3, 0.1)))
+                .unwrap(),
+        )
+        .unwrap();
+    let l_tool = Tool::of_mesh(&l_shape.transformed(&turn).unwrap()).expect("two convex parts");
+    let cases = [
+        ("torus+ball", &torus, &ball),
+        ("ring+cube", &ring, &cube),
+        ("ring+L", &ring, &l_tool),
+    ];
     let mut group = c.benchmark_group("minkowski");
     group.sample_size(10);
     for (name, mesh, tool) in cases {

@@ -68,13 +68,17 @@ pub fn offset(solid: &Solid, distance: f64) -> Result<Solid, OffsetError> {
     if !distance.is_finite() {
         return Err(OffsetError::Distance(distance));
     }
+    let mut warnings = solid.warnings.clone();
+    if !solid.field.surface().is_some_and(|s| s.is_distance()) {
+        warnings.push(tp_field::Warning::NotADistance.about(solid.label.clone()));
+    }
     Ok(Solid {
         field: Arc::new(Offset {
             node: solid.field.clone(),
             distance,
         }),
         label: format!("{} offset by {distance}", solid.label),
-        warnings: solid.warnings.clone(),
+        warnings,
     })
 }
 

@@ -165,6 +165,13 @@ fn normal(t: &[DVec3; 3]) -> DVec3 {
     (t[1] - t[0]).cross(t[2] - t[0])
 }
 
+/// Whether `p` lies exactly in the plane of the triangle `t` (exact
+/// orientation predicate).
+#[must_use]
+pub fn on_plane(t: &[DVec3; 3], p: DVec3) -> bool {
+    orient(t, p) == 0.0
+}
+
 /// The exact orientation of `p` against the plane of `t`.
 fn orient(t: &[DVec3; 3], p: DVec3) -> f64 {
     let q = |v: DVec3| robust::Coord3D {

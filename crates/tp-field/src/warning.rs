@@ -63,6 +63,14 @@ pub enum Warning {
     /// grown or shrunk by that distance, and it has no surface access, so
     /// the result is not certified.
     NotADistance,
+    /// Two convex parts of a Minkowski tool have faces in one plane only
+    /// up to rounding (a tool of parts that share a plane, turned): their
+    /// sums' faces nearly coincide, which the octree cannot tell apart,
+    /// so the sum is unlikely to certify.
+    NearlyCoplanarParts {
+        /// The two parts (in the order of the tool's components).
+        parts: [usize; 2],
+    },
     /// A warning about one input of several: `input` names it (a path,
     /// `@NAME`, a scene node and its file).
     About {
@@ -137,6 +145,14 @@ impl fmt::Display for Warning {
                 "its field is not known to be the exact distance to its surface (a mesh's is), \
                  so the offset's level set may not be the solid grown or shrunk by the \
                  distance, and it is not certified; offset a mesh of it instead"
+            ),
+            Warning::NearlyCoplanarParts { parts } => write!(
+                f,
+                "parts {} and {} of the tool have faces in one plane only up to rounding, so \
+                 their sums' faces nearly coincide and the result is unlikely to certify; give \
+                 the parts where those faces are exactly planar (axis-aligned) or so that they \
+                 share no plane",
+                parts[0], parts[1]
             ),
             Warning::About { input, warning } => write!(f, "{input}: {warning}"),
         }

@@ -2,8 +2,8 @@
 //! grown by a ball (the offset's pieces on a tessellated torus, stretched
 //! off its symmetry) and a non-convex part plus a turned convex polytope
 //! (a square ring plus a cube: the gauge field and the convolution's
-//! facets, ADR 0013) or a turned L of two convex parts (the union of two
-//! such sums), each at two tolerances. The side-by-side comparison
+//! facets, ADR 0013) or an L of two convex parts (the union of two such
+//! sums), each at two tolerances. The side-by-side comparison
 //! with manifold3d is `bench/minkowski/compare.py`.
 
 use std::hint::black_box;
@@ -32,7 +32,8 @@ fn bench(c: &mut Criterion) {
         radius: 0.3,
     };
     // A tool that is not convex, as two convex parts: an L of two boxes
-    // overlapping in a corner, turned.
+    // overlapping in a corner (not turned: turned, the parts' shared
+    // planes are planes only up to rounding, ADR 0013).
     let mut l_shape = shapes::cuboid(DVec3::new(0.6, 0.2, 0.2))
         .transformed(&DAffine3::from_translation(DVec3::new(0.3, 0.1, 0.1)))
         .unwrap();
@@ -43,7 +44,7 @@ fn bench(c: &mut Criterion) {
                 .unwrap(),
         )
         .unwrap();
-    let l_tool = Tool::of_mesh(&l_shape.transformed(&turn).unwrap()).expect("two convex parts");
+    let l_tool = Tool::of_mesh(&l_shape).expect("two convex parts");
     let cases = [
         ("torus+ball", &torus, &ball),
         ("ring+cube", &ring, &cube),

@@ -400,6 +400,10 @@ pub fn minkowski_mesh(
         MinkowskiOp::Sum => "+",
         MinkowskiOp::Difference => "-",
     };
+    let mut warnings = solid.warnings;
+    if let Some(pair) = nearly_coplanar_parts(&parts) {
+        warnings.push(tp_field::Warning::NearlyCoplanarParts { parts: pair }.about("the tool"));
+    }
     let vertices: usize = parts.iter().map(|t| t.vertex_count()).sum();
     let what = match parts.len() {
         1 => format!("polytope of {vertices} vertices"),
@@ -408,6 +412,35 @@ pub fn minkowski_mesh(
     Ok(Solid {
         field,
         label: format!("{label} {sign} {what}"),
-        warnings: solid.warnings,
+        warnings,
     })
+}
+
+/// The first two parts with faces in one plane (facing the same way) up to
+/// rounding but not exactly: every vertex of a face of one within 1e-9 of
+/// the parts' size of the other's face plane, not all exactly on it.
+fn nearly_coplanar_parts(parts: &[&Mesh]) -> Option<[usize; 2]> {
+    for i in 0..parts.len() {
+        for j in i + 1..parts.len() {
+            let size = parts[i]
+                .bounds()
+                .diagonal()
+                .max(parts[j].bounds().diagonal());
+            for t in parts[i].triangle_positions() {
+                let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+                for s in parts[j].triangle_positions() {
+                    let m = (s[1] - s[0]).cross(s[2] - s[0]).normalize();
+                    if n.dot(m) < 1.0 - 1e-9
+                        || s.iter().any(|&p| n.dot(p - t[0]).abs() > 1e-9 * size)
+                    {
+                        continue;
+                    }
+                    if !s.iter().all(|&p| tp_field::coplanar::on_plane(&t, p)) {
+                        return Some([i, j]);
+                    }
+                }
+            }
+        }
+    }
+    None
 }

@@ -185,3 +185,21 @@ fn every_part_of_a_tool_must_be_convex() {
         Ok(Tool::Convex(_))
     ));
 }
+
+/// Parts that share planes exactly (the axis-aligned L) give no warning;
+/// turned, their shared planes are planes only up to rounding and the sum
+/// warns that it is unlikely to certify.
+#[test]
+fn parts_sharing_planes_up_to_rounding_are_reported() {
+    let warned = |tool: &Mesh| {
+        let tool = Tool::of_mesh(tool).expect("two convex parts");
+        let solid = minkowski_mesh(&ring(), "ring", &tool, MinkowskiOp::Sum).unwrap();
+        solid
+            .warnings
+            .iter()
+            .any(|w| w.to_string().contains("only up to rounding"))
+    };
+    assert!(!warned(&l_tool(0.6)));
+    let turn = DAffine3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    assert!(warned(&l_tool(0.6).transformed(&turn).unwrap()));
+}

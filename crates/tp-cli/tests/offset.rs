@@ -233,6 +233,42 @@ fn minkowski_with_a_ball_or_a_polytope() {
         (volume - 2.88).abs() <= h * mesh["area"].as_f64().unwrap(),
         "{volume}"
     );
+    // Parts that do not overlap: the cube plus two cubes 2 apart is two
+    // cubes of side 2 that touch face to face, one box [-1, 3] x [-1, 1]^2
+    // of volume 16 (the shared face is interior, ADR 0011).
+    let run = tp(&[
+        "minkowski",
+        "@cube",
+        "@two-cubes",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let h = v["hausdorff_bound"].as_f64().unwrap();
+    let mesh = &v["mesh"];
+    assert_eq!(
+        (mesh["components"].as_u64(), mesh["genus"].as_u64()),
+        (Some(1), Some(0))
+    );
+    for (k, (lo, hi)) in [(-1.0, 3.0), (-1.0, 1.0), (-1.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        assert!((mesh["bbox_min"][k].as_f64().unwrap() - lo).abs() <= h);
+        assert!((mesh["bbox_max"][k].as_f64().unwrap() - hi).abs() <= h);
+    }
+    let volume = mesh["volume"].as_f64().unwrap();
+    assert!(
+        (volume - 16.0).abs() <= h * mesh["area"].as_f64().unwrap(),
+        "{volume}"
+    );
     // A tool that is not convex, a scene as the solid of a polytope sum, an
     // unknown operation: clear errors.
     let run = tp(&[

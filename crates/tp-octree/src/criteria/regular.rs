@@ -23,8 +23,14 @@ use tp_field::{Aabb, DVec3, RootCount, ScalarField};
 
 use super::prep::Prep;
 
-/// At most this many pieces in a cell are grouped by plane.
-const MAX_PIECES: usize = 64;
+/// At most this many pieces in a cell are grouped by plane. A Minkowski
+/// sum lists many overlapping facets in one plane where the solid's and
+/// the tool's faces are parallel (each face plus each of the other's
+/// vertices, each pair of edges): where two parts' sums touch face to
+/// face (a cube plus two cubes its width apart), a cell at the middle of
+/// the shared face has about 130. The rule runs only in cells that fail
+/// F or C otherwise.
+const MAX_PIECES: usize = 256;
 
 /// At most this many distinct planes in a cell are cut into facets.
 const MAX_PLANES: usize = 4;
@@ -50,8 +56,9 @@ pub(super) fn regular_pieces<'p>(
     b: &Aabb,
     mu: f64,
 ) -> Option<Vec<&'p Prep<'p>>> {
-    // Coincident faces come in cells with a few pieces; a cell with many
-    // (a fine mesh's corner) is not worth the pairwise tests.
+    // Coincident faces come in cells with a few pieces (or a sum's
+    // overlapping facets); a cell with very many (a fine mesh's corner) is
+    // not worth the pairwise tests.
     if preps.len() > MAX_PIECES {
         return None;
     }

@@ -136,32 +136,7 @@ fn minkowski_with_a_ball_or_a_polytope() {
     // A convex mesh as the tool: the cube plus itself is the cube of side
     // 2 (the box +-1, volume 8 within the bound times the area).
     let out = temp("cc.obj");
-    let run = tp(&[
-        "minkowski",
-        "@cube",
-        "@cube",
-        "--json",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
-    let h = v["hausdorff_bound"].as_f64().unwrap();
-    let mesh = &v["mesh"];
-    for k in 0..3 {
-        assert!((mesh["bbox_min"][k].as_f64().unwrap() + 1.0).abs() <= h);
-        assert!((mesh["bbox_max"][k].as_f64().unwrap() - 1.0).abs() <= h);
-    }
-    let volume = mesh["volume"].as_f64().unwrap();
-    assert!(
-        (volume - 8.0).abs() <= h * mesh["area"].as_f64().unwrap(),
-        "{volume}"
-    );
+    cube_plus_is(&out, "@cube", ([-1.0; 3], [1.0; 3]), 8.0);
     // A tool of two convex parts, the union of its components: an L of two
     // boxes overlapping in a corner, [0, 0.6] x [0, 0.2] x [0, 0.2] and
     // [0, 0.2] x [0, 0.6] x [0, 0.2]. The cube plus it is the union of
@@ -200,75 +175,16 @@ fn minkowski_with_a_ball_or_a_polytope() {
         }
     }
     std::fs::write(&l_tool, obj).unwrap();
-    let run = tp(&[
-        "minkowski",
-        "@cube",
+    cube_plus_is(
+        &out,
         l_tool.to_str().unwrap(),
-        "--json",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
-    let h = v["hausdorff_bound"].as_f64().unwrap();
-    let mesh = &v["mesh"];
-    assert_eq!(
-        (mesh["components"].as_u64(), mesh["genus"].as_u64()),
-        (Some(1), Some(0))
-    );
-    for (k, (lo, hi)) in [(-0.5, 1.1), (-0.5, 1.1), (-0.5, 0.7)]
-        .into_iter()
-        .enumerate()
-    {
-        assert!((mesh["bbox_min"][k].as_f64().unwrap() - lo).abs() <= h);
-        assert!((mesh["bbox_max"][k].as_f64().unwrap() - hi).abs() <= h);
-    }
-    let volume = mesh["volume"].as_f64().unwrap();
-    assert!(
-        (volume - 2.88).abs() <= h * mesh["area"].as_f64().unwrap(),
-        "{volume}"
+        ([-0.5, -0.5, -0.5], [1.1, 1.1, 0.7]),
+        2.88,
     );
     // Parts that do not overlap: the cube plus two cubes 2 apart is two
     // cubes of side 2 that touch face to face, one box [-1, 3] x [-1, 1]^2
     // of volume 16 (the shared face is interior, ADR 0011).
-    let run = tp(&[
-        "minkowski",
-        "@cube",
-        "@two-cubes",
-        "--json",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
-    let h = v["hausdorff_bound"].as_f64().unwrap();
-    let mesh = &v["mesh"];
-    assert_eq!(
-        (mesh["components"].as_u64(), mesh["genus"].as_u64()),
-        (Some(1), Some(0))
-    );
-    for (k, (lo, hi)) in [(-1.0, 3.0), (-1.0, 1.0), (-1.0, 1.0)]
-        .into_iter()
-        .enumerate()
-    {
-        assert!((mesh["bbox_min"][k].as_f64().unwrap() - lo).abs() <= h);
-        assert!((mesh["bbox_max"][k].as_f64().unwrap() - hi).abs() <= h);
-    }
-    let volume = mesh["volume"].as_f64().unwrap();
-    assert!(
-        (volume - 16.0).abs() <= h * mesh["area"].as_f64().unwrap(),
-        "{volume}"
-    );
+    cube_plus_is(&out, "@two-cubes", ([-1.0; 3], [3.0, 1.0, 1.0]), 16.0);
     // A tool that is not convex, a scene as the solid of a polytope sum, an
     // unknown operation: clear errors.
     let run = tp(&[
@@ -304,4 +220,47 @@ fn minkowski_with_a_ball_or_a_polytope() {
     ]);
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("sum, difference"));
+}
+
+/// `tp minkowski @cube TOOL` certified (exit 0) as one solid of genus 0
+/// with the bounding box `lo..hi` and `volume`, each within the bound
+/// (times the area for the volume).
+fn cube_plus_is(out: &std::path::Path, tool: &str, (lo, hi): ([f64; 3], [f64; 3]), volume: f64) {
+    let run = tp(&[
+        "minkowski",
+        "@cube",
+        tool,
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{tool}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let h = v["hausdorff_bound"].as_f64().unwrap();
+    let mesh = &v["mesh"];
+    assert_eq!(
+        (mesh["components"].as_u64(), mesh["genus"].as_u64()),
+        (Some(1), Some(0)),
+        "{tool}"
+    );
+    for k in 0..3 {
+        assert!(
+            (mesh["bbox_min"][k].as_f64().unwrap() - lo[k]).abs() <= h,
+            "{tool}"
+        );
+        assert!(
+            (mesh["bbox_max"][k].as_f64().unwrap() - hi[k]).abs() <= h,
+            "{tool}"
+        );
+    }
+    let got = mesh["volume"].as_f64().unwrap();
+    assert!(
+        (got - volume).abs() <= h * mesh["area"].as_f64().unwrap(),
+        "{tool}: {got} vs {volume}"
+    );
 }

@@ -55,6 +55,23 @@ fn polytope_gap(planes: &[(DVec3, f64)], q: DVec3) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// `count` random points on the facet of the hull of `points` in `plane`:
+/// the points on it, mixed with random positive weights.
+fn facet_points(points: &[DVec3], (n, d): (DVec3, f64), count: usize, rng: &mut Rng) -> Vec<DVec3> {
+    let on: Vec<DVec3> = points
+        .iter()
+        .copied()
+        .filter(|q| (n.dot(*q) - d).abs() < 1e-9)
+        .collect();
+    (0..count)
+        .map(|_| {
+            let w: Vec<f64> = on.iter().map(|_| rng.f64()).collect();
+            let total: f64 = w.iter().sum();
+            on.iter().zip(&w).map(|(&p, &x)| p * (x / total)).sum()
+        })
+        .collect()
+}
+
 /// Random convex A and B (B away from the origin, sometimes a turned box):
 /// A + B certified as one component of genus 0, every output vertex
 /// within the bound of the brute-force hull of the vertex sums (inside
@@ -101,20 +118,8 @@ fn convex_plus_convex_is_the_hull_of_vertex_sums() {
         }
         // Points on the hull's facets: the sums on each supporting plane,
         // mixed at random.
-        for &(n, d) in &planes {
-            let on: Vec<DVec3> = sums
-                .iter()
-                .copied()
-                .filter(|q| (n.dot(*q) - d).abs() < 1e-9)
-                .collect();
-            for _ in 0..5 {
-                let w: Vec<f64> = on.iter().map(|_| rng.f64()).collect();
-                let total: f64 = w.iter().sum();
-                let q = on
-                    .iter()
-                    .zip(&w)
-                    .map(|(&p, &x)| p * (x / total))
-                    .sum::<DVec3>();
+        for &plane in &planes {
+            for q in facet_points(&sums, plane, 5, &mut rng) {
                 let dist = mesh_distance(&out.mesh, q);
                 assert!(dist <= h, "case {case}: hull point {q} at {dist} > {h}");
             }
@@ -171,20 +176,8 @@ fn convex_plus_two_parts_is_the_union_of_two_hulls() {
         }
         for (i, planes) in hulls.iter().enumerate() {
             let other = &hulls[1 - i];
-            for &(n, d) in planes {
-                let on: Vec<DVec3> = sums[i]
-                    .iter()
-                    .copied()
-                    .filter(|q| (n.dot(*q) - d).abs() < 1e-9)
-                    .collect();
-                for _ in 0..5 {
-                    let w: Vec<f64> = on.iter().map(|_| rng.f64()).collect();
-                    let total: f64 = w.iter().sum();
-                    let q = on
-                        .iter()
-                        .zip(&w)
-                        .map(|(&p, &x)| p * (x / total))
-                        .sum::<DVec3>();
+            for &plane in planes {
+                for q in facet_points(&sums[i], plane, 5, &mut rng) {
                     if polytope_gap(other, q) <= 0.0 {
                         continue;
                     }

@@ -203,3 +203,49 @@ fn parts_sharing_planes_up_to_rounding_are_reported() {
     let turn = DAffine3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
     assert!(warned(&l_tool(0.6).transformed(&turn).unwrap()));
 }
+
+/// With `-B` (each part mirrored through the origin, the
+/// configuration-space obstacle), the sum is the ring plus the mirrored
+/// boxes: counted on the cells as above.
+#[test]
+fn a_ring_plus_a_mirrored_l() {
+    let arm = 0.6;
+    let tool = Tool::of_mesh(&l_tool(arm))
+        .expect("two convex parts")
+        .negated();
+    let out = certify(
+        minkowski_mesh(&ring(), "ring", &tool, MinkowskiOp::Sum).unwrap(),
+        &Options::relative(1.0 / 64.0),
+    )
+    .unwrap();
+    let cert = &out.certificate;
+    assert!(cert.certified, "{:?}", cert.problems);
+    let sums: Vec<_> = ring_boxes()
+        .into_iter()
+        .flat_map(|(a0, a1)| l_boxes(arm).map(|(b0, b1)| (a0 - b1, a1 - b0)))
+        .collect();
+    let (want, euler) = cells(
+        DVec3::new(-0.6, -0.6, -0.2),
+        DVec3::new(3.0, 3.0, 1.0),
+        |c| sums.iter().any(|&b| in_box(c, b)),
+    );
+    let t = &cert.topology;
+    assert_eq!(
+        (t.components.len() as i64, t.genus.map(i64::from)),
+        (1, Some(1 - euler))
+    );
+    assert!(
+        (t.volume - want).abs() <= cert.hausdorff_bound * t.area,
+        "{} vs {want}",
+        t.volume
+    );
+    // The ring is symmetric, so the volume alone cannot tell -L from L:
+    // the bounds can.
+    let b = out.mesh.bounds();
+    let (lo, hi) = (DVec3::new(-0.6, -0.6, -0.2), DVec3::new(3.0, 3.0, 1.0));
+    assert!(
+        (b.min - lo).abs().max_element() <= cert.hausdorff_bound
+            && (b.max - hi).abs().max_element() <= cert.hausdorff_bound,
+        "{b:?}"
+    );
+}

@@ -71,9 +71,10 @@ enum Command {
     /// meshes.
     Offset(offset::OffsetArgs),
     /// The Minkowski sum (or, with `--op difference`, the erosion) of a
-    /// solid and a tool (so far a ball: a scene of one sphere node), by the
-    /// certified octree, with the report of `tp extract` (same JSON, same
-    /// exit codes). Certified for meshes.
+    /// solid and a tool (a ball: a scene of one sphere node; or a polytope:
+    /// a convex mesh, or convex parts as the components of one mesh), by
+    /// the certified octree, with the report of `tp extract` (same JSON,
+    /// same exit codes). Certified for meshes.
     Minkowski(minkowski::MinkowskiArgs),
     /// Fewer triangles with a certificate: the input's genus and
     /// components, a closed embedded manifold, and a two-sided Hausdorff

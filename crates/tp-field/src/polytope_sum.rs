@@ -164,14 +164,7 @@ impl PolytopeSum {
         // edges of the polytope, so their directions are no facet normal.
         // The triangles joined across those are the faces' planes.
         let mut gauge_edges = Vec::new();
-        let mut group: Vec<usize> = (0..faces.len()).collect();
-        fn root(group: &mut [usize], mut t: usize) -> usize {
-            while group[t] != t {
-                group[t] = group[group[t]];
-                t = group[t];
-            }
-            t
-        }
+        let mut group = crate::UnionFind::new(faces.len());
         for e in tool_edges.iter() {
             let [s, t] = tool_edges.sides(e) else {
                 continue;
@@ -180,19 +173,10 @@ impl PolytopeSum {
                 let f = faces[s.triangle as usize];
                 tool.positions()[f[(usize::from(s.slot) + 2) % 3] as usize]
             });
-            let c = |v: DVec3| robust::Coord3D {
-                x: v.x,
-                y: v.y,
-                z: v.z,
-            };
             let [p, q] = tool_edges.vertices(e);
             let at = |v: u32| tool.positions()[v as usize];
-            if robust::orient3d(c(at(p)), c(at(q)), c(far[0]), c(far[1])) == 0.0 {
-                let (i, j) = (
-                    root(&mut group, s.triangle as usize),
-                    root(&mut group, t.triangle as usize),
-                );
-                group[i.max(j)] = i.min(j);
+            if crate::coplanar::on_plane(&[at(p), at(q), far[0]], far[1]) {
+                group.union(s.triangle, t.triangle);
             } else {
                 gauge_edges.push(GaugeEdge {
                     vector: centred[q as usize] - centred[p as usize],
@@ -205,7 +189,7 @@ impl PolytopeSum {
         let mut planes: Vec<(DVec3, f64)> = Vec::new();
         let mut plane_faces: Vec<Vec<u32>> = Vec::new();
         for t in 0..faces.len() {
-            let r = root(&mut group, t);
+            let r = group.find(t as u32) as usize;
             if plane_of_root[r] == usize::MAX {
                 plane_of_root[r] = planes.len();
                 let n = normals[r];

@@ -218,28 +218,17 @@ impl Tool {
 fn convex_part_candidates(mesh: &Mesh) -> Vec<Mesh> {
     let edges = tp_field::EdgeMap::new(mesh);
     let n = mesh.triangle_count();
-    let mut root: Vec<usize> = (0..n).collect();
-    fn find(root: &mut [usize], mut t: usize) -> usize {
-        while root[t] != t {
-            root[t] = root[root[t]];
-            t = root[t];
-        }
-        t
-    }
+    let mut sets = tp_field::UnionFind::new(n);
     for e in edges.iter() {
         if let [s, t] = edges.sides(e) {
-            let (a, b) = (
-                find(&mut root, s.triangle as usize),
-                find(&mut root, t.triangle as usize),
-            );
-            root[a.max(b)] = a.min(b);
+            sets.union(s.triangle, t.triangle);
         }
     }
     // Triangles by part, parts by their lowest triangle.
     let mut part_of_root = vec![usize::MAX; n];
     let mut parts: Vec<Vec<usize>> = Vec::new();
     for t in 0..n {
-        let r = find(&mut root, t);
+        let r = sets.find(t as u32) as usize;
         if part_of_root[r] == usize::MAX {
             part_of_root[r] = parts.len();
             parts.push(Vec::new());

@@ -18,6 +18,7 @@ use super::envelope::{
     trusted, Reference,
 };
 use super::grid::TriGrid;
+use super::height::Walk;
 use super::quadric::Quadric;
 
 /// No owner: a reference piece replaced by its four halves.
@@ -74,6 +75,10 @@ pub(super) struct Decimator<'a> {
     pub(super) mark: Vec<u32>,
     pub(super) epoch: u32,
     pub(super) stack: Vec<[DVec3; 3]>,
+    pub(super) walk: Walk,
+    /// Per triangle, a reference triangle near it: where the heights'
+    /// walk starts (a hint, so its staleness costs steps, never truth).
+    pub(super) seed: Vec<u32>,
     /// Vertices that may not move or go (crease ends and corners, for
     /// remeshing).
     pub(super) locked: Vec<bool>,
@@ -119,7 +124,7 @@ impl<'a> Decimator<'a> {
             .max_element()
             .max(1e-300);
         let mut d = Decimator {
-            reference: Reference { mesh, sdf },
+            reference: Reference::new(mesh, sdf),
             pos,
             alive: vec![true; tris.len()],
             star,
@@ -137,6 +142,8 @@ impl<'a> Decimator<'a> {
             mark: vec![0; tris.len()],
             epoch: 0,
             stack: Vec::new(),
+            walk: Walk::default(),
+            seed: (0..tris.len() as u32).collect(),
             locked: vec![false; mesh.vertex_count()],
             on_crease: vec![false; mesh.vertex_count()],
             creases: Default::default(),
@@ -541,14 +548,24 @@ impl<'a> Decimator<'a> {
             .map(|&t| (self.corners(t), self.bound[t as usize]))
             .collect();
         let mut bounds = Vec::with_capacity(new.len());
-        for n in new {
-            bounds.push(triangle_within(
+        for (n, &id) in new.iter().zip(ids) {
+            let id = id as usize;
+            let hint = |t: usize| self.seed.get(t).copied();
+            let mut seed = hint(id).or_else(|| hint(old[0] as usize)).unwrap_or(0);
+            let within = triangle_within(
                 &self.reference,
                 &n.1,
                 &local,
                 delta,
                 &mut self.stack,
-            )?);
+                &mut self.walk,
+                &mut seed,
+            );
+            if id >= self.seed.len() {
+                self.seed.resize(id + 1, seed);
+            }
+            self.seed[id] = seed;
+            bounds.push(within?);
         }
         Some((owners, bounds))
     }

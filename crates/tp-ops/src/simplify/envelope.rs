@@ -11,7 +11,10 @@
 //!   then within `delta` of it.
 
 use tp_field::mesh_sdf::closest_on_triangle;
+use tp_field::tp_mesh::EdgeMap;
 use tp_field::{DVec3, Mesh, MeshSdf};
+
+use super::height::{height_bound, Walk};
 
 /// How far the reference's distance is trusted: `delta` shrunk by a
 /// rounding margin relative to the scale of the coordinates.
@@ -63,33 +66,61 @@ pub(super) fn split4(t: &[DVec3; 3]) -> [[DVec3; 3]; 4] {
 /// (or, when measuring, its bound taken as it stands).
 const MAX_QUERIES: usize = 512;
 
-/// The reference surface: its triangles and their exact distance.
+/// The reference surface: its triangles, their exact distance, and each
+/// triangle's neighbours across its three sides (`u32::MAX` where a side
+/// does not have exactly one other triangle).
 pub(super) struct Reference<'a> {
     pub(super) mesh: &'a Mesh,
     pub(super) sdf: &'a MeshSdf,
+    pub(super) across: Vec<[u32; 3]>,
 }
 
-impl Reference<'_> {
-    /// The distance from `p` to the surface and the triangle nearest `p`.
-    fn closest(&self, p: DVec3) -> (f64, [DVec3; 3]) {
+impl<'a> Reference<'a> {
+    pub(super) fn new(mesh: &'a Mesh, sdf: &'a MeshSdf) -> Self {
+        let mut across = vec![[u32::MAX; 3]; mesh.triangle_count()];
+        let edges = EdgeMap::new(mesh);
+        for e in edges.iter() {
+            if let [a, b] = edges.sides(e) {
+                across[a.triangle as usize][a.slot as usize] = b.triangle;
+                across[b.triangle as usize][b.slot as usize] = a.triangle;
+            }
+        }
+        Reference { mesh, sdf, across }
+    }
+
+    /// The distance from `p` to the surface, the triangle nearest `p` and
+    /// its index.
+    fn closest(&self, p: DVec3) -> (f64, [DVec3; 3], u32) {
         let c = self.sdf.closest(p);
-        (c.distance, self.mesh.triangle(c.triangle as usize))
+        (
+            c.distance,
+            self.mesh.triangle(c.triangle as usize),
+            c.triangle,
+        )
     }
 }
 
 /// A bound at most `delta` on the distance from every point of `t` to the
 /// reference surface, or `None` when none is found (conservatively:
 /// `None` may be wrong, a bound is not). `local` are triangles with known
-/// bounds (the ones `t` replaces). Pieces of `t` are refined until their
-/// bound is at most `delta`; `None` once some point is proven farther (or
-/// the query budget runs out above it).
+/// bounds (the ones `t` replaces). `seed` is a reference triangle near `t`
+/// (a hint: the heights' walk starts there, and leaves the triangle under
+/// `t`'s centroid in it). Pieces of `t` are refined until their bound is
+/// at most `delta`; `None` once some point is proven farther (or the query
+/// budget runs out above it).
 pub(super) fn triangle_within(
     reference: &Reference<'_>,
     t: &[DVec3; 3],
     local: &[([DVec3; 3], f64)],
     delta: f64,
     stack: &mut Vec<[DVec3; 3]>,
+    walk: &mut Walk,
+    seed: &mut u32,
 ) -> Option<f64> {
+    // First by heights over the reference near `seed`, without a query.
+    if let Some(h) = height_bound(reference, t, seed, delta, walk) {
+        return Some(h);
+    }
     stack.clear();
     stack.push(*t);
     let r0 = t
@@ -119,7 +150,7 @@ pub(super) fn triangle_within(
         }
         let c = (piece[0] + piece[1] + piece[2]) / 3.0;
         let r = piece.iter().map(|&p| p.distance(c)).fold(0.0, f64::max);
-        let (d, near) = reference.closest(c);
+        let (d, near, mut id) = reference.closest(c);
         queries += 1;
         seen = seen.max(d);
         if d - r > delta {
@@ -134,6 +165,10 @@ pub(super) fn triangle_within(
                 return None;
             }
             bound = bound.max(upper);
+            continue;
+        }
+        if let Some(h) = height_bound(reference, &piece, &mut id, delta, walk) {
+            bound = bound.max(h);
             continue;
         }
         stack.extend(split4(&piece));
@@ -179,7 +214,7 @@ pub(super) fn bound_farthest(
     let bounded = |piece: [DVec3; 3]| {
         let c = (piece[0] + piece[1] + piece[2]) / 3.0;
         let r = piece.iter().map(|&p| p.distance(c)).fold(0.0, f64::max);
-        let (d, near) = reference.closest(c);
+        let (d, near, _) = reference.closest(c);
         let upper = (d + r).min(piece_to_triangle(&piece, &near));
         (Bounded { upper, piece }, d)
     };

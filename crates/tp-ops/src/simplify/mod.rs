@@ -17,6 +17,7 @@ mod collapse;
 mod edits;
 mod envelope;
 mod grid;
+mod height;
 mod quadric;
 mod remesh;
 mod slivers;

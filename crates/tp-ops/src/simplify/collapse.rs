@@ -76,6 +76,8 @@ pub(super) struct Decimator<'a> {
     pub(super) epoch: u32,
     pub(super) stack: Vec<[DVec3; 3]>,
     pub(super) walk: Walk,
+    /// Scratch: live triangles near an edit's new ones, with their boxes.
+    pub(super) near: Vec<([DVec3; 3], DVec3, DVec3)>,
     /// Per triangle, a reference triangle near it: where the heights'
     /// walk starts (a hint, so its staleness costs steps, never truth).
     pub(super) seed: Vec<u32>,
@@ -143,6 +145,7 @@ impl<'a> Decimator<'a> {
             epoch: 0,
             stack: Vec::new(),
             walk: Walk::default(),
+            near: Vec::new(),
             seed: (0..tris.len() as u32).collect(),
             locked: vec![false; mesh.vertex_count()],
             on_crease: vec![false; mesh.vertex_count()],
@@ -503,44 +506,53 @@ impl<'a> Decimator<'a> {
             }
         }
         // No self-intersection: the new triangles among themselves and
-        // against every live triangle near them.
-        for (k, n) in new.iter().enumerate() {
-            if new[..k].iter().any(|m| triangles_intersect(&n.1, &m.1)) {
-                return None;
+        // against every live triangle near them (gathered once, for the
+        // box around them all).
+        let bbox = |t: &[DVec3; 3]| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+        let (mut lo, mut hi) = bbox(&new[0].1);
+        for n in &new[1..] {
+            let (l, h) = bbox(&n.1);
+            (lo, hi) = (lo.min(l), hi.max(h));
+        }
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.mark.fill(0);
+            self.epoch = 1;
+        }
+        let mut near = std::mem::take(&mut self.near);
+        near.clear();
+        let (tris, alive, pos, mark, epoch) = (
+            &self.tris,
+            &self.alive,
+            &self.pos,
+            &mut self.mark,
+            self.epoch,
+        );
+        self.grid.near(lo, hi, |s| {
+            let si = s as usize;
+            if !alive[si] || mark[si] == epoch {
+                return;
             }
-            self.epoch = self.epoch.wrapping_add(1);
-            if self.epoch == 0 {
-                self.mark.fill(0);
-                self.epoch = 1;
+            mark[si] = epoch;
+            if old.contains(&s) {
+                return;
             }
-            let lo = n.1[0].min(n.1[1]).min(n.1[2]);
-            let hi = n.1[0].max(n.1[1]).max(n.1[2]);
-            let mut hit = false;
-            let (tris, alive, pos, mark, epoch) = (
-                &self.tris,
-                &self.alive,
-                &self.pos,
-                &mut self.mark,
-                self.epoch,
-            );
-            self.grid.near(lo, hi, |s| {
-                let si = s as usize;
-                if hit || !alive[si] || mark[si] == epoch {
-                    return;
-                }
-                mark[si] = epoch;
-                if old.contains(&s) {
-                    return;
-                }
-                let sp = tris[si].map(|i| pos[i as usize]);
-                let (slo, shi) = (sp[0].min(sp[1]).min(sp[2]), sp[0].max(sp[1]).max(sp[2]));
-                if slo.cmple(hi).all() && shi.cmpge(lo).all() && triangles_intersect(&n.1, &sp) {
-                    hit = true;
-                }
-            });
-            if hit {
-                return None;
+            let sp = tris[si].map(|i| pos[i as usize]);
+            let (slo, shi) = bbox(&sp);
+            if slo.cmple(hi).all() && shi.cmpge(lo).all() {
+                near.push((sp, slo, shi));
             }
+        });
+        let hit = new.iter().enumerate().any(|(k, n)| {
+            let (lo, hi) = bbox(&n.1);
+            new[..k].iter().any(|m| triangles_intersect(&n.1, &m.1))
+                || near.iter().any(|(sp, slo, shi)| {
+                    slo.cmple(hi).all() && shi.cmpge(lo).all() && triangles_intersect(&n.1, sp)
+                })
+        });
+        self.near = near;
+        if hit {
+            return None;
         }
         // Output within delta of the reference: the dearest test, last.
         let local: Vec<([DVec3; 3], f64)> = old

@@ -101,7 +101,7 @@ const MEASURE_SLACK: f64 = 0.01;
 
 /// Failed collapses in a row that end a pass of the schedule before its
 /// last.
-const PATIENCE: usize = 2000;
+const PATIENCE: usize = 500;
 
 /// The tolerances tried in turn for a triangle-count target, as fractions
 /// of the tolerance.

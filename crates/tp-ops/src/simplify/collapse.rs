@@ -8,6 +8,7 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::sync::Mutex;
 
 use tp_field::exec::Exec;
 use tp_field::tp_mesh::selfx::triangles_intersect;
@@ -71,13 +72,8 @@ pub(super) struct Decimator<'a> {
     pub(super) grid_live: usize,
     pub(super) live: usize,
     pub(super) scale: f64,
-    /// Scratch: triangle marks by epoch, and the envelope's stack.
-    pub(super) mark: Vec<u32>,
-    pub(super) epoch: u32,
-    pub(super) stack: Vec<[DVec3; 3]>,
-    pub(super) walk: Walk,
-    /// Scratch: live triangles near an edit's new ones, with their boxes.
-    pub(super) near: Vec<([DVec3; 3], DVec3, DVec3)>,
+    /// Scratch space of the checks, one per worker thread.
+    scratch: Vec<Mutex<Scratch>>,
     /// Per triangle, a reference triangle near it: where the heights'
     /// walk starts (a hint, so its staleness costs steps, never truth).
     pub(super) seed: Vec<u32>,
@@ -95,6 +91,40 @@ pub(super) struct Decimator<'a> {
     /// owns before they look for new owners (an edge split sets them).
     pub(super) cuts: Vec<(u32, DVec3, DVec3)>,
 }
+
+/// What a passed check found: the reference pieces' new owners, and each
+/// new triangle's proven bound and seed for the heights' walk.
+pub(super) type Checked = (Vec<Owned>, Vec<f64>, Vec<u32>);
+
+/// How many of the cheapest edges are checked at once.
+const BATCH: usize = 16;
+
+/// A collapse that passed its checks, not yet applied: `v` into `u` at
+/// `p`, the triangles it removes and changes, what the checks found, and
+/// the box of its new triangles.
+struct Plan {
+    u: u32,
+    v: u32,
+    p: DVec3,
+    removed: Vec<u32>,
+    changed: Vec<u32>,
+    checked: Checked,
+    bbox: (DVec3, DVec3),
+}
+
+/// Scratch space of one check: the envelope's stack, the heights' walk,
+/// and the live triangles near an edit.
+#[derive(Default)]
+pub(super) struct Scratch {
+    stack: Vec<[DVec3; 3]>,
+    walk: Walk,
+    candidates: Vec<u32>,
+    near: Vec<([DVec3; 3], DVec3, DVec3)>,
+}
+
+/// Scratch spaces kept: one per worker thread (more threads share them
+/// under their locks).
+const SCRATCHES: usize = 65;
 
 /// Why a decimation stopped early.
 pub(super) enum Stop {
@@ -141,11 +171,7 @@ impl<'a> Decimator<'a> {
             grid_live: 0,
             live: tris.len(),
             scale,
-            mark: vec![0; tris.len()],
-            epoch: 0,
-            stack: Vec::new(),
-            walk: Walk::default(),
-            near: Vec::new(),
+            scratch: (0..SCRATCHES).map(|_| Mutex::default()).collect(),
             seed: (0..tris.len() as u32).collect(),
             locked: vec![false; mesh.vertex_count()],
             on_crease: vec![false; mesh.vertex_count()],
@@ -241,6 +267,12 @@ impl<'a> Decimator<'a> {
     /// `patience`: stop after this many failed collapses in a row (the
     /// costliest edges come last and mostly fail; a later pass at a larger
     /// `delta` takes them up).
+    ///
+    /// The cheapest `BATCH` edges are checked at once, in parallel, against
+    /// the same mesh, then committed in cost order, each only if no earlier
+    /// one of the batch changed a triangle it replaces or put a new
+    /// triangle in its box (so its check still holds); the others go back
+    /// on the heap. The batches and the order do not depend on the threads.
     pub(super) fn run(
         &mut self,
         delta: f64,
@@ -255,27 +287,81 @@ impl<'a> Decimator<'a> {
         }
         let total = heap.len().max(1);
         let (mut pops, mut failures) = (0usize, 0usize);
+        let mut batch: Vec<Entry> = Vec::with_capacity(BATCH);
+        let mut touched = rustc_hash::FxHashSet::default();
+        let mut boxes: Vec<(DVec3, DVec3)> = Vec::new();
+        let mut deferred: Vec<Entry> = Vec::new();
         while self.live > floor && failures < patience {
-            let Some(Reverse((_, u, v, su, sv))) = heap.pop() else {
-                break;
-            };
-            pops += 1;
-            if pops % 1024 == 0 {
-                if exec.is_cancelled() {
-                    return Err(Stop::Cancelled);
+            batch.clear();
+            touched.clear();
+            // The cheapest edges whose triangles no cheaper one of the
+            // batch shares (those wait for the next batch).
+            while batch.len() < BATCH && deferred.len() < 4 * BATCH {
+                let Some(entry) = heap.pop() else {
+                    break;
+                };
+                pops += 1;
+                if pops % 1024 == 0 {
+                    if exec.is_cancelled() {
+                        return Err(Stop::Cancelled);
+                    }
+                    exec.progress(pops as f32 / (pops + heap.len()).max(total) as f32);
                 }
-                exec.progress(pops as f32 / (pops + heap.len()).max(total) as f32);
+                if !self.fresh(&entry) {
+                    continue;
+                }
+                let Reverse((_, u, v, _, _)) = entry;
+                let region = || self.star[u as usize].iter().chain(&self.star[v as usize]);
+                if region().any(|t| touched.contains(t)) {
+                    deferred.push(entry);
+                    continue;
+                }
+                touched.extend(region().copied());
+                batch.push(entry);
             }
-            let (ui, vi) = (u as usize, v as usize);
-            if self.star[ui].is_empty() || self.star[vi].is_empty() {
-                continue;
+            if batch.is_empty() {
+                break;
             }
-            if self.stamp[ui] != su || self.stamp[vi] != sv {
-                continue;
-            }
-            failures += 1;
-            if self.try_collapse(u, v, delta) {
+            let plans: Vec<Option<Plan>> = {
+                use rayon::prelude::*;
+                let this = &*self;
+                exec.install(|| {
+                    batch
+                        .par_iter()
+                        .map(|Reverse((_, u, v, _, _))| this.plan(*u, *v, delta))
+                        .collect()
+                })
+            };
+            touched.clear();
+            boxes.clear();
+            for (entry, plan) in batch.iter().zip(plans) {
+                if self.live <= floor || failures >= patience {
+                    break;
+                }
+                let Some(plan) = plan else {
+                    failures += 1;
+                    continue;
+                };
+                let (lo, hi) = plan.bbox;
+                let clash = plan
+                    .removed
+                    .iter()
+                    .chain(&plan.changed)
+                    .any(|t| touched.contains(t))
+                    || boxes
+                        .iter()
+                        .any(|(l, h)| l.cmple(hi).all() && h.cmpge(lo).all());
+                if clash {
+                    if self.fresh(entry) {
+                        heap.push(*entry);
+                    }
+                    continue;
+                }
                 failures = 0;
+                touched.extend(plan.removed.iter().chain(&plan.changed).copied());
+                boxes.push(plan.bbox);
+                let u = plan.u;
+                self.apply_plan(plan);
                 self.push_edges(u, &mut heap, false);
                 // Triangles grow as they get fewer: new cells for them when
                 // half are gone, or when stale entries pile up.
@@ -283,8 +369,23 @@ impl<'a> Decimator<'a> {
                     self.rebuild_grid();
                 }
             }
+            for entry in deferred.drain(..) {
+                if self.fresh(&entry) {
+                    heap.push(entry);
+                }
+            }
         }
         Ok(())
+    }
+
+    /// Whether a heap entry's edge still exists as it was pushed.
+    fn fresh(&self, entry: &Entry) -> bool {
+        let Reverse((_, u, v, su, sv)) = *entry;
+        let (ui, vi) = (u as usize, v as usize);
+        !self.star[ui].is_empty()
+            && !self.star[vi].is_empty()
+            && self.stamp[ui] == su
+            && self.stamp[vi] == sv
     }
 
     /// Pushes the edges of `v` (only to higher neighbours when `once`, so
@@ -334,15 +435,67 @@ impl<'a> Decimator<'a> {
         }
     }
 
-    /// Collapses `v` into `u` at the first position that passes every
-    /// check; `false` (and nothing changed) when none does.
-    pub(super) fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
+    /// The collapse of `v` into `u` at the first position that passes every
+    /// check (the quadric's best point, else the better end), unapplied;
+    /// `None` when none does.
+    fn plan(&self, u: u32, v: u32, delta: f64) -> Option<Plan> {
         let (ui, vi) = (u as usize, v as usize);
         let best = self.target(u, v);
         let q = self.quadric[ui].add(&self.quadric[vi]);
         let (a, b) = (self.pos[ui], self.pos[vi]);
         let end = if q.error(a) <= q.error(b) { a } else { b };
-        self.collapse_at(u, v, &[best, end], delta)
+        let (removed, changed) = self.collapse_sets(u, v)?;
+        for p in [best, end] {
+            if let Some(checked) = self.check(u, v, p, &removed, &changed, delta) {
+                let (mut lo, mut hi) = (p, p);
+                for &t in &changed {
+                    for c in self.moved(t, u, v, p).1 {
+                        (lo, hi) = (lo.min(c), hi.max(c));
+                    }
+                }
+                return Some(Plan {
+                    u,
+                    v,
+                    p,
+                    removed,
+                    changed,
+                    checked,
+                    bbox: (lo, hi),
+                });
+            }
+        }
+        None
+    }
+
+    /// Collapses `v` into `u` as [`Self::plan`] finds; `false` (and
+    /// nothing changed) when no position passes.
+    pub(super) fn try_collapse(&mut self, u: u32, v: u32, delta: f64) -> bool {
+        match self.plan(u, v, delta) {
+            Some(plan) => {
+                self.apply_plan(plan);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Commits a planned collapse.
+    fn apply_plan(&mut self, plan: Plan) {
+        let Plan {
+            u,
+            v,
+            p,
+            removed,
+            changed,
+            checked: (owners, bounds, seeds),
+            ..
+        } = plan;
+        for (&t, b) in changed.iter().zip(bounds) {
+            self.bound[t as usize] = b;
+        }
+        self.note_seeds(&changed, &seeds);
+        self.commit(u, v, p, &removed, &changed, owners);
+        self.merge_creases(u, v);
     }
 
     /// The triangles a collapse of edge `u v` removes and those it changes,
@@ -373,10 +526,11 @@ impl<'a> Decimator<'a> {
             return false;
         };
         for &p in at {
-            if let Some((owners, bounds)) = self.check(u, v, p, &removed, &changed, delta) {
+            if let Some((owners, bounds, seeds)) = self.check(u, v, p, &removed, &changed, delta) {
                 for (&t, b) in changed.iter().zip(bounds) {
                     self.bound[t as usize] = b;
                 }
+                self.note_seeds(&changed, &seeds);
                 self.commit(u, v, p, &removed, &changed, owners);
                 self.merge_creases(u, v);
                 return true;
@@ -410,14 +564,14 @@ impl<'a> Decimator<'a> {
     /// owners of the reference pieces the collapse touches (a piece may be
     /// replaced by its halves: `(piece, halves..)`, `(piece, owner)`).
     pub(super) fn check(
-        &mut self,
+        &self,
         u: u32,
         v: u32,
         p: DVec3,
         removed: &[u32],
         changed: &[u32],
         delta: f64,
-    ) -> Option<(Vec<Owned>, Vec<f64>)> {
+    ) -> Option<Checked> {
         if !self.may_move(u, v, p) {
             return None;
         }
@@ -461,14 +615,18 @@ impl<'a> Decimator<'a> {
     /// owners among `new`, no new triangle meets another or a live one
     /// near it (besides `old`), and every new triangle is within `delta`
     /// of the reference. On success, the new owners and each new
-    /// triangle's proven bound.
+    /// triangle's proven bound and seed ([`Checked`]).
     pub(super) fn check_new(
-        &mut self,
+        &self,
         new: &[([u32; 3], [DVec3; 3])],
         old: &[u32],
         ids: &[u32],
         delta: f64,
-    ) -> Option<(Vec<Owned>, Vec<f64>)> {
+    ) -> Option<Checked> {
+        // Scratch slot 0 for the calling thread, the others for workers.
+        let slot = rayon::current_thread_index().map_or(0, |i| 1 + i % (SCRATCHES - 1));
+        let mut scratch = self.scratch[slot].lock().unwrap_or_else(|e| e.into_inner());
+        let scratch = &mut *scratch;
         // Reference within delta of the output: every piece the collapse
         // touches finds a new owner among the new triangles.
         let mut owners = Vec::new();
@@ -514,35 +672,24 @@ impl<'a> Decimator<'a> {
             let (l, h) = bbox(&n.1);
             (lo, hi) = (lo.min(l), hi.max(h));
         }
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.mark.fill(0);
-            self.epoch = 1;
-        }
-        let mut near = std::mem::take(&mut self.near);
+        let candidates = &mut scratch.candidates;
+        candidates.clear();
+        self.grid.near(lo, hi, |s| candidates.push(s));
+        candidates.sort_unstable();
+        candidates.dedup();
+        let near = &mut scratch.near;
         near.clear();
-        let (tris, alive, pos, mark, epoch) = (
-            &self.tris,
-            &self.alive,
-            &self.pos,
-            &mut self.mark,
-            self.epoch,
-        );
-        self.grid.near(lo, hi, |s| {
+        for &s in candidates.iter() {
             let si = s as usize;
-            if !alive[si] || mark[si] == epoch {
-                return;
+            if !self.alive[si] || old.contains(&s) {
+                continue;
             }
-            mark[si] = epoch;
-            if old.contains(&s) {
-                return;
-            }
-            let sp = tris[si].map(|i| pos[i as usize]);
+            let sp = self.corners(s);
             let (slo, shi) = bbox(&sp);
             if slo.cmple(hi).all() && shi.cmpge(lo).all() {
                 near.push((sp, slo, shi));
             }
-        });
+        }
         let hit = new.iter().enumerate().any(|(k, n)| {
             let (lo, hi) = bbox(&n.1);
             new[..k].iter().any(|m| triangles_intersect(&n.1, &m.1))
@@ -550,7 +697,6 @@ impl<'a> Decimator<'a> {
                     slo.cmple(hi).all() && shi.cmpge(lo).all() && triangles_intersect(&n.1, sp)
                 })
         });
-        self.near = near;
         if hit {
             return None;
         }
@@ -560,26 +706,34 @@ impl<'a> Decimator<'a> {
             .map(|&t| (self.corners(t), self.bound[t as usize]))
             .collect();
         let mut bounds = Vec::with_capacity(new.len());
+        let mut seeds = Vec::with_capacity(new.len());
         for (n, &id) in new.iter().zip(ids) {
-            let id = id as usize;
-            let hint = |t: usize| self.seed.get(t).copied();
-            let mut seed = hint(id).or_else(|| hint(old[0] as usize)).unwrap_or(0);
-            let within = triangle_within(
+            let hint = |t: u32| self.seed.get(t as usize).copied();
+            let mut seed = hint(id).or_else(|| hint(old[0])).unwrap_or(0);
+            bounds.push(triangle_within(
                 &self.reference,
                 &n.1,
                 &local,
                 delta,
-                &mut self.stack,
-                &mut self.walk,
+                &mut scratch.stack,
+                &mut scratch.walk,
                 &mut seed,
-            );
+            )?);
+            seeds.push(seed);
+        }
+        Some((owners, bounds, seeds))
+    }
+
+    /// Records the heights' walk seeds a passed check found for triangles
+    /// `ids` (new ids get their slots).
+    pub(super) fn note_seeds(&mut self, ids: &[u32], seeds: &[u32]) {
+        for (&id, &seed) in ids.iter().zip(seeds) {
+            let id = id as usize;
             if id >= self.seed.len() {
                 self.seed.resize(id + 1, seed);
             }
             self.seed[id] = seed;
-            bounds.push(within?);
         }
-        Some((owners, bounds))
     }
 
     pub(super) fn commit(

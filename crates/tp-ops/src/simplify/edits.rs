@@ -129,7 +129,7 @@ impl Decimator<'_> {
         self.cuts = vec![plane(t1, a), plane(t2, b)];
         let checked = self.check_new(&new, &[t1, t2], &ids, delta);
         self.cuts.clear();
-        let Some((owners, bounds)) = checked else {
+        let Some((owners, bounds, seeds)) = checked else {
             return false;
         };
         self.pos.push(mid);
@@ -144,6 +144,7 @@ impl Decimator<'_> {
             self.creases.insert(key(m, v));
         }
         self.apply(&[t1, t2], &idx, &ids, owners, &bounds);
+        self.note_seeds(&ids, &seeds);
         true
     }
 
@@ -178,10 +179,11 @@ impl Decimator<'_> {
             return false;
         }
         let ids = [t1, t2];
-        let Some((owners, bounds)) = self.check_new(&new, &[t1, t2], &ids, delta) else {
+        let Some((owners, bounds, seeds)) = self.check_new(&new, &[t1, t2], &ids, delta) else {
             return false;
         };
         self.apply(&[t1, t2], &idx, &ids, owners, &bounds);
+        self.note_seeds(&ids, &seeds);
         true
     }
 
@@ -191,12 +193,13 @@ impl Decimator<'_> {
         if star.is_empty() || p == self.pos[v as usize] {
             return false;
         }
-        let Some((owners, bounds)) = self.check(v, v, p, &[], &star, delta) else {
+        let Some((owners, bounds, seeds)) = self.check(v, v, p, &[], &star, delta) else {
             return false;
         };
         for (&t, b) in star.iter().zip(bounds) {
             self.bound[t as usize] = b;
         }
+        self.note_seeds(&star, &seeds);
         self.commit(v, v, p, &[], &star, owners);
         true
     }
@@ -225,7 +228,6 @@ impl Decimator<'_> {
                 self.alive.push(true);
                 self.owned.push(Vec::new());
                 self.bound.push(b);
-                self.mark.push(0);
             } else {
                 self.tris[id as usize] = tri;
                 self.bound[id as usize] = b;

@@ -391,26 +391,21 @@ mod tests {
         ];
         let far = sampled_max(&cube, &t);
         assert!(far > 0.29);
-        let mut seed = sdf.closest(DVec3::new(0.1, 0.0, 0.5)).triangle;
-        let b = height_bound(
-            &reference,
-            &t,
-            &mut seed,
-            f64::INFINITY,
-            &mut Walk::default(),
-        );
+        let bound = |t: &[DVec3; 3]| {
+            let mut seed = sdf.closest(DVec3::new(0.1, 0.0, 0.5)).triangle;
+            height_bound(
+                &reference,
+                t,
+                &mut seed,
+                f64::INFINITY,
+                &mut Walk::default(),
+            )
+        };
+        let b = bound(&t);
         assert!(b.is_none_or(|b| b >= far), "bound {b:?} below {far}");
         // Inside the face, the bound is the height.
         let t = t.map(|p| DVec3::new(p.x * 0.5, p.y, p.z));
-        let mut seed = sdf.closest(DVec3::new(0.1, 0.0, 0.5)).triangle;
-        let b = height_bound(
-            &reference,
-            &t,
-            &mut seed,
-            f64::INFINITY,
-            &mut Walk::default(),
-        );
-        let b = b.expect("a triangle over a face has a bound");
+        let b = bound(&t).expect("a triangle over a face has a bound");
         assert!((b - 0.01).abs() < 1e-6, "bound {b}");
     }
 }

@@ -13,6 +13,7 @@
 //! distance test), `grid.rs` (triangles near a new one), `collapse.rs`
 //! (the collapses and their checks).
 
+mod batches;
 mod collapse;
 mod edits;
 mod envelope;

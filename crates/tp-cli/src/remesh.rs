@@ -27,6 +27,11 @@ pub struct RemeshArgs {
     /// it off.
     #[arg(long, value_name = "DEG", default_value_t = 30.0)]
     min_angle: f64,
+    /// Edge lengths follow the curvature: short where the surface bends
+    /// (chords about a quarter of the tolerance off it), up to four times
+    /// the edge length where it is flat.
+    #[arg(long)]
+    adaptive: bool,
     #[command(flatten)]
     cert: CertifyArgs,
 }
@@ -57,6 +62,7 @@ pub fn run(args: &RemeshArgs) -> Result<ExitCode> {
         feature_angle: a.feature_angle.unwrap_or(REMESH_FEATURE_ANGLE),
         iterations: args.iterations,
         min_angle: args.min_angle,
+        adaptive: args.adaptive,
     };
     let t0 = Instant::now();
     let out = tp_ops::remesh(&mesh, &args.input, &options, &config);

@@ -144,3 +144,31 @@ fn remesh_reports_its_quality() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--min-angle"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--adaptive` sizes the edges by curvature: the holed plate's flat faces
+/// take longer edges than the uniform default, with its genus and a
+/// certificate.
+#[test]
+fn remesh_adaptive_sizes_by_curvature() {
+    let dir = std::env::temp_dir().join(format!("tp-remesh-adaptive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("plate.obj");
+    let o = out.to_str().unwrap();
+    let triangles = |extra: &[&str]| {
+        let mut args = vec!["remesh", "@genus3", "-o", o, "--json", "-q", "--force"];
+        args.extend_from_slice(extra);
+        let run = tp(&args);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let j: Value = serde_json::from_slice(&run.stdout).unwrap();
+        assert_eq!(j["certified"], true);
+        assert_eq!(j["mesh"]["genus"], 3);
+        j["triangles"].as_u64().unwrap()
+    };
+    let (uniform, adaptive) = (triangles(&[]), triangles(&["--adaptive"]));
+    assert!(adaptive < uniform, "{adaptive} against {uniform}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -338,3 +338,64 @@ fn remeshing_mends_the_sharp_triangles_left() {
         assert!(worst(&plain.mesh) < 25.0, "{:?}", plain.quality);
     }
 }
+
+/// The mean length of the edges of `m` whose midpoints satisfy `at`.
+fn mean_edge_where(m: &Mesh, at: impl Fn(DVec3) -> bool) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for t in m.triangle_positions() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            if at((a + b) * 0.5) {
+                sum += a.distance(b);
+                n += 1;
+            }
+        }
+    }
+    assert!(n > 0);
+    sum / n as f64
+}
+
+/// An ellipsoid 4 x 1 x 1 bends four times as sharply at its tips as
+/// around its middle: remeshed by curvature, the tips get the shorter
+/// edges (half as long for chords of one error), with the certificate's
+/// claims; remeshed uniformly, they do not.
+#[test]
+fn adaptive_remeshing_follows_the_curvature() {
+    let ellipsoid = shapes::uv_sphere(1.0, 48, 24)
+        .transformed(&DAffine3::from_scale(DVec3::new(2.0, 0.5, 0.5)))
+        .unwrap();
+    let ratio = |adaptive: bool| {
+        let options = tp_ops::RemeshOptions {
+            adaptive,
+            edge_length: Some(0.2),
+            ..Default::default()
+        };
+        let r = tp_ops::remesh(
+            &ellipsoid,
+            "ellipsoid",
+            &options,
+            &Options::relative(1.0 / 128.0),
+        )
+        .unwrap();
+        let s = Simplified {
+            mesh: r.mesh.clone(),
+            certificate: r.certificate.clone(),
+            input: r.input.clone(),
+            repaired: r.repaired,
+            quality: r.quality.clone(),
+            target_reached: true,
+        };
+        check(&ellipsoid, &s);
+        let tips = mean_edge_where(&r.mesh, |p| p.x.abs() > 1.8);
+        let middle = mean_edge_where(&r.mesh, |p| p.x.abs() < 0.5);
+        (tips / middle, r.mesh.triangle_count())
+    };
+    let (adaptive, n_adaptive) = ratio(true);
+    let (uniform, n_uniform) = ratio(false);
+    assert!(adaptive < 0.75, "tips' edges {adaptive} of the middle's");
+    assert!(
+        uniform > 0.85,
+        "uniform: tips' edges {uniform} of the middle's"
+    );
+    eprintln!("adaptive {adaptive} ({n_adaptive} triangles), uniform {uniform} ({n_uniform})");
+}

@@ -85,8 +85,10 @@ pub(super) struct Decimator<'a> {
     pub(super) on_crease: Vec<bool>,
     /// The crease edges, as sorted pairs.
     pub(super) creases: rustc_hash::FxHashSet<[u32; 2]>,
-    /// No collapse may make an edge longer than this (remeshing).
-    pub(super) max_edge: f64,
+    /// Each vertex's target edge length (remeshing; empty when
+    /// simplifying): no collapse may make an edge longer than 4/3 of its
+    /// ends' mean.
+    pub(super) size: Vec<f64>,
     /// Planes `(triangle, point, normal)` that cut the pieces a triangle
     /// owns before they look for new owners (an edge split sets them).
     pub(super) cuts: Vec<(u32, DVec3, DVec3)>,
@@ -160,7 +162,7 @@ impl<'a> Decimator<'a> {
             locked: vec![false; mesh.vertex_count()],
             on_crease: vec![false; mesh.vertex_count()],
             creases: Default::default(),
-            max_edge: f64::INFINITY,
+            size: Vec::new(),
             cuts: Vec::new(),
             tris,
         };
@@ -264,6 +266,12 @@ impl<'a> Decimator<'a> {
                 self.stamp[w as usize],
             )));
         }
+    }
+
+    /// The edge length aimed at between vertices `u` and `v` (remeshing):
+    /// the mean of their sizes.
+    pub(super) fn target_length(&self, u: u32, v: u32) -> f64 {
+        0.5 * (self.size[u as usize] + self.size[v as usize])
     }
 
     /// The vertices sharing an edge with `v`, sorted.
@@ -371,10 +379,14 @@ impl<'a> Decimator<'a> {
         }
         let new: Vec<([u32; 3], [DVec3; 3])> =
             changed.iter().map(|&t| self.moved(t, u, v, p)).collect();
-        if u != v && self.max_edge.is_finite() {
-            let long =
-                |t: &[DVec3; 3]| (0..3).any(|i| t[i].distance(t[(i + 1) % 3]) > self.max_edge);
-            if new.iter().any(|n| long(&n.1)) {
+        if u != v && !self.size.is_empty() {
+            let long = |(idx, t): &([u32; 3], [DVec3; 3])| {
+                (0..3).any(|i| {
+                    let j = (i + 1) % 3;
+                    t[i].distance(t[j]) > 4.0 / 3.0 * self.target_length(idx[i], idx[j])
+                })
+            };
+            if new.iter().any(long) {
                 return None;
             }
         }
@@ -559,6 +571,9 @@ impl<'a> Decimator<'a> {
         self.pos[ui] = p;
         if u != v {
             self.quadric[ui] = self.quadric[ui].add(&self.quadric[vi]);
+            if !self.size.is_empty() {
+                self.size[ui] = self.size[ui].min(self.size[vi]);
+            }
         }
         self.stamp[ui] += 1;
         self.stamp[vi] += 1;

@@ -137,6 +137,9 @@ impl Decimator<'_> {
         self.stamp.push(0);
         self.quadric.push(Default::default());
         self.locked.push(false);
+        if !self.size.is_empty() {
+            self.size.push(self.target_length(u, v));
+        }
         let crease = self.creases.remove(&key(u, v));
         self.on_crease.push(crease);
         if crease {

@@ -28,6 +28,9 @@ pub struct RemeshOptions {
     /// After the rounds, triangles with a corner sharper than this
     /// (degrees) are mended where an edit passes the checks (0: none).
     pub min_angle: f64,
+    /// Edge lengths follow the curvature ([`sizes`]): short where the
+    /// surface bends, up to four times `edge_length` where it is flat.
+    pub adaptive: bool,
 }
 
 impl Default for RemeshOptions {
@@ -37,6 +40,7 @@ impl Default for RemeshOptions {
             feature_angle: 45.0,
             iterations: 5,
             min_angle: 30.0,
+            adaptive: false,
         }
     }
 }
@@ -100,12 +104,16 @@ pub fn remesh(
     d.locked = degree.iter().map(|&k| k != 0 && k != 2).collect();
     d.on_crease = degree.iter().map(|&k| k == 2).collect();
     d.creases = edges.into_iter().collect();
-    d.max_edge = 4.0 / 3.0 * length;
+    d.size = if options.adaptive {
+        sizes(&start.mesh, length, delta, options.feature_angle)
+    } else {
+        vec![length; start.mesh.vertex_count()]
+    };
     let rounds = options.iterations.max(1);
     let share = |k: usize| 0.9 * k as f32 / rounds as f32;
     for k in 0..rounds {
         let exec = start.phase.span(share(k), share(k + 1));
-        d.remesh_round(length, delta, &exec)
+        d.remesh_round(delta, &exec)
             .map_err(|Stop::Cancelled| cancelled())?;
     }
     if options.min_angle > 0.0 {
@@ -136,6 +144,67 @@ fn mean_edge(m: &Mesh) -> f64 {
     } else {
         sum / n as f64
     }
+}
+
+/// Per vertex of `m`, the edge length whose chords stray about
+/// `tolerance / 4` from a surface bent as `m` is there: `sqrt(8 h /
+/// kappa)` for the chord error `kappa L^2 / 8` of an arc, where `kappa` is
+/// the largest turn of the normal per distance between the centroids of
+/// two triangles across one of its edges (creases, which the remeshing
+/// keeps, left out); between `length / 4` and `4 length`, and graded so
+/// that neighbours' sizes differ by at most half their distance.
+fn sizes(m: &Mesh, length: f64, tolerance: f64, feature_angle: f64) -> Vec<f64> {
+    let cos = feature_angle.to_radians().cos();
+    let tris: Vec<[DVec3; 3]> = m.triangle_positions().collect();
+    let normals: Vec<DVec3> = tris
+        .iter()
+        .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
+        .collect();
+    let centroid = |t: usize| (tris[t][0] + tris[t][1] + tris[t][2]) / 3.0;
+    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * m.triangle_count());
+    for (t, tri) in m.triangles().iter().enumerate() {
+        for i in 0..3 {
+            edges.push((key(tri[i], tri[(i + 1) % 3]), t as u32));
+        }
+    }
+    edges.sort_unstable();
+    let mut kappa = vec![0.0f64; m.vertex_count()];
+    for pair in edges.windows(2) {
+        let ((e, a), (f, b)) = (pair[0], pair[1]);
+        let cos_turn = normals[a as usize].dot(normals[b as usize]);
+        if e != f || cos_turn < cos {
+            continue;
+        }
+        let apart = centroid(a as usize).distance(centroid(b as usize));
+        if apart > 0.0 {
+            let k = cos_turn.clamp(-1.0, 1.0).acos() / apart;
+            for v in e {
+                kappa[v as usize] = kappa[v as usize].max(k);
+            }
+        }
+    }
+    let h = tolerance / 4.0;
+    let mut size: Vec<f64> = kappa
+        .iter()
+        .map(|&k| {
+            let l = if k > 0.0 {
+                (8.0 * h / k).sqrt()
+            } else {
+                f64::INFINITY
+            };
+            l.clamp(length / 4.0, 4.0 * length)
+        })
+        .collect();
+    let p = m.positions();
+    for _ in 0..4 {
+        for &([a, b], _) in &edges {
+            let (ai, bi) = (a as usize, b as usize);
+            let gap = 0.5 * p[ai].distance(p[bi]);
+            size[ai] = size[ai].min(size[bi] + gap);
+            size[bi] = size[bi].min(size[ai] + gap);
+        }
+    }
+    size
 }
 
 /// The crease edges of `m` (their two triangles' normals differ by more
@@ -197,12 +266,7 @@ impl Decimator<'_> {
     }
 
     /// One round of splits, collapses, flips and moves, in a fixed order.
-    fn remesh_round(
-        &mut self,
-        length: f64,
-        delta: f64,
-        exec: &tp_field::exec::Exec,
-    ) -> Result<(), Stop> {
+    fn remesh_round(&mut self, delta: f64, exec: &tp_field::exec::Exec) -> Result<(), Stop> {
         let delta = super::envelope::trusted(delta, self.scale);
         let check = |k: usize| -> Result<(), Stop> {
             if k % 256 == 0 && exec.is_cancelled() {
@@ -214,7 +278,7 @@ impl Decimator<'_> {
         let mut long: Vec<(u32, u32)> = self
             .edges()
             .into_iter()
-            .filter(|&e| self.length(e) > 4.0 / 3.0 * length)
+            .filter(|&(u, v)| self.length((u, v)) > 4.0 / 3.0 * self.target_length(u, v))
             .collect();
         long.sort_by(|&a, &b| self.length(b).total_cmp(&self.length(a)).then(a.cmp(&b)));
         for (k, (u, v)) in long.into_iter().enumerate() {
@@ -228,13 +292,13 @@ impl Decimator<'_> {
         let mut short: Vec<(u32, u32)> = self
             .edges()
             .into_iter()
-            .filter(|&e| self.length(e) < 0.8 * length)
+            .filter(|&(u, v)| self.length((u, v)) < 0.8 * self.target_length(u, v))
             .collect();
         short.sort_by(|&a, &b| self.length(a).total_cmp(&self.length(b)).then(a.cmp(&b)));
         for (k, (u, v)) in short.into_iter().enumerate() {
             check(k)?;
             if self.has_edge(u, v)
-                && self.length((u, v)) < 0.8 * length
+                && self.length((u, v)) < 0.8 * self.target_length(u, v)
                 && !self.try_collapse(u, v, delta)
             {
                 self.try_collapse(v, u, delta);

@@ -382,11 +382,22 @@ pub fn options_of(a: &CertifyArgs, what: &str) -> Result<(Options, Progress, Can
 /// prints the certificate (JSON or a summary) and returns the exit code: 0
 /// certified, [`EXIT_UNCERTIFIED`] written but not certified.
 pub fn certify(solid: Solid, args: &CertifyArgs) -> Result<ExitCode> {
-    let (config, bar, cancel) = options_of(args, "extracting")?;
     print_warnings(&solid.warnings);
     let label = solid.label.clone();
+    certify_with(&label, args, |config| tp_ops::certify(solid, config))
+}
+
+/// As [`certify`], for a result that `run` extracts with the options of
+/// `args` (several extractions in a row, as through a mesh).
+pub fn certify_with(
+    label: &str,
+    args: &CertifyArgs,
+    run: impl FnOnce(&Options) -> Result<tp_octree::Extraction, BooleanError>,
+) -> Result<ExitCode> {
+    let (config, bar, cancel) = options_of(args, "extracting")?;
+    let label = label.to_string();
     let t0 = Instant::now();
-    let out = tp_ops::certify(solid, &config);
+    let out = run(&config);
     bar.finish();
     if let Err(BooleanError::Octree(OctreeError::Cancelled)) = out {
         return stopped(&config.exec, &label);

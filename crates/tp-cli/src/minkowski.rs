@@ -9,7 +9,9 @@ use clap::Args;
 use tp_field::scene::Scene;
 use tp_ops::{MinkowskiOp, Solid, Tool};
 
-use crate::certify::{cancel_on_ctrl_c, certify, check_output, CertifyArgs};
+use crate::certify::{
+    cancel_on_ctrl_c, certify, certify_with, check_output, print_warnings, CertifyArgs,
+};
 
 #[derive(Args)]
 pub struct MinkowskiArgs {
@@ -18,10 +20,11 @@ pub struct MinkowskiArgs {
     a: String,
     /// The tool B: a ball, given as a scene whose tree is one `sphere`
     /// node (placed by `transform` nodes: the ball is centred where the
-    /// node is), or a polytope, given as a mesh file or `@NAME` (then A
-    /// must be a closed mesh): a convex one, or one that is not convex as
-    /// its convex parts, the components of the mesh (they may overlap; B
-    /// is their union).
+    /// node is), or a polytope, given as a mesh file or `@NAME`: a convex
+    /// one, or one that is not convex as its convex parts, the components
+    /// of the mesh (they may overlap; B is their union; then A must be a
+    /// closed mesh). A scene as A plus a ball goes through a certified
+    /// mesh of it.
     b: String,
     /// `sum` (A + B, the points a + b) or `difference` (A - B, the points x
     /// with x + B inside A: the erosion).
@@ -52,7 +55,19 @@ pub fn run(args: &MinkowskiArgs) -> Result<ExitCode> {
             let mesh = tp_ops::load_mesh(&args.a, None)?;
             tp_ops::minkowski_mesh(&mesh, &args.a, &tool, args.op)?
         }
-        _ => tp_ops::minkowski(&Solid::load(&args.a)?, &tool, args.op)?,
+        _ => {
+            let solid = Solid::load(&args.a)?;
+            if !solid.field.surface().is_some_and(|s| s.is_distance()) {
+                // A scene (a primitive, a CSG tree) has no exact distance:
+                // through a certified mesh of it.
+                print_warnings(&solid.warnings);
+                print_warnings(&[tp_field::Warning::ThroughMesh.about(solid.label.clone())]);
+                return certify_with(&args.a, &args.cert, |config| {
+                    tp_ops::minkowski_through_mesh(&solid, &tool, args.op, config)
+                });
+            }
+            tp_ops::minkowski(&solid, &tool, args.op)?
+        }
     };
     certify(solid, &args.cert)
 }

@@ -8,7 +8,9 @@ use anyhow::Result;
 use clap::Args;
 use tp_ops::Solid;
 
-use crate::certify::{cancel_on_ctrl_c, certify, check_output, CertifyArgs};
+use crate::certify::{
+    cancel_on_ctrl_c, certify, certify_with, check_output, print_warnings, CertifyArgs,
+};
 
 #[derive(Args)]
 pub struct OffsetArgs {
@@ -16,8 +18,8 @@ pub struct OffsetArgs {
     /// (`.json`, `.toml`).
     input: String,
     /// The signed offset distance: positive grows the solid (its Minkowski
-    /// sum with a ball of that radius), negative shrinks it. Certified for
-    /// meshes, whose distance is exact.
+    /// sum with a ball of that radius), negative shrinks it. A mesh's
+    /// distance is exact; a scene is offset through a certified mesh of it.
     #[arg(long, value_name = "D", allow_hyphen_values = true)]
     distance: f64,
     #[command(flatten)]
@@ -29,5 +31,14 @@ pub fn run(args: &OffsetArgs) -> Result<ExitCode> {
     // Signals are caught from here on: a TERM while reading exits 130 too.
     cancel_on_ctrl_c();
     let solid = Solid::load(&args.input)?;
-    certify(tp_ops::offset(&solid, args.distance)?, &args.cert)
+    if solid.field.surface().is_some_and(|s| s.is_distance()) {
+        return certify(tp_ops::offset(&solid, args.distance)?, &args.cert);
+    }
+    // Not a distance (a primitive, a CSG tree): through a mesh of it.
+    print_warnings(&solid.warnings);
+    print_warnings(&[tp_field::Warning::ThroughMesh.about(solid.label.clone())]);
+    let label = format!("{} offset by {}", solid.label, args.distance);
+    certify_with(&label, &args.cert, |config| {
+        tp_ops::offset_through_mesh(&solid, args.distance, config)
+    })
 }

@@ -65,8 +65,9 @@ fn offset_grows_and_shrinks_a_mesh() {
     ]);
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("finite"));
-    // A scene's min/max field is no distance: the offset is written,
-    // uncertified (exit 3), and the warning says why.
+    // A scene's min/max field is no distance: the offset goes through a
+    // certified mesh of it, and the warning says so. The unit box grown by
+    // 0.1 has its closed-form volume.
     let scene = temp("box.json");
     std::fs::write(&scene, r#"{"box": {"size": [1, 1, 1]}}"#).unwrap();
     let run = tp(&[
@@ -80,16 +81,25 @@ fn offset_grows_and_shrinks_a_mesh() {
     ]);
     assert_eq!(
         run.status.code(),
-        Some(3),
+        Some(0),
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
     let v: Value = serde_json::from_slice(&run.stdout).unwrap();
     let warnings = v["warnings"].to_string();
     assert!(
-        warnings.contains("box.json") && warnings.contains("not known to be the exact distance"),
+        warnings.contains("box.json") && warnings.contains("through a certified mesh"),
         "{warnings}"
     );
+    let pi = std::f64::consts::PI;
+    let volume = 1.0 + 6.0 * 0.1 + 3.0 * pi * 0.01 + 4.0 / 3.0 * pi * 0.001;
+    let (got, bound, area) = (
+        v["mesh"]["volume"].as_f64().unwrap(),
+        v["hausdorff_bound"].as_f64().unwrap(),
+        v["mesh"]["area"].as_f64().unwrap(),
+    );
+    assert!((got - volume).abs() <= bound * area, "{got} vs {volume}");
+    assert_eq!(v["mesh"]["genus"], 0);
 }
 
 #[test]

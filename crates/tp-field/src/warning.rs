@@ -63,6 +63,12 @@ pub enum Warning {
     /// grown or shrunk by that distance, and it has no surface access, so
     /// the result is not certified.
     NotADistance,
+    /// An offset or Minkowski sum of a solid that is not a mesh, certified
+    /// through a certified mesh of it: the bound includes the mesh's, and
+    /// the topology certified is that of the mesh's result, which may
+    /// differ from the solid's own where parts of the result come within
+    /// the mesh's bound of each other.
+    ThroughMesh,
     /// Two convex parts of a Minkowski tool have faces in one plane only
     /// up to rounding (a tool of parts that share a plane, turned): their
     /// sums' faces nearly coincide, which the octree cannot tell apart,
@@ -145,6 +151,13 @@ impl fmt::Display for Warning {
                 "its field is not known to be the exact distance to its surface (a mesh's is), \
                  so the offset's level set may not be the solid grown or shrunk by the \
                  distance, and it is not certified; offset a mesh of it instead"
+            ),
+            Warning::ThroughMesh => write!(
+                f,
+                "not a mesh, so the result is computed and certified through a certified mesh \
+                 of it, within half the tolerance (the bound includes the mesh's; the topology \
+                 is the mesh's result's, which may differ where parts of it come closer than \
+                 that)"
             ),
             Warning::NearlyCoplanarParts { parts } => write!(
                 f,

@@ -26,6 +26,9 @@ pub enum BooleanError {
     /// Impossible parameters, the cell budget, cancellation.
     #[error(transparent)]
     Octree(#[from] OctreeError),
+    /// An offset or Minkowski sum that cannot be built.
+    #[error(transparent)]
+    Offset(#[from] crate::OffsetError),
 }
 
 /// Why an operand could not be loaded ([`crate::Solid::load`],

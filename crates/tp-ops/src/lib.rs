@@ -42,6 +42,7 @@ mod error;
 mod minkowski;
 mod operand;
 mod simplify;
+mod through_mesh;
 
 pub use boolean::{boolean, evaluate, Op};
 pub use certify::{certify, evaluate_field};
@@ -49,6 +50,7 @@ pub use error::{BooleanError, LoadError, ParseOpError};
 pub use minkowski::{minkowski, minkowski_mesh, offset, MinkowskiOp, OffsetError, Tool};
 pub use operand::{load_mesh, Operand, Solid};
 pub use simplify::{remesh, simplify, RemeshOptions, Remeshed, Simplified, SimplifyError, Target};
+pub use through_mesh::{minkowski_through_mesh, offset_through_mesh};
 pub use tp_octree::{Eps, Options};
 
 pub use tp_field;

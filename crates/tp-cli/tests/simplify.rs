@@ -14,21 +14,26 @@ fn tp(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The JSON report of a run that must succeed.
+fn run_json(args: &[&str]) -> Value {
+    let run = tp(args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    serde_json::from_slice(&run.stdout).unwrap()
+}
+
 #[test]
 fn simplify_reports_what_it_wrote() {
     let dir = std::env::temp_dir().join(format!("tp-simplify-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("torus.obj");
     let o = out.to_str().unwrap();
-    let run = tp(&[
+    let j = run_json(&[
         "simplify", "@torus", "-o", o, "--ratio", "0.2", "--json", "-q",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let j: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(j["certified"], true);
     assert_eq!(j["target_reached"], true);
     assert_eq!(j["repaired"], false);
@@ -109,7 +114,7 @@ fn remesh_reports_its_quality() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("cube.obj");
     let o = out.to_str().unwrap();
-    let run = tp(&[
+    let j = run_json(&[
         "remesh",
         "@cube",
         "-o",
@@ -121,12 +126,6 @@ fn remesh_reports_its_quality() {
         "--json",
         "-q",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let j: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(j["certified"], true);
     assert_eq!(j["edge_length"], 0.25);
     assert_eq!(j["mesh"]["genus"], 0);
@@ -157,13 +156,7 @@ fn remesh_adaptive_sizes_by_curvature() {
     let triangles = |extra: &[&str]| {
         let mut args = vec!["remesh", "@genus3", "-o", o, "--json", "-q", "--force"];
         args.extend_from_slice(extra);
-        let run = tp(&args);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        let j: Value = serde_json::from_slice(&run.stdout).unwrap();
+        let j = run_json(&args);
         assert_eq!(j["certified"], true);
         assert_eq!(j["mesh"]["genus"], 3);
         j["triangles"].as_u64().unwrap()

@@ -54,6 +54,18 @@ fn self_intersections(m: &Mesh) -> usize {
     n
 }
 
+/// A remeshing as a simplification, for [`check`].
+fn as_simplified(r: &tp_ops::Remeshed) -> Simplified {
+    Simplified {
+        mesh: r.mesh.clone(),
+        certificate: r.certificate.clone(),
+        input: r.input.clone(),
+        repaired: r.repaired,
+        quality: r.quality.clone(),
+        target_reached: true,
+    }
+}
+
 /// The claims of a certified result, checked from outside.
 fn check(input: &Mesh, s: &Simplified) {
     let c = &s.certificate;
@@ -247,14 +259,7 @@ fn remeshing_a_uv_sphere_improves_its_angles_and_keeps_the_certificate() {
         &Options::relative(1.0 / 128.0),
     )
     .unwrap();
-    let s = Simplified {
-        mesh: r.mesh.clone(),
-        certificate: r.certificate.clone(),
-        input: r.input.clone(),
-        repaired: r.repaired,
-        quality: r.quality.clone(),
-        target_reached: true,
-    };
+    let s = as_simplified(&r);
     check(&sphere, &s);
     assert_eq!(r.quality, r.mesh.quality());
     assert!(
@@ -325,15 +330,7 @@ fn remeshing_mends_the_sharp_triangles_left() {
             tp_ops::remesh(&mesh, "mesh", &options, &Options::relative(1.0 / 64.0)).unwrap()
         };
         let (plain, mended) = (run(0.0), run(30.0));
-        let s = Simplified {
-            mesh: mended.mesh.clone(),
-            certificate: mended.certificate.clone(),
-            input: mended.input.clone(),
-            repaired: mended.repaired,
-            quality: mended.quality.clone(),
-            target_reached: true,
-        };
-        check(&mesh, &s);
+        check(&mesh, &as_simplified(&mended));
         assert!(worst(&mended.mesh) >= 25.0, "{:?}", mended.quality);
         assert!(worst(&plain.mesh) < 25.0, "{:?}", plain.quality);
     }
@@ -377,14 +374,7 @@ fn adaptive_remeshing_follows_the_curvature() {
             &Options::relative(1.0 / 128.0),
         )
         .unwrap();
-        let s = Simplified {
-            mesh: r.mesh.clone(),
-            certificate: r.certificate.clone(),
-            input: r.input.clone(),
-            repaired: r.repaired,
-            quality: r.quality.clone(),
-            target_reached: true,
-        };
+        let s = as_simplified(&r);
         check(&ellipsoid, &s);
         let tips = mean_edge_where(&r.mesh, |p| p.x.abs() > 1.8);
         let middle = mean_edge_where(&r.mesh, |p| p.x.abs() < 0.5);

@@ -156,18 +156,9 @@ fn mean_edge(m: &Mesh) -> f64 {
 fn sizes(m: &Mesh, length: f64, tolerance: f64, feature_angle: f64) -> Vec<f64> {
     let cos = feature_angle.to_radians().cos();
     let tris: Vec<[DVec3; 3]> = m.triangle_positions().collect();
-    let normals: Vec<DVec3> = tris
-        .iter()
-        .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
-        .collect();
+    let normals = unit_normals(m);
     let centroid = |t: usize| (tris[t][0] + tris[t][1] + tris[t][2]) / 3.0;
-    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * m.triangle_count());
-    for (t, tri) in m.triangles().iter().enumerate() {
-        for i in 0..3 {
-            edges.push((key(tri[i], tri[(i + 1) % 3]), t as u32));
-        }
-    }
-    edges.sort_unstable();
+    let edges = edge_sides(m);
     let mut kappa = vec![0.0f64; m.vertex_count()];
     for pair in edges.windows(2) {
         let ((e, a), (f, b)) = (pair[0], pair[1]);
@@ -207,21 +198,32 @@ fn sizes(m: &Mesh, length: f64, tolerance: f64, feature_angle: f64) -> Vec<f64> 
     size
 }
 
-/// The crease edges of `m` (their two triangles' normals differ by more
-/// than `angle` degrees), and each vertex's number of them.
-fn creases(m: &Mesh, angle: f64) -> (Vec<[u32; 2]>, Vec<u32>) {
-    let cos = angle.to_radians().cos();
-    let normals: Vec<DVec3> = m
-        .triangle_positions()
-        .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
-        .collect();
-    let mut edges: Vec<([u32; 2], u32)> = Vec::with_capacity(3 * m.triangle_count());
+/// Every triangle side of `m` as `(edge, triangle)`, sorted: an edge's
+/// sides come together.
+fn edge_sides(m: &Mesh) -> Vec<([u32; 2], u32)> {
+    let mut edges = Vec::with_capacity(3 * m.triangle_count());
     for (t, tri) in m.triangles().iter().enumerate() {
         for i in 0..3 {
             edges.push((key(tri[i], tri[(i + 1) % 3]), t as u32));
         }
     }
     edges.sort_unstable();
+    edges
+}
+
+/// Each triangle's unit normal (zero for a degenerate one).
+fn unit_normals(m: &Mesh) -> Vec<DVec3> {
+    m.triangle_positions()
+        .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
+        .collect()
+}
+
+/// The crease edges of `m` (their two triangles' normals differ by more
+/// than `angle` degrees), and each vertex's number of them.
+fn creases(m: &Mesh, angle: f64) -> (Vec<[u32; 2]>, Vec<u32>) {
+    let cos = angle.to_radians().cos();
+    let normals = unit_normals(m);
+    let edges = edge_sides(m);
     let mut degree = vec![0; m.vertex_count()];
     let mut out = Vec::new();
     for pair in edges.windows(2) {

@@ -28,8 +28,9 @@ pub struct RemeshOptions {
     /// After the rounds, triangles with a corner sharper than this
     /// (degrees) are mended where an edit passes the checks (0: none).
     pub min_angle: f64,
-    /// Edge lengths follow the curvature ([`sizes`]): short where the
-    /// surface bends, up to four times `edge_length` where it is flat.
+    /// Edge lengths follow the curvature: short where the surface bends
+    /// (chords about a quarter of the tolerance off it), up to four times
+    /// `edge_length` where it is flat (ADR 0014).
     pub adaptive: bool,
 }
 
